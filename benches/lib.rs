@@ -1,0 +1,1 @@
+//! Criterion benchmarks; run `cargo bench -p asmw-benches`.
