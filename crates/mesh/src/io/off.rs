@@ -5,9 +5,10 @@ use crate::error::{Location, MeshError, MeshErrorKind, Result};
 use crate::mesh::TriMesh;
 use crate::raw::{check_finite, check_vertex_count, RawMesh, MAX_ELEMENTS};
 
-/// Fewest bytes a vertex line can take (`0 0 0\n`) and a face line (`3 0 1 2\n`).
+/// Fewest bytes a vertex line can take (`0 0 0\n`) and a face line that can be parsed at all
+/// (`0\n`, which is then reported as too short).
 const MIN_VERTEX_BYTES: u64 = 6;
-const MIN_FACE_BYTES: u64 = 8;
+const MIN_FACE_BYTES: u64 = 2;
 
 pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
     let mut lines = Lines::new(bytes)?;
@@ -60,7 +61,8 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
 
     // Guard before allocating: every element needs a few bytes of the file.
     let consumed = byte_offset_after_line(bytes, counts_line);
-    let available = bytes.len() as u64 - consumed.min(bytes.len() as u64);
+    // +1: the last line may lack its newline.
+    let available = bytes.len() as u64 - consumed.min(bytes.len() as u64) + 1;
     if nv.saturating_mul(MIN_VERTEX_BYTES) > available {
         return Err(MeshError::new(MeshErrorKind::CountTooLarge {
             element: "vertices",
@@ -90,8 +92,8 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
 
     let mut raw = RawMesh {
         positions: Vec::with_capacity(nv),
-        triangles: Vec::with_capacity(nf),
-        triangle_face: Vec::with_capacity(nf),
+        triangles: Vec::with_capacity(nf.min(rest as usize / 8)),
+        triangle_face: Vec::with_capacity(nf.min(rest as usize / 8)),
         face_count: nf,
         trailing_bytes: 0,
     };
