@@ -1,1 +1,108 @@
-fn main() {}
+//! Project automation, run as `cargo xtask <task>`.
+//!
+//! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
+//!   ../shared/datasets), checks it against its header, and prints per-stage timings
+//!   (parse, repair, curvature frames) and every repair or warning.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use asmw_mesh::{io, CurvatureFrames, CurvatureOptions, RepairOptions};
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
+        _ => {
+            eprintln!("usage: cargo xtask datasets [DIR]");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn default_datasets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets")
+}
+
+fn datasets(dir: Option<PathBuf>) -> ExitCode {
+    let dir = dir.unwrap_or_else(default_datasets);
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("no datasets at {}: nothing to check", dir.display());
+        return ExitCode::SUCCESS;
+    };
+    let mut collections: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    collections.sort();
+    let mut failures = 0;
+    println!(
+        "{:<16} {:>6} {:>9} {:>9} {:>10} {:>10} {:>12}",
+        "collection", "meshes", "vertices", "faces", "parse ms", "repair ms", "frames ms"
+    );
+    for c in collections {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&c)
+            .map(|r| r.filter_map(|e| e.ok().map(|e| e.path())).collect())
+            .unwrap_or_default();
+        files.retain(|p| io::Format::from_path(p).is_ok());
+        files.sort();
+        let (mut n, mut nv, mut nf) = (0usize, 0usize, 0usize);
+        let (mut t_parse, mut t_repair, mut t_frames) = (0.0, 0.0, 0.0);
+        for f in &files {
+            let t0 = Instant::now();
+            let raw = match io::read_raw(f) {
+                Ok((_, raw)) => raw,
+                Err(e) => {
+                    eprintln!("FAIL {e}");
+                    failures += 1;
+                    continue;
+                }
+            };
+            let t1 = Instant::now();
+            let repaired = match raw.repair(&RepairOptions::default()) {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("FAIL {}", e.in_file(f));
+                    failures += 1;
+                    continue;
+                }
+            };
+            let t2 = Instant::now();
+            let frames = CurvatureFrames::compute(&repaired.mesh, &CurvatureOptions::default());
+            let t3 = Instant::now();
+            for msg in repaired.report.messages() {
+                println!("  {}: {msg}", f.display());
+            }
+            let fallback = frames.fallback.iter().filter(|&&b| b).count();
+            if fallback * 10 > frames.len() {
+                println!(
+                    "  {}: {fallback} faces use the fallback direction",
+                    f.display()
+                );
+            }
+            n += 1;
+            nv += repaired.mesh.vertex_count();
+            nf += repaired.mesh.face_count();
+            t_parse += (t1 - t0).as_secs_f64() * 1e3;
+            t_repair += (t2 - t1).as_secs_f64() * 1e3;
+            t_frames += (t3 - t2).as_secs_f64() * 1e3;
+        }
+        let k = n.max(1) as f64;
+        println!(
+            "{:<16} {:>6} {:>9.0} {:>9.0} {:>10.2} {:>10.2} {:>12.2}",
+            c.file_name().unwrap_or_default().to_string_lossy(),
+            n,
+            nv as f64 / k,
+            nf as f64 / k,
+            t_parse / k,
+            t_repair / k,
+            t_frames / k
+        );
+    }
+    if failures > 0 {
+        eprintln!("{failures} mesh(es) failed to load");
+        return ExitCode::FAILURE;
+    }
+    ExitCode::SUCCESS
+}

@@ -112,7 +112,8 @@ impl CurvatureFrames {
                 m += w * d * d.transpose();
             }
             let (angle, strength) = principal_angle(m[(0, 0)], m[(0, 1)], m[(1, 1)]);
-            let isotropic = !(strength * h >= opts.isotropy_tolerance) || !angle.is_finite();
+            let defined = strength * h >= opts.isotropy_tolerance && angle.is_finite();
+            let isotropic = !defined;
             let vm = if isotropic {
                 longest_edge_direction(&p)
             } else {
@@ -133,11 +134,7 @@ impl CurvatureFrames {
 
     /// The frame of face `f` as a rotation matrix with columns `V_M, V_m, n`.
     pub fn frame(&self, f: usize) -> Matrix3<f64> {
-        Matrix3::from_columns(&[
-            self.max_direction[f],
-            self.min_direction[f],
-            self.normal[f],
-        ])
+        Matrix3::from_columns(&[self.max_direction[f], self.min_direction[f], self.normal[f]])
     }
 
     /// Number of faces.
@@ -263,11 +260,7 @@ pub fn vertex_curvatures(mesh: &TriMesh, opts: &CurvatureOptions) -> VertexCurva
         };
         let (b1, b2) = tangent_basis(&n);
         let t = &tensor[v];
-        let (s11, s12, s22) = (
-            b1.dot(&(t * b1)),
-            b1.dot(&(t * b2)),
-            b2.dot(&(t * b2)),
-        );
+        let (s11, s12, s22) = (b1.dot(&(t * b1)), b1.dot(&(t * b2)), b2.dot(&(t * b2)));
         let (angle, half_gap) = principal_angle(s11, s12, s22);
         let mean = 0.5 * (s11 + s22);
         if angle.is_finite() && half_gap.is_finite() && mean.is_finite() {

@@ -176,7 +176,9 @@ impl TriMesh {
                             (p[(k + 1) % 3] - p[k]).dot(&(p[(k + 2) % 3] - p[k]))
                         });
                         if let Some(obtuse) = (0..3).find(|&k| d[k] < 0.0) {
-                            std::array::from_fn(|k| if k == obtuse { area / 2.0 } else { area / 4.0 })
+                            std::array::from_fn(
+                                |k| if k == obtuse { area / 2.0 } else { area / 4.0 },
+                            )
                         } else {
                             let twice = 2.0 * area;
                             let cot: [f64; 3] = std::array::from_fn(|k| d[k] / twice);

@@ -64,7 +64,12 @@ impl TriMesh {
         let raw = RawMesh::new(positions, triangles)?;
         let repaired = raw.repair(&RepairOptions::default())?;
         if !repaired.report.repairs.is_empty() {
-            let what: Vec<String> = repaired.report.repairs.iter().map(|r| r.to_string()).collect();
+            let what: Vec<String> = repaired
+                .report
+                .repairs
+                .iter()
+                .map(|r| r.to_string())
+                .collect();
             return Err(MeshError::new(MeshErrorKind::NeedsRepair(what.join("; "))));
         }
         Ok(repaired.mesh)
@@ -128,7 +133,7 @@ impl TriMesh {
     }
 
     /// Applies `f` to every position (see [`TriMesh::with_positions`]).
-    pub fn map_positions(&self, f: impl Fn([f64; 3]) -> [f64; 3]) -> Result<TriMesh> {
+    pub fn map_positions(&self, mut f: impl FnMut([f64; 3]) -> [f64; 3]) -> Result<TriMesh> {
         self.with_positions(self.positions.iter().map(|&p| f(p)).collect())
     }
 

@@ -22,7 +22,9 @@ fn positive(name: &str, x: f64) -> Result<()> {
     if x > 0.0 && x.is_finite() {
         Ok(())
     } else {
-        Err(invalid(format!("{name} must be positive and finite, got {x}")))
+        Err(invalid(format!(
+            "{name} must be positive and finite, got {x}"
+        )))
     }
 }
 

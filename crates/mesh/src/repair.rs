@@ -1,6 +1,6 @@
 //! Validation and repair of a [`RawMesh`] into a [`TriMesh`], with a report of every change.
 
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::VecDeque;
 use std::fmt;
 
 use crate::disjoint_sets::DisjointSets;
@@ -222,7 +222,8 @@ fn is_zero_area(p: [f64; 3], q: [f64; 3], r: [f64; 3]) -> bool {
     let c = cross(u, v);
     let twice_area = dot(c, c).sqrt();
     let longest = dot(u, u).max(dot(v, v)).max(dot(w, w));
-    !(twice_area > ZERO_AREA_RATIO * longest)
+    // NaN counts as zero.
+    twice_area.partial_cmp(&(ZERO_AREA_RATIO * longest)) != Some(std::cmp::Ordering::Greater)
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -287,8 +288,7 @@ impl RawMesh {
         let mut repeated = Counter::new();
         let mut zero = Counter::new();
         let mut duplicate = Counter::new();
-        let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(self.triangles.len());
-        let mut keep = Vec::with_capacity(self.triangles.len());
+        let mut candidates: Vec<([u32; 3], u32)> = Vec::with_capacity(self.triangles.len());
         for (t, tri) in self.triangles.iter().enumerate() {
             let face = self.triangle_face.get(t).copied().unwrap_or(t as u32);
             let [a, b, c] = *tri;
@@ -303,23 +303,40 @@ impl RawMesh {
             }
             let mut key = *tri;
             key.sort_unstable();
-            if !seen.insert(key) {
-                duplicate.hit(face);
-                continue;
-            }
-            keep.push(t);
+            candidates.push((key, t as u32));
         }
-        drop(seen);
-        for (c, make) in [
-            (&repeated, 0u8),
-            (&zero, 1),
-            (&duplicate, 2),
-        ] {
+        // Duplicates: equal sorted corner sets; the first in file order is kept.
+        candidates.sort_unstable();
+        let mut keep = Vec::with_capacity(candidates.len());
+        let mut dup_faces = Vec::new();
+        for (i, &(key, t)) in candidates.iter().enumerate() {
+            if i > 0 && candidates[i - 1].0 == key {
+                dup_faces.push(self.triangle_face.get(t as usize).copied().unwrap_or(t));
+            } else {
+                keep.push(t as usize);
+            }
+        }
+        drop(candidates);
+        keep.sort_unstable();
+        if let Some(&first) = dup_faces.iter().min() {
+            duplicate.count = dup_faces.len();
+            duplicate.first = first;
+        }
+        for (c, make) in [(&repeated, 0u8), (&zero, 1), (&duplicate, 2)] {
             if c.count > 0 {
                 repairs.push(match make {
-                    0 => Repair::RepeatedIndexFaces { count: c.count, first_face: c.first },
-                    1 => Repair::ZeroAreaFaces { count: c.count, first_face: c.first },
-                    _ => Repair::DuplicateFaces { count: c.count, first_face: c.first },
+                    0 => Repair::RepeatedIndexFaces {
+                        count: c.count,
+                        first_face: c.first,
+                    },
+                    1 => Repair::ZeroAreaFaces {
+                        count: c.count,
+                        first_face: c.first,
+                    },
+                    _ => Repair::DuplicateFaces {
+                        count: c.count,
+                        first_face: c.first,
+                    },
                 });
             }
         }
@@ -394,7 +411,13 @@ impl RawMesh {
             let mut fans = DisjointSets::new(3 * nf);
             let corner = |f: u32, v: u32, tris: &[[u32; 3]]| -> u32 {
                 let t = tris[f as usize];
-                let k = if t[0] == v { 0 } else if t[1] == v { 1 } else { 2 };
+                let k = if t[0] == v {
+                    0
+                } else if t[1] == v {
+                    1
+                } else {
+                    2
+                };
                 3 * f + k
             };
             for e in 0..edges.len() {
@@ -406,26 +429,22 @@ impl RawMesh {
                     fans.union(corner(f, v, &triangles), corner(g, v, &triangles));
                 }
             }
-            let mut pairs: Vec<(u32, u32)> = (0..3 * nf as u32)
-                .map(|c| (triangles[(c / 3) as usize][(c % 3) as usize], fans.find(c)))
-                .collect();
-            pairs.sort_unstable();
-            pairs.dedup();
+            // Every fan has exactly one root corner: count the roots per vertex.
+            let mut fan_count = vec![0u32; positions.len()];
+            for c in 0..3 * nf as u32 {
+                if fans.find(c) == c {
+                    fan_count[triangles[(c / 3) as usize][(c % 3) as usize] as usize] += 1;
+                }
+            }
             let mut bad = Counter::new();
             let mut first_fans = 0;
-            let mut i = 0;
-            while i < pairs.len() {
-                let mut j = i;
-                while j < pairs.len() && pairs[j].0 == pairs[i].0 {
-                    j += 1;
-                }
-                if j - i > 1 {
+            for (v, &k) in fan_count.iter().enumerate() {
+                if k > 1 {
                     if bad.count == 0 {
-                        first_fans = j - i;
+                        first_fans = k as usize;
                     }
-                    bad.hit(original_vertex[pairs[i].0 as usize]);
+                    bad.hit(original_vertex[v]);
                 }
-                i = j;
             }
             if bad.count > 0 {
                 if !opts.allow_non_manifold {
@@ -448,9 +467,8 @@ impl RawMesh {
         let mut component_faces: Vec<Vec<u32>> = Vec::new();
         let mut queue = VecDeque::new();
         // Direction of edge e in face f as stored: true if it runs edges[e][0] -> edges[e][1].
-        let runs_forward = |f: usize, k: usize, tris: &[[u32; 3]], a: u32| -> bool {
-            tris[f][(k + 1) % 3] == a
-        };
+        let runs_forward =
+            |f: usize, k: usize, tris: &[[u32; 3]], a: u32| -> bool { tris[f][(k + 1) % 3] == a };
         for seed in 0..nf {
             if face_component[seed] != u32::MAX {
                 continue;
@@ -468,7 +486,9 @@ impl RawMesh {
                     }
                     let [f0, f1] = edge_faces[e];
                     let g = if f0 as usize == f { f1 } else { f0 } as usize;
-                    let kg = (0..3).find(|&j| face_edges[g][j] as usize == e).unwrap_or(0);
+                    let kg = (0..3)
+                        .find(|&j| face_edges[g][j] as usize == e)
+                        .unwrap_or(0);
                     let a = edges[e][0];
                     let df = runs_forward(f, k, &triangles, a) ^ flip[f];
                     // g must run the edge the other way.
@@ -559,19 +579,27 @@ impl RawMesh {
             .count();
 
         // 8. Coincident vertices.
-        let mut at: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
+        let mut keyed: Vec<([u64; 3], u32)> = positions
+            .iter()
+            .enumerate()
+            // +0.0 and -0.0 are one position.
+            .map(|(v, p)| (p.map(|c| (c + 0.0).to_bits()), v as u32))
+            .collect();
+        keyed.sort_unstable();
         let mut coincident = Counter::new();
         let mut coincident_first = [0u32; 2];
-        for (v, p) in positions.iter().enumerate() {
-            // +0.0 and -0.0 are one position.
-            let key = p.map(|c| (c + 0.0).to_bits());
-            if let Some(&w) = at.get(&key) {
+        let mut run_start = 0;
+        for i in 1..keyed.len() {
+            if keyed[i].0 == keyed[run_start].0 {
                 if coincident.count == 0 {
-                    coincident_first = [original_vertex[w as usize], original_vertex[v]];
+                    coincident_first = [
+                        original_vertex[keyed[run_start].1 as usize],
+                        original_vertex[keyed[i].1 as usize],
+                    ];
                 }
-                coincident.hit(v as u32);
+                coincident.hit(keyed[i].1);
             } else {
-                at.insert(key, v as u32);
+                run_start = i;
             }
         }
         if coincident.count > 0 {
@@ -611,39 +639,64 @@ impl RawMesh {
 type EdgeTables = (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>);
 
 /// Unique edges, their first two faces, their face counts, and each face's edges.
+///
+/// Half-edges are bucketed by their smaller vertex (a counting sort), then each small bucket is
+/// sorted by the larger vertex: linear time in practice.
 fn build_edges(triangles: &[[u32; 3]]) -> EdgeTables {
     let nf = triangles.len();
-    let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * nf);
+    let nv = triangles
+        .iter()
+        .flat_map(|t| t.iter())
+        .max()
+        .map_or(0, |&m| m as usize + 1);
+    let mut start = vec![0u32; nv + 1];
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            start[a.min(b) as usize + 1] += 1;
+        }
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    // (larger vertex, corner id 3f + k)
+    let mut half = vec![(0u32, 0u32); 3 * nf];
     for (f, t) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            half.push((a.min(b), a.max(b), (3 * f + k) as u32));
+            let slot = &mut fill[a.min(b) as usize];
+            half[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+            *slot += 1;
         }
     }
-    half.sort_unstable();
     let mut edges = Vec::with_capacity(3 * nf / 2 + 1);
     let mut edge_faces = Vec::with_capacity(3 * nf / 2 + 1);
     let mut counts = Vec::with_capacity(3 * nf / 2 + 1);
     let mut face_edges = vec![[0u32; 3]; nf];
-    let mut i = 0;
-    while i < half.len() {
-        let (a, b, _) = half[i];
-        let e = edges.len() as u32;
-        edges.push([a, b]);
-        let mut faces = [NO_FACE; 2];
-        let mut n = 0u32;
-        while i < half.len() && half[i].0 == a && half[i].1 == b {
-            let c = half[i].2;
-            let f = c / 3;
-            face_edges[f as usize][(c % 3) as usize] = e;
-            if (n as usize) < 2 {
-                faces[n as usize] = f;
+    for a in 0..nv {
+        let bucket = &mut half[start[a] as usize..start[a + 1] as usize];
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let b = bucket[i].0;
+            let e = edges.len() as u32;
+            edges.push([a as u32, b]);
+            let mut faces = [NO_FACE; 2];
+            let mut n = 0u32;
+            while i < bucket.len() && bucket[i].0 == b {
+                let c = bucket[i].1;
+                let f = c / 3;
+                face_edges[f as usize][(c % 3) as usize] = e;
+                if (n as usize) < 2 {
+                    faces[n as usize] = f;
+                }
+                n += 1;
+                i += 1;
             }
-            n += 1;
-            i += 1;
+            edge_faces.push(faces);
+            counts.push(n);
         }
-        edge_faces.push(faces);
-        counts.push(n);
     }
     (edges, edge_faces, counts, face_edges)
 }

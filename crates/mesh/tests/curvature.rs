@@ -1,4 +1,5 @@
 //! Curvature frames against analytic principal directions.
+#![allow(clippy::needless_range_loop)]
 
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh};
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -52,7 +53,11 @@ fn cylinder_principal_curvatures() {
     let vc = asmw_mesh::curvature::vertex_curvatures(&mesh, &CurvatureOptions::default());
     for v in 0..mesh.vertex_count() {
         if mesh.positions()[v][2].abs() < 3.0 {
-            assert!((vc.k_max[v] - 1.0 / r).abs() < 0.02 / r, "k_max {}", vc.k_max[v]);
+            assert!(
+                (vc.k_max[v] - 1.0 / r).abs() < 0.02 / r,
+                "k_max {}",
+                vc.k_max[v]
+            );
             assert!(vc.k_min[v].abs() < 0.02 / r, "k_min {}", vc.k_min[v]);
         }
     }
@@ -81,7 +86,11 @@ fn torus_max_direction_is_poloidal() {
         let u = c.y.atan2(c.x);
         let rho = c.x.hypot(c.y);
         let v = c.z.atan2(rho - big);
-        Some(Vector3::new(-v.sin() * u.cos(), -v.sin() * u.sin(), v.cos()))
+        Some(Vector3::new(
+            -v.sin() * u.cos(),
+            -v.sin() * u.sin(),
+            v.cos(),
+        ))
     });
     assert!(err < 5.0, "mean angular error {err}°");
 }
@@ -89,7 +98,11 @@ fn torus_max_direction_is_poloidal() {
 /// Principal direction of maximum curvature of `x²/a² + y²/b² + z²/c² = 1` near `p`, from the
 /// shape operator of the implicit surface; `None` near the umbilics.
 fn ellipsoid_direction(p: &Vector3<f64>, abc: [f64; 3]) -> Option<Vector3<f64>> {
-    let inv2 = Vector3::new(1.0 / abc[0].powi(2), 1.0 / abc[1].powi(2), 1.0 / abc[2].powi(2));
+    let inv2 = Vector3::new(
+        1.0 / abc[0].powi(2),
+        1.0 / abc[1].powi(2),
+        1.0 / abc[2].powi(2),
+    );
     let s = (p.component_mul(p).dot(&inv2)).sqrt();
     let q = p / s;
     let g = q.component_mul(&inv2);
@@ -114,14 +127,20 @@ fn ellipsoid_max_direction_away_from_umbilics() {
     assert!(mesh.vertex_count() >= 10_000);
     let frames = CurvatureFrames::compute(&mesh, &CurvatureOptions::default());
     let (err, n) = mean_error(&mesh, &frames, |c| ellipsoid_direction(c, abc));
-    assert!(n > mesh.face_count() / 2, "only {n} faces away from umbilics");
+    assert!(
+        n > mesh.face_count() / 2,
+        "only {n} faces away from umbilics"
+    );
     assert!(err < 5.0, "mean angular error {err}°");
 }
 
 fn assert_frames_valid(frames: &CurvatureFrames) {
     for f in 0..frames.len() {
         let u = frames.frame(f);
-        assert!(u.iter().all(|x| x.is_finite()), "face {f} has a non-finite frame");
+        assert!(
+            u.iter().all(|x| x.is_finite()),
+            "face {f} has a non-finite frame"
+        );
         assert!((u.transpose() * u - Matrix3::identity()).norm() < 1e-10);
         assert!((u.determinant() - 1.0).abs() < 1e-10);
     }
@@ -157,8 +176,20 @@ fn frames_are_orthonormal_right_handed_on_every_primitive() {
 #[test]
 fn neighbourhood_size_is_a_parameter() {
     let mesh = primitives::torus(2.0, 0.7, 60, 30).unwrap();
-    let a = CurvatureFrames::compute(&mesh, &CurvatureOptions { smoothing_rings: 0, ..Default::default() });
-    let b = CurvatureFrames::compute(&mesh, &CurvatureOptions { smoothing_rings: 4, ..Default::default() });
+    let a = CurvatureFrames::compute(
+        &mesh,
+        &CurvatureOptions {
+            smoothing_rings: 0,
+            ..Default::default()
+        },
+    );
+    let b = CurvatureFrames::compute(
+        &mesh,
+        &CurvatureOptions {
+            smoothing_rings: 4,
+            ..Default::default()
+        },
+    );
     assert_ne!(a, b);
 }
 
@@ -171,7 +202,7 @@ mod rigid_motion {
         #[test]
         fn frames_rotate_with_the_mesh(
             ax in -1.0f64..1.0, ay in -1.0f64..1.0, az in 0.1f64..1.0,
-            angle in 0.0f64..6.28, t in prop::array::uniform3(-10.0f64..10.0),
+            angle in 0.0f64..std::f64::consts::TAU, t in prop::array::uniform3(-10.0f64..10.0),
         ) {
             let mesh = primitives::ellipsoid(2.0, 1.5, 1.0, 3).unwrap();
             let rot = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(ax, ay, az)), angle);

@@ -7,7 +7,9 @@ use asmw_mesh::io::{self, Format, PlyEncoding};
 use asmw_mesh::{primitives, Location, MeshErrorKind, RepairOptions, TriMesh, Warning};
 
 fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
 }
 
 fn load(name: &str) -> io::LoadedMesh {
@@ -18,7 +20,11 @@ fn load(name: &str) -> io::LoadedMesh {
 fn error_kind(name: &str) -> MeshErrorKind {
     let err = io::read_mesh(fixture(name), &RepairOptions::default())
         .expect_err(&format!("{name} should not load"));
-    assert_eq!(err.file.as_deref(), Some(fixture(name).as_path()), "error names the file");
+    assert_eq!(
+        err.file.as_deref(),
+        Some(fixture(name).as_path()),
+        "error names the file"
+    );
     err.kind
 }
 
@@ -37,8 +43,16 @@ fn off_with_comments_and_quads() {
 fn coff_and_noff_headers() {
     for name in ["tetra_coff.off", "tetra_noff.off"] {
         let m = load(name);
-        assert_eq!((m.mesh.vertex_count(), m.mesh.face_count()), (4, 4), "{name}");
-        assert!(m.report.repairs.is_empty(), "{name}: {:?}", m.report.repairs);
+        assert_eq!(
+            (m.mesh.vertex_count(), m.mesh.face_count()),
+            (4, 4),
+            "{name}"
+        );
+        assert!(
+            m.report.repairs.is_empty(),
+            "{name}: {:?}",
+            m.report.repairs
+        );
     }
 }
 
@@ -61,7 +75,10 @@ fn ply_ascii_and_binary_both_endians() {
         assert_eq!(m.format, Format::Ply);
         assert_eq!(m.mesh.positions(), ascii.mesh.positions(), "{name}");
         assert_eq!(m.mesh.triangles(), ascii.mesh.triangles(), "{name}");
-        assert!(m.report.repairs.is_empty() && m.report.warnings.is_empty(), "{name}");
+        assert!(
+            m.report.repairs.is_empty() && m.report.warnings.is_empty(),
+            "{name}"
+        );
     }
 }
 
@@ -70,34 +87,65 @@ fn extension_is_case_insensitive() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("TETRA.PLY");
     std::fs::copy(fixture("tetra_le.ply"), &p).unwrap();
-    assert_eq!(io::read_mesh(&p, &RepairOptions::default()).unwrap().format, Format::Ply);
+    assert_eq!(
+        io::read_mesh(&p, &RepairOptions::default()).unwrap().format,
+        Format::Ply
+    );
 }
 
 #[test]
 fn broken_files_give_the_exact_error() {
     assert!(matches!(
         error_kind("broken_truncated.off"),
-        MeshErrorKind::Truncated { element: "faces", expected: 6, found: Some(2), .. }
+        MeshErrorKind::Truncated {
+            element: "faces",
+            expected: 6,
+            found: Some(2),
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_lying_counts.off"),
-        MeshErrorKind::Truncated { element: "vertices", expected: 5, found: Some(4), .. }
+        MeshErrorKind::Truncated {
+            element: "vertices",
+            expected: 5,
+            found: Some(4),
+            ..
+        }
     ));
     assert_eq!(
         error_kind("broken_bad_index.off"),
-        MeshErrorKind::BadIndex { face: 3, index: 7, vertex_count: 4, location: Some(Location::Line(10)) }
+        MeshErrorKind::BadIndex {
+            face: 3,
+            index: 7,
+            vertex_count: 4,
+            location: Some(Location::Line(10))
+        }
     );
     assert!(matches!(
         error_kind("broken_negative_index.obj"),
-        MeshErrorKind::BadIndex { face: 0, index: -2, vertex_count: 3, location: Some(Location::Line(4)) }
+        MeshErrorKind::BadIndex {
+            face: 0,
+            index: -2,
+            vertex_count: 3,
+            location: Some(Location::Line(4))
+        }
     ));
     assert!(matches!(
         error_kind("broken_zero_index.obj"),
-        MeshErrorKind::BadIndex { face: 0, location: Some(Location::Line(4)), .. }
+        MeshErrorKind::BadIndex {
+            face: 0,
+            location: Some(Location::Line(4)),
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_nan.off"),
-        MeshErrorKind::NonFinite { vertex: 2, location: Some(Location::Line(5)), .. }
+        MeshErrorKind::NonFinite {
+            vertex: 2,
+            location: Some(Location::Line(5)),
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_inf.obj"),
@@ -105,52 +153,99 @@ fn broken_files_give_the_exact_error() {
     ));
     assert!(matches!(
         error_kind("broken_huge_counts.off"),
-        MeshErrorKind::CountTooLarge { element: "vertices", claimed: 1_000_000_000_000, .. }
+        MeshErrorKind::CountTooLarge {
+            element: "vertices",
+            claimed: 1_000_000_000_000,
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_huge_counts.ply"),
-        MeshErrorKind::CountTooLarge { element: "vertices", claimed: 1_000_000_000_000, .. }
+        MeshErrorKind::CountTooLarge {
+            element: "vertices",
+            claimed: 1_000_000_000_000,
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_truncated_le.ply"),
-        MeshErrorKind::Truncated { element: "faces", expected: 4, location: Some(Location::Byte(_)), .. }
+        MeshErrorKind::Truncated {
+            element: "faces",
+            expected: 4,
+            location: Some(Location::Byte(_)),
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_short_face.off"),
-        MeshErrorKind::ShortFace { face: 3, corners: 2, .. }
+        MeshErrorKind::ShortFace {
+            face: 3,
+            corners: 2,
+            ..
+        }
     ));
     assert!(matches!(
         error_kind("broken_syntax.off"),
-        MeshErrorKind::Syntax { location: Some(Location::Line(4)), .. }
+        MeshErrorKind::Syntax {
+            location: Some(Location::Line(4)),
+            ..
+        }
     ));
     assert_eq!(
         error_kind("broken_nonmanifold_edge.off"),
-        MeshErrorKind::NonManifoldEdge { v0: 0, v1: 1, faces: 3 }
+        MeshErrorKind::NonManifoldEdge {
+            v0: 0,
+            v1: 1,
+            faces: 3
+        }
     );
     assert_eq!(
         error_kind("broken_nonmanifold_vertex.off"),
         MeshErrorKind::NonManifoldVertex { vertex: 0, fans: 2 }
     );
-    assert!(matches!(error_kind("broken_mobius.off"), MeshErrorKind::NonOrientable { .. }));
-    assert!(matches!(error_kind("broken_not_a_mesh.stl"), MeshErrorKind::UnsupportedFormat(e) if e == "stl"));
-    assert!(matches!(error_kind("does_not_exist.off"), MeshErrorKind::Io(_)));
+    assert!(matches!(
+        error_kind("broken_mobius.off"),
+        MeshErrorKind::NonOrientable { .. }
+    ));
+    assert!(
+        matches!(error_kind("broken_not_a_mesh.stl"), MeshErrorKind::UnsupportedFormat(e) if e == "stl")
+    );
+    assert!(matches!(
+        error_kind("does_not_exist.off"),
+        MeshErrorKind::Io(_)
+    ));
 }
 
 #[test]
 fn error_messages_name_file_and_line() {
-    let err = io::read_mesh(fixture("broken_bad_index.off"), &RepairOptions::default()).unwrap_err();
+    let err =
+        io::read_mesh(fixture("broken_bad_index.off"), &RepairOptions::default()).unwrap_err();
     let msg = err.to_string();
-    assert!(msg.contains("broken_bad_index.off") && msg.contains("line 10"), "{msg}");
+    assert!(
+        msg.contains("broken_bad_index.off") && msg.contains("line 10"),
+        "{msg}"
+    );
     assert!(msg.contains("vertex 7"), "{msg}");
 }
 
 #[test]
 fn non_manifold_allowed_goes_on_with_a_warning() {
-    let opts = RepairOptions { allow_non_manifold: true, ..Default::default() };
+    let opts = RepairOptions {
+        allow_non_manifold: true,
+        ..Default::default()
+    };
     let m = io::read_mesh(fixture("broken_nonmanifold_edge.off"), &opts).unwrap();
-    assert!(m.report.warnings.iter().any(|w| matches!(w, Warning::NonManifoldEdges { count: 1, .. })));
+    assert!(m
+        .report
+        .warnings
+        .iter()
+        .any(|w| matches!(w, Warning::NonManifoldEdges { count: 1, .. })));
     let m = io::read_mesh(fixture("broken_nonmanifold_vertex.off"), &opts).unwrap();
-    assert!(m.report.warnings.iter().any(|w| matches!(w, Warning::NonManifoldVertices { count: 1, first: 0 })));
+    assert!(m
+        .report
+        .warnings
+        .iter()
+        .any(|w| matches!(w, Warning::NonManifoldVertices { count: 1, first: 0 })));
     assert_eq!(m.mesh.topology().components, 2);
 }
 
@@ -160,7 +255,10 @@ fn trailing_bytes_in_binary_ply_are_reported() {
     bytes.extend_from_slice(&[0u8; 5]);
     let raw = io::parse(&bytes, Format::Ply).unwrap();
     let r = raw.repair(&RepairOptions::default()).unwrap();
-    assert!(r.report.warnings.contains(&Warning::TrailingBytes { bytes: 5 }));
+    assert!(r
+        .report
+        .warnings
+        .contains(&Warning::TrailingBytes { bytes: 5 }));
 }
 
 #[test]
@@ -175,7 +273,13 @@ fn huge_claims_fail_fast_for_every_element_and_format() {
     for (bytes, format) in cases {
         let err = io::parse(bytes, format).unwrap_err();
         assert!(
-            matches!(err.kind, MeshErrorKind::CountTooLarge { element: "faces", .. }),
+            matches!(
+                err.kind,
+                MeshErrorKind::CountTooLarge {
+                    element: "faces",
+                    ..
+                }
+            ),
             "{err}"
         );
     }
@@ -198,9 +302,17 @@ fn round_trip_every_format_exactly() {
     for name in ["t.off", "t.obj", "t.ply"] {
         round_trip(&mesh, name, |p| io::write_mesh(p, &mesh, None).unwrap());
     }
-    let colors: Vec<[u8; 3]> = (0..mesh.vertex_count()).map(|v| [v as u8, 7, 200]).collect();
-    for enc in [PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian, PlyEncoding::BinaryBigEndian] {
-        round_trip(&mesh, "c.ply", |p| io::write_ply(p, &mesh, Some(&colors), enc).unwrap());
+    let colors: Vec<[u8; 3]> = (0..mesh.vertex_count())
+        .map(|v| [v as u8, 7, 200])
+        .collect();
+    for enc in [
+        PlyEncoding::Ascii,
+        PlyEncoding::BinaryLittleEndian,
+        PlyEncoding::BinaryBigEndian,
+    ] {
+        round_trip(&mesh, "c.ply", |p| {
+            io::write_ply(p, &mesh, Some(&colors), enc).unwrap()
+        });
     }
 }
 

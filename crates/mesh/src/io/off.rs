@@ -17,8 +17,7 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
         .ok_or_else(|| MeshError::new(MeshErrorKind::Empty("the file has no content".into())))?;
     let mut tokens: Vec<&str> = first.split_whitespace().collect();
     let head = tokens[0];
-    if head.ends_with("OFF") {
-        let prefix = &head[..head.len() - 3];
+    if let Some(prefix) = head.strip_suffix("OFF") {
         if prefix.contains('4') || prefix.contains('n') {
             return Err(syntax(
                 lines.line,
@@ -28,7 +27,10 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
         if !prefix.chars().all(|c| matches!(c, 'S' | 'T' | 'C' | 'N')) {
             return Err(syntax(lines.line, format!("unknown OFF header {head:?}")));
         }
-        if tokens.get(1).is_some_and(|t| t.eq_ignore_ascii_case("BINARY")) {
+        if tokens
+            .get(1)
+            .is_some_and(|t| t.eq_ignore_ascii_case("BINARY"))
+        {
             return Err(syntax(lines.line, "binary OFF is not supported"));
         }
         tokens.remove(0);
@@ -41,7 +43,10 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
     // Counts may share the header line or follow on the next.
     if tokens.is_empty() {
         let l = lines.next_content().ok_or_else(|| {
-            syntax(lines.line, "the file ends before the vertex and face counts")
+            syntax(
+                lines.line,
+                "the file ends before the vertex and face counts",
+            )
         })?;
         tokens = l.split_whitespace().collect();
     }
@@ -109,9 +114,9 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
         let mut it = l.split_whitespace();
         let mut p = [0.0; 3];
         for c in &mut p {
-            let tok = it.next().ok_or_else(|| {
-                syntax(lines.line, format!("vertex {v} needs three coordinates"))
-            })?;
+            let tok = it
+                .next()
+                .ok_or_else(|| syntax(lines.line, format!("vertex {v} needs three coordinates")))?;
             *c = parse_f64(tok, lines.line)?;
         }
         check_finite(v, &p, Some(Location::Line(lines.line)))?;
@@ -129,7 +134,11 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
         })?;
         let line = lines.line;
         let mut it = l.split_whitespace();
-        let n = it.next().map(|t| parse_i64(t, line)).transpose()?.unwrap_or(0);
+        let n = it
+            .next()
+            .map(|t| parse_i64(t, line))
+            .transpose()?
+            .unwrap_or(0);
         if n < 3 {
             return Err(MeshError::new(MeshErrorKind::ShortFace {
                 face: f,
@@ -140,7 +149,10 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh> {
         corners.clear();
         for _ in 0..n {
             let tok = it.next().ok_or_else(|| {
-                syntax(line, format!("face {f} announces {n} corners but lists fewer"))
+                syntax(
+                    line,
+                    format!("face {f} announces {n} corners but lists fewer"),
+                )
             })?;
             let i = parse_i64(tok, line)?;
             if i < 0 || i as u64 >= nv as u64 {

@@ -293,8 +293,20 @@ pub(super) fn encode(mesh: &TriMesh, colors: Option<&[[u8; 3]]>, enc: PlyEncodin
     ));
     out.extend_from_slice(header.as_bytes());
     let big = enc == PlyEncoding::BinaryBigEndian;
-    let f64b = |x: f64| if big { x.to_be_bytes() } else { x.to_le_bytes() };
-    let i32b = |x: i32| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let f64b = |x: f64| {
+        if big {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        }
+    };
+    let i32b = |x: i32| {
+        if big {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        }
+    };
     for (v, p) in mesh.positions().iter().enumerate() {
         if enc == PlyEncoding::Ascii {
             let mut line = format!("{:?} {:?} {:?}", p[0], p[1], p[2]);

@@ -1,0 +1,71 @@
+//! Mutated and truncated fixtures: the readers and repair return `Ok` or an error, never panic,
+//! and whatever loads gives finite curvature frames.
+
+use asmw_mesh::io::{self, Format};
+use asmw_mesh::{CurvatureFrames, CurvatureOptions, RepairOptions};
+use proptest::prelude::*;
+
+const FIXTURES: [(&str, Format); 8] = [
+    ("cube_quads_comments.off", Format::Off),
+    ("tetra_coff.off", Format::Off),
+    ("needs_repair.off", Format::Off),
+    ("cube_quads.obj", Format::Obj),
+    ("tetra_ascii.ply", Format::Ply),
+    ("tetra_le.ply", Format::Ply),
+    ("tetra_be.ply", Format::Ply),
+    ("tetra_be_ushort.ply", Format::Ply),
+];
+
+fn read(name: &str) -> Vec<u8> {
+    std::fs::read(
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn exercise(bytes: &[u8], format: Format) {
+    if let Ok(raw) = io::parse(bytes, format) {
+        for allow in [false, true] {
+            let opts = RepairOptions {
+                allow_non_manifold: allow,
+                ..Default::default()
+            };
+            if let Ok(r) = raw.repair(&opts) {
+                let frames = CurvatureFrames::compute(&r.mesh, &CurvatureOptions::default());
+                for f in 0..frames.len() {
+                    assert!(frames.frame(f).iter().all(|x| x.is_finite()));
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn mutated_fixtures_never_panic(
+        which in 0usize..FIXTURES.len(),
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..6),
+        cut in any::<prop::sample::Index>(),
+        do_cut in any::<bool>(),
+    ) {
+        let (name, format) = FIXTURES[which];
+        let mut bytes = read(name);
+        for (at, b) in edits {
+            let i = at.index(bytes.len());
+            bytes[i] = b;
+        }
+        if do_cut {
+            bytes.truncate(cut.index(bytes.len() + 1));
+        }
+        exercise(&bytes, format);
+    }
+
+    #[test]
+    fn random_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..300), f in 0usize..3) {
+        exercise(&bytes, [Format::Off, Format::Obj, Format::Ply][f]);
+    }
+}
