@@ -185,12 +185,12 @@ impl AlboAssembler {
         let c = albo.damping();
         let (s, co) = albo.theta.sin_cos();
         for (t, edges) in self.faces.iter().zip(&self.face_edges) {
-            for k in 0..3 {
+            for (k, &edge) in edges.iter().enumerate() {
                 let (a, b) = (t.a[k], t.b[k]);
                 let av = a[0] * co + a[1] * s;
                 let bv = b[0] * co + b[1] * s;
                 let w = t.scale * (a[0] * b[0] + a[1] * b[1] - c * av * bv);
-                let [ij, ji] = self.pattern.edge_slots[edges[k] as usize];
+                let [ij, ji] = self.pattern.edge_slots[edge as usize];
                 values[ij] += w;
                 values[ji] += w;
             }
