@@ -1,0 +1,437 @@
+//! Block thick-restart Lanczos in the M-inner product, for the eigenvalues of largest magnitude
+//! of an M-self-adjoint operator `Op` (in shift-invert, `Op = (B − σM)⁻¹ M`).
+//!
+//! The basis `V` (n × m, M-orthonormal) grows by blocks of p vectors: `W = Op V_last`, then two
+//! passes of block classical Gram–Schmidt against all of `V` (GEMMs: BLAS-3, one sweep over `V`
+//! per block rather than per vector), then an M-orthonormal QR of `W` (with random
+//! replacement of deflated columns). The projected matrix `H = Vᵀ M Op V` is kept dense. When m
+//! columns are expanded, the Rayleigh–Ritz step diagonalises `H`; the Ritz residual of pair i
+//! is `‖H[m.., ..m] yᵢ‖`. If the k wanted pairs have not converged, the basis restarts thickly
+//! from the best `k + (m − k)/2` Ritz vectors plus the residual block (Wu & Simon 2000; block
+//! form as in Zhou & Saad 2008).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
+
+use crate::operator::Mass;
+use crate::random::Normal;
+
+/// Tuning of the iteration.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LanczosOptions {
+    pub block: usize,
+    pub basis: usize,
+    pub tol: f64,
+    pub max_restarts: usize,
+    pub seed: u64,
+    pub par: Par,
+}
+
+/// Ritz pairs of `Op`, largest |μ| first.
+pub(crate) struct Ritz {
+    pub mu: Vec<f64>,
+    pub vectors: Mat<f64>,
+    pub converged: usize,
+    pub restarts: usize,
+    pub applications: usize,
+}
+
+fn view(v: &[f64], n: usize, c0: usize, c1: usize) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(&v[n * c0..n * c1], n, c1 - c0)
+}
+
+fn view_mut(v: &mut [f64], n: usize, c0: usize, c1: usize) -> MatMut<'_, f64> {
+    MatMut::from_column_major_slice_mut(&mut v[n * c0..n * c1], n, c1 - c0)
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
+/// Orthogonalises the columns of `w` (n × q) against the M-orthonormal `basis` (n × c), twice,
+/// and returns the accumulated coefficients (c × q).
+fn block_orthogonalise(
+    basis: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    mass: &Mass<'_>,
+    par: Par,
+) -> Mat<f64> {
+    let (n, q) = (w.nrows(), w.ncols());
+    let c = basis.ncols();
+    let mut total = Mat::<f64>::zeros(c, q);
+    let mut mw = Mat::<f64>::zeros(n, q);
+    let mut coef = Mat::<f64>::zeros(c, q);
+    if c == 0 {
+        return total;
+    }
+    for _ in 0..2 {
+        mass.apply(w.as_ref(), mw.as_mut(), par);
+        matmul(
+            coef.as_mut(),
+            Accum::Replace,
+            basis.transpose(),
+            mw.as_ref(),
+            1.0,
+            par,
+        );
+        matmul(w.as_mut(), Accum::Add, basis, coef.as_ref(), -1.0, par);
+        total += &coef;
+    }
+    total
+}
+
+/// Orthogonalises the new block `w = Op V[:, e..e+p]` against `V[:, ..e+p]`: first against the
+/// last two blocks (the three-term recurrence, which removes almost everything), then one
+/// classical Gram–Schmidt sweep over the whole basis, repeated only if it still removed a
+/// large part (the DGKS test). Returns the coefficients ((e + p) × p).
+fn lanczos_orthogonalise(
+    v: &[f64],
+    n: usize,
+    e: usize,
+    p: usize,
+    w: &mut Mat<f64>,
+    mass: &Mass<'_>,
+    par: Par,
+) -> Mat<f64> {
+    let local_start = e.saturating_sub(p);
+    let mut total = Mat::<f64>::zeros(e + p, p);
+    let local = block_orthogonalise_once(view(v, n, local_start, e + p), w, mass, par);
+    total
+        .as_mut()
+        .submatrix_mut(local_start, 0, e + p - local_start, p)
+        .copy_from(local.as_ref());
+    let norm_before = frobenius_m(w, mass, par);
+    let full = block_orthogonalise_once(view(v, n, 0, e + p), w, mass, par);
+    total += &full;
+    let norm_after = frobenius_m(w, mass, par);
+    if norm_after < 0.7 * norm_before {
+        let again = block_orthogonalise_once(view(v, n, 0, e + p), w, mass, par);
+        total += &again;
+    }
+    total
+}
+
+fn frobenius_m(w: &Mat<f64>, mass: &Mass<'_>, par: Par) -> f64 {
+    let mut mw = Mat::<f64>::zeros(w.nrows(), w.ncols());
+    mass.apply(w.as_ref(), mw.as_mut(), par);
+    (0..w.ncols())
+        .map(|j| dot(w.col_as_slice(j), mw.col_as_slice(j)))
+        .sum::<f64>()
+        .max(0.0)
+        .sqrt()
+}
+
+/// One classical Gram–Schmidt sweep of `w` against the M-orthonormal `basis`.
+fn block_orthogonalise_once(
+    basis: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    mass: &Mass<'_>,
+    par: Par,
+) -> Mat<f64> {
+    let (n, q) = (w.nrows(), w.ncols());
+    let mut mw = Mat::<f64>::zeros(n, q);
+    let mut coef = Mat::<f64>::zeros(basis.ncols(), q);
+    if basis.ncols() == 0 {
+        return coef;
+    }
+    mass.apply(w.as_ref(), mw.as_mut(), par);
+    matmul(
+        coef.as_mut(),
+        Accum::Replace,
+        basis.transpose(),
+        mw.as_ref(),
+        1.0,
+        par,
+    );
+    matmul(w.as_mut(), Accum::Add, basis, coef.as_ref(), -1.0, par);
+    coef
+}
+
+/// Cholesky QR in the M-inner product, twice (CholQR2): `w ← Q`, returns `R`, or `None` when
+/// the Gram matrix is too ill-conditioned (a column nearly vanished).
+fn cholesky_qr2(w: &mut Mat<f64>, mass: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
+    let (n, q) = (w.nrows(), w.ncols());
+    let mut r_total = Mat::<f64>::identity(q, q);
+    let mut mw = Mat::<f64>::zeros(n, q);
+    let mut gram = Mat::<f64>::zeros(q, q);
+    for _ in 0..2 {
+        mass.apply(w.as_ref(), mw.as_mut(), par);
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            w.as_ref().transpose(),
+            mw.as_ref(),
+            1.0,
+            par,
+        );
+        let sym = Mat::<f64>::from_fn(q, q, |i, j| 0.5 * (gram[(i, j)] + gram[(j, i)]));
+        let llt = sym.llt(faer::Side::Lower).ok()?;
+        let l = llt.L();
+        let (dmin, dmax) = (0..q).fold((f64::INFINITY, 0.0f64), |(a, b), i| {
+            (a.min(l[(i, i)]), b.max(l[(i, i)]))
+        });
+        if dmin.is_nan() || dmin <= 1e-7 * dmax {
+            return None;
+        }
+        // R = Lᵀ; W ← W R⁻¹ = W L⁻ᵀ: solve L Xᵀ = Wᵀ.
+        let mut wt = w.as_ref().transpose().to_owned();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, wt.as_mut(), par);
+        w.as_mut().copy_from(wt.as_ref().transpose());
+        let r = l.transpose().to_owned();
+        let mut next = Mat::<f64>::zeros(q, q);
+        matmul(
+            next.as_mut(),
+            Accum::Replace,
+            r.as_ref(),
+            r_total.as_ref(),
+            1.0,
+            par,
+        );
+        r_total = next;
+    }
+    Some(r_total)
+}
+
+/// M-orthonormal QR of `w` (already orthogonal to `basis`): `w ← Q`, returns `R` (q × q upper).
+/// CholQR2 when well conditioned; otherwise modified Gram–Schmidt, where a column that
+/// vanishes (the Krylov space closed up) gets `R[c, c] = 0` and is replaced by a random vector
+/// orthogonal to everything so far.
+fn block_qr(
+    basis: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    mass: &Mass<'_>,
+    rng: &mut Normal,
+    par: Par,
+) -> Mat<f64> {
+    let saved = w.clone();
+    if let Some(r) = cholesky_qr2(w, mass, par) {
+        return r;
+    }
+    w.as_mut().copy_from(saved.as_ref());
+    mgs_qr(basis, w, mass, rng, par)
+}
+
+fn mgs_qr(
+    basis: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    mass: &Mass<'_>,
+    rng: &mut Normal,
+    par: Par,
+) -> Mat<f64> {
+    let (n, q) = (w.nrows(), w.ncols());
+    let mut r = Mat::<f64>::zeros(q, q);
+    let mut mw = Mat::<f64>::zeros(n, q);
+    mass.apply(w.as_ref(), mw.as_mut(), par);
+    let norms0: Vec<f64> = (0..q)
+        .map(|j| dot(w.col_as_slice(j), mw.col_as_slice(j)).max(0.0).sqrt())
+        .collect();
+    let scale = norms0.iter().cloned().fold(0.0, f64::max);
+    for j in 0..q {
+        for _ in 0..2 {
+            for i in 0..j {
+                let h = dot(w.col_as_slice(i), mw.col_as_slice(j));
+                r[(i, j)] += h;
+                let (qi, mqi) = (w.col_as_slice(i).to_vec(), mw.col_as_slice(i).to_vec());
+                axpy(-h, &qi, w.col_as_slice_mut(j));
+                axpy(-h, &mqi, mw.col_as_slice_mut(j));
+            }
+        }
+        let nrm = dot(w.col_as_slice(j), mw.col_as_slice(j)).max(0.0).sqrt();
+        let tiny = 1e-10 * norms0[j].max(scale * 1e-6).max(f64::MIN_POSITIVE);
+        let mut len = nrm;
+        if nrm.is_nan() || nrm <= tiny {
+            // Deflation: a fresh random direction orthogonal to the basis and to this block.
+            r[(j, j)] = 0.0;
+            for i in 0..n {
+                w[(i, j)] = rng.sample();
+            }
+            let mut z = w.as_ref().subcols(j, 1).to_owned();
+            block_orthogonalise(basis, &mut z, mass, par);
+            let prev = w.as_ref().subcols(0, j).to_owned();
+            block_orthogonalise(prev.as_ref(), &mut z, mass, par);
+            w.as_mut().subcols_mut(j, 1).copy_from(z.as_ref());
+            let mut mz = Mat::<f64>::zeros(n, 1);
+            mass.apply(z.as_ref(), mz.as_mut(), par);
+            mw.as_mut().subcols_mut(j, 1).copy_from(mz.as_ref());
+            len = dot(w.col_as_slice(j), mw.col_as_slice(j)).max(0.0).sqrt();
+        } else {
+            r[(j, j)] = nrm;
+        }
+        let inv = if len > 0.0 { 1.0 / len } else { 0.0 };
+        w.col_as_slice_mut(j).iter_mut().for_each(|x| *x *= inv);
+        mw.col_as_slice_mut(j).iter_mut().for_each(|x| *x *= inv);
+    }
+    r
+}
+
+/// Runs the iteration. `apply(x, y)` sets `y ← Op x` for an n×p block. Requires
+/// `basis + 2·block ≤ n`.
+pub(crate) fn thick_restart_lanczos(
+    n: usize,
+    k: usize,
+    apply: &mut dyn FnMut(MatRef<'_, f64>, MatMut<'_, f64>),
+    mass: &Mass<'_>,
+    opts: &LanczosOptions,
+) -> Ritz {
+    let p = opts.block.max(1);
+    let m = opts.basis.max(k + p);
+    let cap = m + 2 * p;
+    debug_assert!(cap <= n);
+    let par = opts.par;
+    let mut rng = Normal::new(opts.seed);
+    let mut v = vec![0.0; n * cap];
+    let mut h = Mat::<f64>::zeros(cap, cap);
+
+    // Start block: random, M-orthonormal.
+    {
+        let mut w = Mat::<f64>::from_fn(n, p, |_, _| rng.sample());
+        block_qr(view(&v, n, 0, 0), &mut w, mass, &mut rng, par);
+        view_mut(&mut v, n, 0, p).copy_from(w.as_ref());
+    }
+    let mut e = 0usize; // expanded columns; the block [e, e + p) is the next to expand
+    let mut restarts = 0usize;
+    let mut applications = 0usize;
+    let mut w = Mat::<f64>::zeros(n, p);
+    loop {
+        while e < m {
+            apply(view(&v, n, e, e + p), w.as_mut());
+            applications += p;
+            let coef = lanczos_orthogonalise(&v, n, e, p, &mut w, mass, par);
+            h.as_mut()
+                .submatrix_mut(0, e, e + p, p)
+                .copy_from(coef.as_ref());
+            let r = block_qr(view(&v, n, 0, e + p), &mut w, mass, &mut rng, par);
+            view_mut(&mut v, n, e + p, e + 2 * p).copy_from(w.as_ref());
+            h.as_mut()
+                .submatrix_mut(e + p, e, p, p)
+                .copy_from(r.as_ref());
+            e += p;
+        }
+
+        // Rayleigh–Ritz on the lower triangle of H[..e, ..e].
+        let mut hs = Mat::<f64>::zeros(e, e);
+        for j in 0..e {
+            for i in j..e {
+                hs[(i, j)] = h[(i, j)];
+                hs[(j, i)] = h[(i, j)];
+            }
+        }
+        let mut s = faer::diag::Diag::<f64>::zeros(e);
+        let mut u = Mat::<f64>::zeros(e, e);
+        {
+            let req = self_adjoint_evd_scratch::<f64>(
+                e,
+                ComputeEigenvectors::Yes,
+                par,
+                Default::default(),
+            );
+            let mut buf = MemBuffer::new(req);
+            if self_adjoint_evd(
+                hs.as_ref(),
+                s.as_mut(),
+                Some(u.as_mut()),
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .is_err()
+            {
+                // Cannot diagonalise (NaN from the operator): report nothing converged.
+                return Ritz {
+                    mu: vec![],
+                    vectors: Mat::zeros(n, 0),
+                    converged: 0,
+                    restarts,
+                    applications,
+                };
+            }
+        }
+        let sv: Vec<f64> = (0..e).map(|i| s[i]).collect();
+        let mut order: Vec<usize> = (0..e).collect();
+        order.sort_by(|&a, &b| sv[b].abs().total_cmp(&sv[a].abs()));
+        // Ritz residuals: ‖H[e..e+p, ..e] u_i‖.
+        let coupling = h.as_ref().submatrix(e, 0, p, e).to_owned();
+        let mut cu = Mat::<f64>::zeros(p, e);
+        matmul(
+            cu.as_mut(),
+            Accum::Replace,
+            coupling.as_ref(),
+            u.as_ref(),
+            1.0,
+            par,
+        );
+        let resid: Vec<f64> = (0..e)
+            .map(|i| (0..p).map(|r| cu[(r, i)] * cu[(r, i)]).sum::<f64>().sqrt())
+            .collect();
+        let est: Vec<f64> = order
+            .iter()
+            .map(|&i| resid[i] / sv[i].abs().max(f64::MIN_POSITIVE))
+            .collect();
+        let converged = est.iter().take(k).take_while(|&&x| x <= opts.tol).count();
+        let done = converged >= k || restarts >= opts.max_restarts;
+        if done {
+            let count = if converged >= k { k } else { converged };
+            let sel: Vec<usize> = order[..count].to_vec();
+            let y = Mat::<f64>::from_fn(e, count, |i, j| u[(i, sel[j])]);
+            let mut x = Mat::<f64>::zeros(n, count);
+            matmul(
+                x.as_mut(),
+                Accum::Replace,
+                view(&v, n, 0, e),
+                y.as_ref(),
+                1.0,
+                par,
+            );
+            return Ritz {
+                mu: sel.iter().map(|&i| sv[i]).collect(),
+                vectors: x,
+                converged,
+                restarts,
+                applications,
+            };
+        }
+
+        // Thick restart.
+        restarts += 1;
+        let keep = (k + (m - k) / 2).min(e - p).max(k);
+        let sel: Vec<usize> = order[..keep].to_vec();
+        let y = Mat::<f64>::from_fn(e, keep, |i, j| u[(i, sel[j])]);
+        let mut x = Mat::<f64>::zeros(n, keep);
+        matmul(
+            x.as_mut(),
+            Accum::Replace,
+            view(&v, n, 0, e),
+            y.as_ref(),
+            1.0,
+            par,
+        );
+        let residual_block = view(&v, n, e, e + p).to_owned();
+        view_mut(&mut v, n, 0, keep).copy_from(x.as_ref());
+        view_mut(&mut v, n, keep, keep + p).copy_from(residual_block.as_ref());
+        let mut sblock = Mat::<f64>::zeros(p, keep);
+        matmul(
+            sblock.as_mut(),
+            Accum::Replace,
+            coupling.as_ref(),
+            y.as_ref(),
+            1.0,
+            par,
+        );
+        h.fill(0.0);
+        for (j, &i) in sel.iter().enumerate() {
+            h[(j, j)] = sv[i];
+        }
+        h.as_mut()
+            .submatrix_mut(keep, 0, p, keep)
+            .copy_from(sblock.as_ref());
+        e = keep;
+    }
+}

@@ -1,0 +1,26 @@
+//! Sparse symmetric eigensolvers: the k smallest (or nearest σ) eigenpairs of `B x = λ M x` by
+//! shift-invert block thick-restart Lanczos on a faer sparse Cholesky. Knows nothing of meshes.
+//!
+//! - [`solve`] / [`EigenSolver`]: the generalized symmetric-definite problem with `M` identity,
+//!   diagonal or sparse SPD ([`Mass`]); values ascending, vectors M-orthonormal, per-pair
+//!   residuals, iteration counts; a deterministic seeded start.
+//! - [`SymbolicShiftInvert`]: the symbolic factorisation, reusable across every matrix of one
+//!   pattern (all θ of a mesh); [`EigenSolver`] reuses it automatically.
+//! - [`Threads`]: parallelism per solve (`Sequential` when running one solve per thread).
+
+// Index loops over matrix rows and columns read as the formulas do.
+#![allow(clippy::needless_range_loop)]
+
+mod dense;
+pub mod error;
+pub mod factor;
+mod lanczos;
+pub mod operator;
+mod random;
+mod solver;
+
+pub use dense::dense_generalized;
+pub use error::EigsError;
+pub use factor::{shifted, ShiftInvert, SymbolicShiftInvert};
+pub use operator::{LinearOperator, Mass};
+pub use solver::{solve, EigenPairs, EigenSolver, EigsConfig, Target, Threads};

@@ -1,0 +1,744 @@
+//! The user API: `EigsConfig`, `solve`, `EigenSolver` (which reuses the symbolic factorisation
+//! across matrices of one pattern) and `EigenPairs`.
+
+use faer::sparse::SparseColMatRef;
+use faer::{Mat, MatMut, MatRef, Par};
+
+use crate::dense::dense_generalized;
+use crate::error::EigsError;
+use crate::factor::{shifted, ShiftInvert, SymbolicShiftInvert};
+use crate::lanczos::{thick_restart_lanczos, LanczosOptions};
+use crate::operator::{LinearOperator, Mass};
+
+/// Which eigenvalues.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Target {
+    /// The k smallest, for positive semi-definite `B` (Laplacians): shift-invert about a σ
+    /// slightly below 0, scaled to the problem (`−10⁻⁸ · tr B / tr M`).
+    Smallest,
+    /// The k nearest σ (shift-invert about σ; an LDLᵀ if σ may be inside the spectrum).
+    Nearest(f64),
+}
+
+/// How many threads faer and rayon may use for one solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Threads {
+    /// One thread (the plan when solving several problems in parallel, one per thread).
+    Sequential,
+    /// rayon's global pool with this many threads (0: all).
+    Rayon(usize),
+}
+
+impl Threads {
+    pub(crate) fn par(self) -> Par {
+        match self {
+            Threads::Sequential => Par::Seq,
+            Threads::Rayon(1) => Par::Seq,
+            Threads::Rayon(t) => Par::rayon(t),
+        }
+    }
+}
+
+/// Options of a solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EigsConfig {
+    /// Number of eigenpairs.
+    pub k: usize,
+    /// Which ones.
+    pub target: Target,
+    /// Convergence: Ritz residual ≤ `tol` × |μ| in the shift-inverted problem.
+    pub tol: f64,
+    /// Most thick restarts before giving up with [`EigsError::NotConverged`].
+    pub max_restarts: usize,
+    /// Vectors per Lanczos block (solves per block; GEMM width of the reorthogonalisation).
+    pub block_size: usize,
+    /// Krylov basis size; `None`: `max(2k, k + 4·block)`.
+    pub basis_size: Option<usize>,
+    /// Seed of the random start block.
+    pub seed: u64,
+    /// Threads.
+    pub threads: Threads,
+    /// Problems of at most this dimension are solved densely.
+    pub dense_below: usize,
+    /// Spectrum slices for [`Target::Smallest`]: the wanted range is cut into this many
+    /// intervals, each solved by shift-invert about its own centre, so that every Krylov basis
+    /// stays small (the reorthogonalisation cost grows with the square of the basis). `None`:
+    /// `clamp(k / 50, 1, 8)`.
+    pub slices: Option<usize>,
+}
+
+impl Default for EigsConfig {
+    fn default() -> Self {
+        EigsConfig {
+            k: 200,
+            target: Target::Smallest,
+            tol: 1e-10,
+            max_restarts: 200,
+            block_size: 6,
+            basis_size: None,
+            seed: 0x5EED,
+            threads: Threads::Sequential,
+            dense_below: 64,
+            slices: None,
+        }
+    }
+}
+
+/// Eigenpairs of `B φ = λ M φ`, ascending.
+#[derive(Debug, Clone)]
+pub struct EigenPairs {
+    /// Eigenvalues λ, ascending.
+    pub values: Vec<f64>,
+    /// Eigenvectors as columns (n × k), M-orthonormal.
+    pub vectors: Mat<f64>,
+    /// `‖B φ_i − λ_i M φ_i‖₂` of each pair.
+    pub residuals: Vec<f64>,
+    /// Thick restarts made (0 for the dense path).
+    pub restarts: usize,
+    /// Applications of the shift-inverted operator (linear solves).
+    pub operator_applications: usize,
+    /// The shift used.
+    pub sigma: f64,
+    /// `‖B‖₁`, an upper bound of `‖B‖₂`, for relative residuals.
+    pub b_norm: f64,
+}
+
+impl EigenPairs {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Largest `‖B φ − λ M φ‖ / (‖B‖₁ ‖φ‖)`.
+    pub fn max_relative_residual(&self) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                let phi = self.vectors.col_as_slice(i);
+                let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
+                self.residuals[i] / (self.b_norm * nrm).max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+fn check_inputs(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    k: usize,
+) -> Result<(), EigsError> {
+    let n = b.nrows();
+    if b.ncols() != n {
+        return Err(EigsError::Dimension(format!("B is {}x{}", n, b.ncols())));
+    }
+    if k == 0 || k > n {
+        return Err(EigsError::TooMany {
+            requested: k,
+            dim: n,
+        });
+    }
+    let sym = b.symbolic();
+    for j in 0..n {
+        for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+            let x = b.val()[p];
+            if !x.is_finite() {
+                return Err(EigsError::NonFinite {
+                    matrix: "B",
+                    row: sym.row_idx()[p],
+                    col: j,
+                    value: x,
+                });
+            }
+        }
+    }
+    match mass {
+        Mass::Identity => {}
+        Mass::Diagonal(d) => {
+            if d.len() != n {
+                return Err(EigsError::Dimension(format!(
+                    "M has {} entries for n = {n}",
+                    d.len()
+                )));
+            }
+            for (i, &x) in d.iter().enumerate() {
+                if !x.is_finite() {
+                    return Err(EigsError::NonFinite {
+                        matrix: "M",
+                        row: i,
+                        col: i,
+                        value: x,
+                    });
+                }
+                if x <= 0.0 {
+                    return Err(EigsError::MassNotPositive(format!("M[{i}] = {x}")));
+                }
+            }
+        }
+        Mass::Sparse(m) => {
+            if m.nrows() != n || m.ncols() != n {
+                return Err(EigsError::Dimension(format!(
+                    "M is {}x{} for n = {n}",
+                    m.nrows(),
+                    m.ncols()
+                )));
+            }
+            let s = m.symbolic();
+            for j in 0..n {
+                for p in s.col_ptr()[j]..s.col_ptr()[j + 1] {
+                    let x = m.val()[p];
+                    if !x.is_finite() {
+                        return Err(EigsError::NonFinite {
+                            matrix: "M",
+                            row: s.row_idx()[p],
+                            col: j,
+                            value: x,
+                        });
+                    }
+                }
+            }
+            // Positive definiteness: a sparse Cholesky of M must succeed.
+            let sym = SymbolicShiftInvert::new(m.symbolic())?;
+            ShiftInvert::new(&sym, *m, 0.0, true, Par::Seq).map_err(|_| {
+                EigsError::MassNotPositive("its Cholesky factorisation failed".into())
+            })?;
+        }
+    }
+    Ok(())
+}
+
+fn one_norm(b: SparseColMatRef<'_, usize, f64>) -> f64 {
+    let s = b.symbolic();
+    (0..b.ncols())
+        .map(|j| {
+            b.val()[s.col_ptr()[j]..s.col_ptr()[j + 1]]
+                .iter()
+                .map(|x| x.abs())
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+fn trace_ratio(b: SparseColMatRef<'_, usize, f64>, mass: &Mass<'_>) -> f64 {
+    let n = b.nrows();
+    let s = b.symbolic();
+    let tb: f64 = (0..n)
+        .map(
+            |j| match s.row_idx()[s.col_ptr()[j]..s.col_ptr()[j + 1]].binary_search(&j) {
+                Ok(p) => b.val()[s.col_ptr()[j] + p].abs(),
+                Err(_) => 0.0,
+            },
+        )
+        .sum();
+    let tm: f64 = match mass {
+        Mass::Identity => n as f64,
+        Mass::Diagonal(d) => d.iter().sum(),
+        Mass::Sparse(m) => m.to_dense().diagonal().column_vector().iter().sum(),
+    };
+    if tb > 0.0 && tm > 0.0 {
+        tb / tm
+    } else {
+        1.0
+    }
+}
+
+/// `φᵀBφ / φᵀMφ` of each column: second-order accurate eigenvalues from the vectors, free of
+/// the error the shift-inverted operator carries near a nearly singular `B − σM`.
+fn rayleigh_quotients(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    phi: MatRef<'_, f64>,
+    par: Par,
+) -> Vec<f64> {
+    let (n, k) = (phi.nrows(), phi.ncols());
+    let mut bphi = Mat::<f64>::zeros(n, k);
+    let mut mphi = Mat::<f64>::zeros(n, k);
+    b.apply(phi, bphi.as_mut(), par);
+    mass.apply(phi, mphi.as_mut(), par);
+    (0..k)
+        .map(|j| {
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..n {
+                num += phi[(i, j)] * bphi[(i, j)];
+                den += phi[(i, j)] * mphi[(i, j)];
+            }
+            num / den
+        })
+        .collect()
+}
+
+/// Residuals `‖B φ_i − λ_i M φ_i‖₂`.
+fn residuals(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    par: Par,
+) -> Vec<f64> {
+    let (n, k) = (vectors.nrows(), vectors.ncols());
+    let mut bx = Mat::<f64>::zeros(n, k);
+    let mut mx = Mat::<f64>::zeros(n, k);
+    b.apply(vectors, bx.as_mut(), par);
+    mass.apply(vectors, mx.as_mut(), par);
+    (0..k)
+        .map(|j| {
+            (0..n)
+                .map(|i| (bx[(i, j)] - values[j] * mx[(i, j)]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect()
+}
+
+fn sorted(values: Vec<f64>, vectors: Mat<f64>) -> (Vec<f64>, Mat<f64>) {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let v = order.iter().map(|&i| values[i]).collect();
+    let x = Mat::<f64>::from_fn(vectors.nrows(), order.len(), |r, c| vectors[(r, order[c])]);
+    (v, x)
+}
+
+/// A finished Krylov run.
+struct Run {
+    values: Vec<f64>,
+    vectors: Mat<f64>,
+    restarts: usize,
+    applications: usize,
+    sigma: f64,
+}
+
+/// What a failed run still has, and why it failed (`None`: not converged).
+struct Partial {
+    values: Vec<f64>,
+    vectors: Mat<f64>,
+    restarts: usize,
+    applications: usize,
+    sigma: f64,
+    error: Option<EigsError>,
+}
+
+/// Index `c` in `from..=to` maximising `v[c + 1] − v[c]`.
+fn widest_gap(v: &[f64], from: usize, to: usize) -> usize {
+    let to = to.min(v.len().saturating_sub(2));
+    let from = from.min(to);
+    (from..=to)
+        .max_by(|&a, &b| (v[a + 1] - v[a]).total_cmp(&(v[b + 1] - v[b])))
+        .unwrap_or(from)
+}
+
+fn columns(n: usize, cols: &[Vec<f64>]) -> Mat<f64> {
+    Mat::<f64>::from_fn(n, cols.len(), |i, j| cols[j][i])
+}
+
+/// Solves `B φ = λ M φ` for the pairs `cfg` asks for.
+///
+/// ```
+/// use asmw_eigs::{solve, EigsConfig, Mass, Target};
+/// use faer::sparse::{SparseColMat, Triplet};
+/// // 1-D Neumann Laplacian of a path with 300 vertices.
+/// let n = 300;
+/// let mut t = vec![];
+/// for i in 0..n - 1 {
+///     t.extend([Triplet::new(i, i, 1.0), Triplet::new(i + 1, i + 1, 1.0),
+///               Triplet::new(i, i + 1, -1.0), Triplet::new(i + 1, i, -1.0)]);
+/// }
+/// let b = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+/// let cfg = EigsConfig { k: 5, target: Target::Smallest, ..Default::default() };
+/// let pairs = solve(b.as_ref(), Mass::Identity, &cfg).unwrap();
+/// let want = 2.0 - 2.0 * (std::f64::consts::PI / n as f64).cos();
+/// assert!(pairs.values[0].abs() < 1e-10 && (pairs.values[1] - want).abs() < 1e-10);
+/// ```
+pub fn solve(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: Mass<'_>,
+    cfg: &EigsConfig,
+) -> Result<EigenPairs, EigsError> {
+    EigenSolver::new(cfg.clone()).solve(b, mass)
+}
+
+/// A solver that keeps the symbolic factorisation of the last pattern it saw, so that the
+/// operators of one mesh (every θ) share one ordering and elimination tree.
+#[derive(Debug, Clone)]
+pub struct EigenSolver {
+    cfg: EigsConfig,
+    symbolic: Option<SymbolicShiftInvert>,
+}
+
+impl EigenSolver {
+    /// A solver with these options.
+    pub fn new(cfg: EigsConfig) -> Self {
+        EigenSolver {
+            cfg,
+            symbolic: None,
+        }
+    }
+
+    /// A solver starting from an existing symbolic factorisation (shared across threads).
+    pub fn with_symbolic(cfg: EigsConfig, symbolic: SymbolicShiftInvert) -> Self {
+        EigenSolver {
+            cfg,
+            symbolic: Some(symbolic),
+        }
+    }
+
+    /// The options.
+    pub fn config(&self) -> &EigsConfig {
+        &self.cfg
+    }
+
+    /// The symbolic factorisation in use, if any.
+    pub fn symbolic(&self) -> Option<&SymbolicShiftInvert> {
+        self.symbolic.as_ref()
+    }
+
+    /// Solves `B φ = λ M φ`.
+    pub fn solve(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: Mass<'_>,
+    ) -> Result<EigenPairs, EigsError> {
+        let cfg = self.cfg.clone();
+        let k = cfg.k;
+        check_inputs(b, &mass, k)?;
+        if !(cfg.tol > 0.0 && cfg.tol.is_finite()) || cfg.block_size == 0 {
+            return Err(EigsError::InvalidOption(format!(
+                "tol must be positive and block_size at least 1 (tol {}, block {})",
+                cfg.tol, cfg.block_size
+            )));
+        }
+        let n = b.nrows();
+        let par = cfg.threads.par();
+        let b_norm = one_norm(b);
+        let p = cfg.block_size.min(k.max(1));
+        let m = cfg.basis_size.unwrap_or((2 * k).max(k + 4 * p));
+        if n <= cfg.dense_below || m + 2 * p > n {
+            return self.solve_dense(b, &mass, b_norm, par);
+        }
+        let result = match cfg.target {
+            Target::Smallest => {
+                let sigma = -1e-8 * trace_ratio(b, &mass);
+                let slices = cfg.slices.unwrap_or(k / 50).clamp(1, 8);
+                if slices > 1 {
+                    match self.sliced(b, &mass, sigma, slices, p, par) {
+                        Ok(r) => Ok(r),
+                        // Slicing failed (an interior factorisation was unusable): one slice.
+                        Err(_) => self.krylov(b, &mass, sigma, true, k, p, m, par),
+                    }
+                } else {
+                    self.krylov(b, &mass, sigma, true, k, p, m, par)
+                }
+            }
+            Target::Nearest(s) => {
+                if !s.is_finite() {
+                    return Err(EigsError::InvalidOption(format!("sigma = {s}")));
+                }
+                self.krylov(b, &mass, s, false, k, p, m, par)
+            }
+        };
+        let run = match result {
+            Ok(run) => run,
+            Err(partial) => {
+                let Partial {
+                    values,
+                    vectors,
+                    restarts,
+                    applications,
+                    sigma,
+                    error,
+                } = *partial;
+                let res = residuals(b, &mass, &values, vectors.as_ref(), par);
+                let pairs = EigenPairs {
+                    values,
+                    vectors,
+                    residuals: res,
+                    restarts,
+                    operator_applications: applications,
+                    sigma,
+                    b_norm,
+                };
+                return Err(match error {
+                    Some(e) => e,
+                    None => EigsError::NotConverged {
+                        requested: k,
+                        converged: pairs.len(),
+                        restarts,
+                        partial: Box::new(pairs),
+                    },
+                });
+            }
+        };
+        let values = rayleigh_quotients(b, &mass, run.vectors.as_ref(), par);
+        let (values, vectors) = sorted(values, run.vectors);
+        let res = residuals(b, &mass, &values, vectors.as_ref(), par);
+        Ok(EigenPairs {
+            values,
+            vectors,
+            residuals: res,
+            restarts: run.restarts,
+            operator_applications: run.applications,
+            sigma: run.sigma,
+            b_norm,
+        })
+    }
+
+    /// Factors `B − σM` (reusing the symbolic analysis) and runs the Lanczos iteration for the
+    /// `q` eigenpairs nearest σ. Returns them ascending.
+    #[allow(clippy::too_many_arguments)]
+    fn krylov(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        sigma: f64,
+        definite: bool,
+        q: usize,
+        p: usize,
+        m: usize,
+        par: Par,
+    ) -> Result<Run, Box<Partial>> {
+        let n = b.nrows();
+        let fail = |error: EigsError| {
+            Box::new(Partial {
+                values: vec![],
+                vectors: Mat::zeros(n, 0),
+                restarts: 0,
+                applications: 0,
+                sigma,
+                error: Some(error),
+            })
+        };
+        let a = shifted(b, mass, sigma).map_err(fail)?;
+        let reuse = self
+            .symbolic
+            .as_ref()
+            .is_some_and(|s| s.matches(a.symbolic()));
+        if !reuse {
+            self.symbolic = Some(SymbolicShiftInvert::new(a.symbolic()).map_err(fail)?);
+        }
+        let symbolic = match self.symbolic.as_ref() {
+            Some(s) => s,
+            None => return Err(fail(EigsError::Dimension("no symbolic factor".into()))),
+        };
+        let factor = match ShiftInvert::new(symbolic, a.as_ref(), sigma, definite, par) {
+            Ok(f) => f,
+            // Not definite after all (B indefinite): try LDLᵀ.
+            Err(_) if definite => {
+                ShiftInvert::new(symbolic, a.as_ref(), sigma, false, par).map_err(fail)?
+            }
+            Err(e) => return Err(fail(e)),
+        };
+        let p = p.min(q);
+        let m = m.max(q + p);
+        if m + 2 * p > n {
+            return Err(fail(EigsError::TooMany {
+                requested: q,
+                dim: n,
+            }));
+        }
+        let opts = LanczosOptions {
+            block: p,
+            basis: m,
+            tol: self.cfg.tol,
+            max_restarts: self.cfg.max_restarts,
+            seed: self.cfg.seed ^ sigma.to_bits(),
+            par,
+        };
+        let mut mx = Mat::<f64>::zeros(n, p);
+        let mut apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            if mx.ncols() != x.ncols() {
+                mx = Mat::zeros(n, x.ncols());
+            }
+            mass.apply(x, mx.as_mut(), par);
+            y.copy_from(mx.as_ref());
+            factor.solve_in_place(y.as_mut(), par);
+        };
+        let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
+        let values: Vec<f64> = ritz.mu.iter().map(|&mu| sigma + 1.0 / mu).collect();
+        let (values, vectors) = sorted(values, ritz.vectors);
+        if ritz.converged < q || values.iter().any(|v| !v.is_finite()) {
+            return Err(Box::new(Partial {
+                values,
+                vectors,
+                restarts: ritz.restarts,
+                applications: ritz.applications,
+                sigma,
+                error: None,
+            }));
+        }
+        Ok(Run {
+            values,
+            vectors,
+            restarts: ritz.restarts,
+            applications: ritz.applications,
+            sigma,
+        })
+    }
+
+    /// Spectrum slicing for the k smallest: slice 0 about `sigma0` (below the spectrum), then
+    /// slices about interior shifts, each owning the eigenvalues of an interval whose ends lie
+    /// in gaps of the computed spectrum, well inside the range the slice's Lanczos covers.
+    /// The union is made exactly M-orthonormal (Cholesky of its Gram matrix) and the values
+    /// recomputed as Rayleigh quotients.
+    fn sliced(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        sigma0: f64,
+        slices: usize,
+        p: usize,
+        par: Par,
+    ) -> Result<Run, Box<Partial>> {
+        let k = self.cfg.k;
+        let n = b.nrows();
+        let per = k.div_ceil(slices);
+        let margin = p.max(per / 4);
+        let basis = |q: usize| (2 * q).max(q + 4 * p);
+        let mut owned_values: Vec<f64> = Vec::with_capacity(k + margin);
+        let mut owned_cols: Vec<Vec<f64>> = Vec::with_capacity(k + margin);
+        let (mut restarts, mut applications) = (0, 0);
+
+        // Slice 0: the smallest per + margin; own up to the widest gap among the top margin.
+        let q0 = (per + margin).min(k);
+        let run = self.krylov(b, mass, sigma0, true, q0, p, basis(q0), par)?;
+        restarts += run.restarts;
+        applications += run.applications;
+        let v = &run.values;
+        if q0 >= k {
+            return Ok(run);
+        }
+        let cut = widest_gap(v, per.saturating_sub(1).min(v.len() - 2), v.len() - 2);
+        for c in 0..=cut {
+            owned_values.push(v[c]);
+            owned_cols.push(run.vectors.col_as_slice(c).to_vec());
+        }
+        let mut lower = 0.5 * (v[cut] + v[cut + 1]);
+        let mut spacing = (v[cut] - v[0]).max(f64::MIN_POSITIVE) / cut.max(1) as f64;
+
+        while owned_values.len() < k {
+            let need = per.min(k - owned_values.len());
+            let mut q = need + 2 * margin;
+            let mut attempt = 0;
+            loop {
+                let lo = lower - margin as f64 * spacing;
+                let hi = lower + (need + margin) as f64 * spacing;
+                let sigma = 0.5 * (lo + hi);
+                let run = self.krylov(b, mass, sigma, false, q, p, basis(q), par)?;
+                restarts += run.restarts;
+                applications += run.applications;
+                let v = &run.values;
+                let radius = v.iter().map(|x| (x - sigma).abs()).fold(0.0, f64::max);
+                // Coverage must reach below `lower` (with room) and hold values above it.
+                let covered_low = sigma - radius < lower - 0.5 * spacing;
+                let first = v.iter().position(|&x| x >= lower);
+                let top = v.iter().rposition(|&x| x < sigma + radius - 0.25 * spacing);
+                match (covered_low, first, top) {
+                    (true, Some(f), Some(t)) if t > f => {
+                        let last_needed = k - owned_values.len();
+                        let end = if t - f + 1 >= last_needed {
+                            f + last_needed - 1
+                        } else {
+                            // Own up to the widest gap in the upper part of the safe range.
+                            let from = (f + (t - f) / 2).max(f);
+                            widest_gap(v, from, t - 1)
+                        };
+                        for c in f..=end {
+                            owned_values.push(v[c]);
+                            owned_cols.push(run.vectors.col_as_slice(c).to_vec());
+                        }
+                        if end + 1 < v.len() {
+                            lower = 0.5 * (v[end] + v[end + 1]);
+                        }
+                        if end > f {
+                            spacing = (v[end] - v[f]) / (end - f) as f64;
+                        }
+                        break;
+                    }
+                    _ => {
+                        attempt += 1;
+                        if attempt > 4 {
+                            return Err(Box::new(Partial {
+                                values: owned_values,
+                                vectors: columns(n, &owned_cols),
+                                restarts,
+                                applications,
+                                sigma: sigma0,
+                                error: None,
+                            }));
+                        }
+                        q = q * 3 / 2 + p;
+                        spacing *= 1.5;
+                    }
+                }
+            }
+        }
+        owned_values.truncate(k);
+        owned_cols.truncate(k);
+        let mut phi = columns(n, &owned_cols);
+        // Exact M-orthonormality across slices, then Rayleigh quotients.
+        let mut mphi = Mat::<f64>::zeros(n, k);
+        mass.apply(phi.as_ref(), mphi.as_mut(), par);
+        let mut gram = Mat::<f64>::zeros(k, k);
+        faer::linalg::matmul::matmul(
+            gram.as_mut(),
+            faer::Accum::Replace,
+            phi.as_ref().transpose(),
+            mphi.as_ref(),
+            1.0,
+            par,
+        );
+        let gram = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (gram[(i, j)] + gram[(j, i)]));
+        if let Ok(llt) = gram.llt(faer::Side::Lower) {
+            let mut t = phi.as_ref().transpose().to_owned();
+            faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                llt.L(),
+                t.as_mut(),
+                par,
+            );
+            phi = t.transpose().to_owned();
+        }
+        let values = rayleigh_quotients(b, mass, phi.as_ref(), par);
+        let (values, vectors) = sorted(values, phi);
+        Ok(Run {
+            values,
+            vectors,
+            restarts,
+            applications,
+            sigma: sigma0,
+        })
+    }
+
+    fn solve_dense(
+        &self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        b_norm: f64,
+        par: Par,
+    ) -> Result<EigenPairs, EigsError> {
+        let k = self.cfg.k;
+        let (all, phi) = dense_generalized(b, mass, par)?;
+        let mut idx: Vec<usize> = (0..all.len()).collect();
+        let sigma = match self.cfg.target {
+            Target::Smallest => f64::NEG_INFINITY,
+            Target::Nearest(s) => s,
+        };
+        if let Target::Nearest(s) = self.cfg.target {
+            idx.sort_by(|&a, &c| (all[a] - s).abs().total_cmp(&(all[c] - s).abs()));
+        }
+        idx.truncate(k);
+        let values: Vec<f64> = idx.iter().map(|&i| all[i]).collect();
+        let vectors = Mat::<f64>::from_fn(phi.nrows(), k, |r, c| phi[(r, idx[c])]);
+        let (values, vectors) = sorted(values, vectors);
+        let res = residuals(b, mass, &values, vectors.as_ref(), par);
+        Ok(EigenPairs {
+            values,
+            vectors,
+            residuals: res,
+            restarts: 0,
+            operator_applications: 0,
+            sigma,
+            b_norm,
+        })
+    }
+}

@@ -1,0 +1,396 @@
+//! The eigensolver against the dense solver, analytic spectra and its own contracts.
+#![allow(clippy::needless_range_loop)]
+
+use std::f64::consts::PI;
+
+use asmw_eigs::{
+    dense_generalized, solve, EigenPairs, EigenSolver, EigsConfig, EigsError, Mass, Target,
+};
+use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Mat, Par};
+use proptest::prelude::*;
+
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random sparse SPD matrix: a random sparse symmetric part plus a dominant diagonal.
+fn random_spd(n: usize, seed: u64) -> SparseColMat<usize, f64> {
+    let mut r = Lcg(seed);
+    let mut t = Vec::new();
+    let mut diag = vec![0.0; n];
+    for i in 0..n {
+        for _ in 0..3 {
+            let j = (r.next() * n as f64) as usize % n;
+            if j != i {
+                let v = r.next() - 0.5;
+                t.push(Triplet::new(i, j, v));
+                t.push(Triplet::new(j, i, v));
+                diag[i] += v.abs();
+                diag[j] += v.abs();
+            }
+        }
+    }
+    for i in 0..n {
+        t.push(Triplet::new(i, i, diag[i] + 0.1 + 5.0 * r.next()));
+    }
+    SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+}
+
+fn laplacian(mesh: &TriMesh) -> (asmw_operator::Stiffness, MassMatrix) {
+    let fr = CurvatureFrames::compute(mesh, &CurvatureOptions::default());
+    let b = AlboAssembler::new(mesh, &fr)
+        .unwrap()
+        .stiffness(&Albo::isotropic());
+    (b, MassMatrix::new(mesh, VertexAreas::MixedVoronoi))
+}
+
+fn krylov(k: usize, target: Target) -> EigsConfig {
+    EigsConfig {
+        k,
+        target,
+        dense_below: 0,
+        ..Default::default()
+    }
+}
+
+/// ‖ΦᵀMΦ − I‖_max and the largest ‖Bφ − λMφ‖ / (‖B‖ ‖φ‖) with ‖B‖ ≥ max |b_ii| (a lower
+/// bound of the 2-norm, so the check is at least as strict as asked).
+fn contracts(
+    b: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    pairs: &EigenPairs,
+) -> (f64, f64) {
+    let (n, k) = (pairs.vectors.nrows(), pairs.len());
+    let mut mphi = Mat::<f64>::zeros(n, k);
+    mass.apply(pairs.vectors.as_ref(), mphi.as_mut(), Par::Seq);
+    let g = pairs.vectors.as_ref().transpose() * mphi.as_ref();
+    let mut orth: f64 = 0.0;
+    for i in 0..k {
+        for j in 0..k {
+            orth = orth.max((g[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    let dense_diag = (0..n)
+        .map(|i| b.get(i, i).copied().unwrap_or(0.0).abs())
+        .fold(0.0, f64::max);
+    let bphi = b * pairs.vectors.as_ref();
+    let mut worst: f64 = 0.0;
+    for j in 0..k {
+        let mut r2 = 0.0;
+        let mut p2 = 0.0;
+        for i in 0..n {
+            r2 += (bphi[(i, j)] - pairs.values[j] * mphi[(i, j)]).powi(2);
+            p2 += pairs.vectors[(i, j)].powi(2);
+        }
+        worst = worst.max(r2.sqrt() / (dense_diag * p2.sqrt()));
+        assert!((r2.sqrt() - pairs.residuals[j]).abs() <= 1e-9 * dense_diag * p2.sqrt() + 1e-14);
+    }
+    (orth, worst)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    #[test]
+    fn matches_the_dense_solver_on_random_spd(seed in any::<u64>(), n in 200usize..500, k in 5usize..30, diag_mass in any::<bool>()) {
+        let b = random_spd(n, seed);
+        let mut r = Lcg(seed ^ 7);
+        let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
+        let mass = if diag_mass { Mass::Diagonal(&m) } else { Mass::Identity };
+        let pairs = solve(b.as_ref(), mass, &krylov(k, Target::Smallest)).unwrap();
+        let (all, phi) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
+        for i in 0..k {
+            prop_assert!((pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs(), "{}: {} vs {}", i, pairs.values[i], all[i]);
+        }
+        // Vectors up to sign, or up to the span of a cluster: ‖proj onto dense cluster space‖ = 1.
+        let mut mv = Mat::<f64>::zeros(n, k);
+        mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
+        for i in 0..k {
+            let cluster: Vec<usize> = (0..n).filter(|&j| (all[j] - all[i]).abs() <= 1e-6 * all[i].abs()).collect();
+            let proj2: f64 = cluster.iter().map(|&j| {
+                (0..n).map(|r| phi[(r, j)] * mv[(r, i)]).sum::<f64>().powi(2)
+            }).sum();
+            prop_assert!((proj2 - 1.0).abs() < 1e-8, "vector {} projects {}", i, proj2);
+        }
+        let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+        prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
+    }
+}
+
+#[test]
+fn nearest_sigma_and_sparse_mass() {
+    let n = 400;
+    let b = random_spd(n, 11);
+    // Sparse SPD mass: tridiagonal, diagonally dominant.
+    let mut t = Vec::new();
+    for i in 0..n {
+        t.push(Triplet::new(i, i, 1.0));
+        if i + 1 < n {
+            t.push(Triplet::new(i, i + 1, 0.2));
+            t.push(Triplet::new(i + 1, i, 0.2));
+        }
+    }
+    let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+    let mass = Mass::Sparse(m.as_ref());
+    let (all, _) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
+    let sigma = 0.5 * (all[150] + all[151]);
+    let pairs = solve(b.as_ref(), mass, &krylov(12, Target::Nearest(sigma))).unwrap();
+    let mut want: Vec<f64> = all.clone();
+    want.sort_by(|a, c| (a - sigma).abs().total_cmp(&(c - sigma).abs()));
+    want.truncate(12);
+    want.sort_by(f64::total_cmp);
+    for (g, w) in pairs.values.iter().zip(&want) {
+        assert!((g - w).abs() <= 1e-9 * w.abs(), "{g} vs {w}");
+    }
+    let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+    assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+}
+
+/// Clusters of sorted values whose relative spread is below `tol`.
+fn clusters(values: &[f64], tol: f64) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = vec![vec![0]];
+    for i in 1..values.len() {
+        let last = out.last_mut().unwrap();
+        let base = values[last[0]];
+        if (values[i] - base).abs() <= tol * base.abs().max(1.0) {
+            last.push(i);
+        } else {
+            out.push(vec![i]);
+        }
+    }
+    out
+}
+
+#[test]
+fn icosphere_spectrum_groups_and_converges_to_spherical_harmonics() {
+    let r = 1.5;
+    let k = 49; // l = 0..6
+    let mut errors = vec![];
+    for sub in [3, 4] {
+        let mesh = primitives::icosphere(sub, r).unwrap();
+        let (b, a) = laplacian(&mesh);
+        let mass = Mass::Diagonal(a.diagonal());
+        let pairs = solve(b.as_faer(), mass, &krylov(k, Target::Smallest)).unwrap();
+        let groups = clusters(&pairs.values, 0.05);
+        let sizes: Vec<usize> = groups.iter().map(|g| g.len()).collect();
+        assert_eq!(
+            sizes,
+            vec![1, 3, 5, 7, 9, 11, 13],
+            "subdivision {sub}: {:?}",
+            pairs.values
+        );
+        let mut worst: f64 = 0.0;
+        for (l, g) in groups.iter().enumerate().skip(1) {
+            let want = (l * (l + 1)) as f64 / (r * r);
+            for &i in g {
+                worst = worst.max((pairs.values[i] - want).abs() / want);
+            }
+        }
+        errors.push(worst);
+        if sub == 3 {
+            // Every vector of each (near-)multiple eigenvalue: the span of a group equals the
+            // dense solver's span for the same group.
+            let (all, phi) = dense_generalized(b.as_faer(), &mass, Par::Seq).unwrap();
+            let n = mesh.vertex_count();
+            let mut mv = Mat::<f64>::zeros(n, k);
+            mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
+            for g in &groups {
+                for &i in g {
+                    let proj2: f64 = g
+                        .iter()
+                        .map(|&j| {
+                            (0..n)
+                                .map(|r| phi[(r, j)] * mv[(r, i)])
+                                .sum::<f64>()
+                                .powi(2)
+                        })
+                        .sum();
+                    assert!(
+                        (proj2 - 1.0).abs() < 1e-8,
+                        "vector {i} leaves its group's span: {proj2}"
+                    );
+                }
+                let _ = &all;
+            }
+        }
+    }
+    assert!(
+        errors[1] < errors[0] && errors[1] < 0.02,
+        "relative errors {errors:?}"
+    );
+}
+
+#[test]
+fn flat_square_neumann_spectrum() {
+    let mesh = primitives::grid(48, 48, 1.0, 1.0).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let pairs = solve(
+        b.as_faer(),
+        Mass::Diagonal(a.diagonal()),
+        &krylov(12, Target::Smallest),
+    )
+    .unwrap();
+    let mut want: Vec<f64> = (0..6)
+        .flat_map(|m| (0..6).map(move |q| PI * PI * ((m * m + q * q) as f64)))
+        .collect();
+    want.sort_by(f64::total_cmp);
+    assert!(pairs.values[0].abs() < 1e-8);
+    for i in 1..12 {
+        assert!(
+            (pairs.values[i] - want[i]).abs() / want[i] < 0.02,
+            "{i}: {} vs {}",
+            pairs.values[i],
+            want[i]
+        );
+    }
+}
+
+#[test]
+fn one_zero_eigenvalue_per_component() {
+    let s = primitives::icosphere(2, 1.0).unwrap();
+    let t = primitives::torus(2.0, 0.5, 20, 10).unwrap();
+    let mut p = s.positions().to_vec();
+    let off = p.len() as u32;
+    p.extend(t.positions().iter().map(|q| [q[0] + 10.0, q[1], q[2]]));
+    let mut tri = s.triangles().to_vec();
+    tri.extend(t.triangles().iter().map(|f| f.map(|v| v + off)));
+    let mesh = TriMesh::new(p, tri).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let pairs = solve(
+        b.as_faer(),
+        Mass::Diagonal(a.diagonal()),
+        &krylov(6, Target::Smallest),
+    )
+    .unwrap();
+    assert!(
+        pairs.values[0].abs() < 1e-9 && pairs.values[1].abs() < 1e-9,
+        "{:?}",
+        pairs.values
+    );
+    assert!(pairs.values[2] > 0.1);
+}
+
+#[test]
+fn sliced_solve_keeps_every_contract_at_k_200() {
+    // 5K vertices, k = 200: four spectrum slices.
+    let mesh = primitives::torus(2.0, 0.7, 100, 50).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let mass = Mass::Diagonal(a.diagonal());
+    let cfg = EigsConfig {
+        k: 200,
+        ..Default::default()
+    };
+    let pairs = solve(b.as_faer(), mass, &cfg).unwrap();
+    let one = solve(
+        b.as_faer(),
+        mass,
+        &EigsConfig {
+            k: 200,
+            slices: Some(1),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for i in 0..200 {
+        assert!(
+            (pairs.values[i] - one.values[i]).abs() <= 1e-9 * one.values[i].abs().max(1.0),
+            "{i}: {:?} vs {:?}",
+            &pairs.values[i.saturating_sub(4)..(i + 4).min(200)],
+            &one.values[i.saturating_sub(4)..(i + 4).min(200)]
+        );
+    }
+    assert!(pairs.values.windows(2).all(|w| w[0] <= w[1]));
+    let (orth, rel) = contracts(b.as_faer(), &mass, &pairs);
+    assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+}
+
+#[test]
+fn deterministic_and_reuses_the_symbolic_factorisation() {
+    let mesh = primitives::torus(2.0, 0.7, 40, 20).unwrap();
+    let fr = CurvatureFrames::compute(&mesh, &CurvatureOptions::default());
+    let asm = AlboAssembler::new(&mesh, &fr).unwrap();
+    let a = MassMatrix::new(&mesh, VertexAreas::MixedVoronoi);
+    let mass = Mass::Diagonal(a.diagonal());
+    let mut solver = EigenSolver::new(EigsConfig {
+        k: 20,
+        ..Default::default()
+    });
+    let b0 = asm.stiffness(&Albo::new(10.0, 0.0).unwrap());
+    let first = solver.solve(b0.as_faer(), mass).unwrap();
+    let sym = solver.symbolic().unwrap().clone();
+    let b1 = asm.stiffness(&Albo::new(10.0, 1.0).unwrap());
+    solver.solve(b1.as_faer(), mass).unwrap();
+    assert!(solver.symbolic().unwrap().shares_analysis(&sym));
+    let again = solver.solve(b0.as_faer(), mass).unwrap();
+    assert_eq!(first.values, again.values);
+}
+
+#[test]
+fn bad_input_and_non_convergence_are_errors() {
+    let b = random_spd(300, 3);
+    let good = vec![1.0; 300];
+    let mut bad = good.clone();
+    bad[17] = 0.0;
+    assert!(matches!(
+        solve(
+            b.as_ref(),
+            Mass::Diagonal(&bad),
+            &krylov(5, Target::Smallest)
+        ),
+        Err(EigsError::MassNotPositive(_))
+    ));
+    bad[17] = f64::NAN;
+    assert!(matches!(
+        solve(
+            b.as_ref(),
+            Mass::Diagonal(&bad),
+            &krylov(5, Target::Smallest)
+        ),
+        Err(EigsError::NonFinite {
+            matrix: "M",
+            row: 17,
+            ..
+        })
+    ));
+    assert!(matches!(
+        solve(b.as_ref(), Mass::Identity, &krylov(301, Target::Smallest)),
+        Err(EigsError::TooMany { .. })
+    ));
+    let mut nan = b.clone();
+    nan.val_mut()[5] = f64::INFINITY;
+    assert!(matches!(
+        solve(nan.as_ref(), Mass::Identity, &krylov(5, Target::Smallest)),
+        Err(EigsError::NonFinite { matrix: "B", .. })
+    ));
+    let cfg = EigsConfig {
+        k: 40,
+        max_restarts: 0,
+        basis_size: Some(44),
+        block_size: 2,
+        dense_below: 0,
+        tol: 1e-14,
+        ..Default::default()
+    };
+    match solve(b.as_ref(), Mass::Identity, &cfg) {
+        Err(EigsError::NotConverged {
+            requested: 40,
+            converged,
+            partial,
+            ..
+        }) => {
+            assert!(converged < 40);
+            assert_eq!(partial.len(), converged);
+        }
+        other => panic!("expected non-convergence, got {:?}", other.map(|p| p.len())),
+    }
+}
