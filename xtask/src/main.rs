@@ -3,6 +3,10 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
+//! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]`: our eigensolver against scipy's
+//!   `eigsh` on the same matrices, one thread and two, with ratios, residuals and peak memory.
+
+mod bench_eigs;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -14,14 +18,16 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
+        Some("bench-eigs") => bench_eigs::run(&args[1..]),
+        Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
             ExitCode::from(2)
         }
     }
 }
 
-fn default_datasets() -> PathBuf {
+pub(crate) fn default_datasets() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets")
 }
 

@@ -2,6 +2,8 @@
 //! descriptors and matches). Bad input exits 2 with one line naming the file and the fault.
 
 mod info;
+mod npy;
+mod spectrum;
 
 use std::process::ExitCode;
 
@@ -23,6 +25,11 @@ enum Command {
     /// Counts, topology, area and every repair or warning of a mesh file (OFF, OBJ, PLY).
     #[command(after_help = "Examples:\n  asmw info scan.ply\n  asmw info tr_reg_000.off --json")]
     Info(info::InfoArgs),
+    /// The k smallest eigenpairs of the anisotropic Laplace–Beltrami operator of a mesh.
+    #[command(
+        after_help = "Examples:\n  asmw spectrum tr_reg_000.off --k 200 --values evals.txt --vectors evecs.npy\n  asmw spectrum scan.ply --k 100 --alpha 10 --theta 0.785"
+    )]
+    Spectrum(spectrum::SpectrumArgs),
 }
 
 /// A failure of a subcommand: the message and the exit code.
@@ -39,12 +46,45 @@ impl Failure {
             message: message.to_string(),
         }
     }
+
+    /// Numerical failure (no convergence, singular factorisation): exit code 3.
+    pub fn numerical(message: impl std::fmt::Display) -> Self {
+        Failure {
+            code: 3,
+            message: message.to_string(),
+        }
+    }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            // One line: clap's first line (what is wrong), without the usage block.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("asmw: error: {first} (see asmw --help)");
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
+        Command::Spectrum(args) => spectrum::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -32,7 +32,8 @@ pub(crate) struct LanczosOptions {
 /// Ritz pairs of `Op`, largest |μ| first.
 pub(crate) struct Ritz {
     pub mu: Vec<f64>,
-    pub vectors: Mat<f64>,
+    /// The Ritz vectors, n × `mu.len()`, column-major (the basis storage, reused).
+    pub vectors: Vec<f64>,
     pub converged: usize,
     pub restarts: usize,
     pub applications: usize,
@@ -44,6 +45,35 @@ fn view(v: &[f64], n: usize, c0: usize, c1: usize) -> MatRef<'_, f64> {
 
 fn view_mut(v: &mut [f64], n: usize, c0: usize, c1: usize) -> MatMut<'_, f64> {
     MatMut::from_column_major_slice_mut(&mut v[n * c0..n * c1], n, c1 - c0)
+}
+
+/// `V[:, ..c] ← V[:, ..e] · Y` (Y: e × c, c ≤ e) in place, a block of rows at a time, so that
+/// no second n × c matrix is needed.
+fn rotate_in_place(v: &mut [f64], n: usize, e: usize, y: MatRef<'_, f64>, par: Par) {
+    let c = y.ncols();
+    let chunk = 1024;
+    let mut tmp = Mat::<f64>::zeros(chunk.min(n), c);
+    let mut r0 = 0;
+    while r0 < n {
+        let rows = chunk.min(n - r0);
+        {
+            let len = (e - 1) * n + rows;
+            let src = MatRef::from_column_major_slice_with_stride(&v[r0..r0 + len], rows, e, n);
+            matmul(
+                tmp.as_mut().subrows_mut(0, rows),
+                Accum::Replace,
+                src,
+                y,
+                1.0,
+                par,
+            );
+        }
+        let len = (c - 1) * n + rows;
+        let mut dst =
+            MatMut::from_column_major_slice_with_stride_mut(&mut v[r0..r0 + len], rows, c, n);
+        dst.copy_from(tmp.as_ref().subrows(0, rows));
+        r0 += rows;
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -347,7 +377,7 @@ pub(crate) fn thick_restart_lanczos(
                 // Cannot diagonalise (NaN from the operator): report nothing converged.
                 return Ritz {
                     mu: vec![],
-                    vectors: Mat::zeros(n, 0),
+                    vectors: vec![],
                     converged: 0,
                     restarts,
                     applications,
@@ -380,19 +410,15 @@ pub(crate) fn thick_restart_lanczos(
         if done {
             let count = if converged >= k { k } else { converged };
             let sel: Vec<usize> = order[..count].to_vec();
-            let y = Mat::<f64>::from_fn(e, count, |i, j| u[(i, sel[j])]);
-            let mut x = Mat::<f64>::zeros(n, count);
-            matmul(
-                x.as_mut(),
-                Accum::Replace,
-                view(&v, n, 0, e),
-                y.as_ref(),
-                1.0,
-                par,
-            );
+            if count > 0 {
+                let y = Mat::<f64>::from_fn(e, count, |i, j| u[(i, sel[j])]);
+                rotate_in_place(&mut v, n, e, y.as_ref(), par);
+            }
+            v.truncate(n * count);
+            v.shrink_to_fit();
             return Ritz {
                 mu: sel.iter().map(|&i| sv[i]).collect(),
-                vectors: x,
+                vectors: v,
                 converged,
                 restarts,
                 applications,
@@ -404,18 +430,10 @@ pub(crate) fn thick_restart_lanczos(
         let keep = (k + (m - k) / 2).min(e - p).max(k);
         let sel: Vec<usize> = order[..keep].to_vec();
         let y = Mat::<f64>::from_fn(e, keep, |i, j| u[(i, sel[j])]);
-        let mut x = Mat::<f64>::zeros(n, keep);
-        matmul(
-            x.as_mut(),
-            Accum::Replace,
-            view(&v, n, 0, e),
-            y.as_ref(),
-            1.0,
-            par,
-        );
-        let residual_block = view(&v, n, e, e + p).to_owned();
-        view_mut(&mut v, n, 0, keep).copy_from(x.as_ref());
-        view_mut(&mut v, n, keep, keep + p).copy_from(residual_block.as_ref());
+        rotate_in_place(&mut v, n, e, y.as_ref(), par);
+        // Move the residual block from [e, e + p) to [keep, keep + p) (disjoint: keep ≤ e − p).
+        let (head, tail) = v.split_at_mut(n * e);
+        head[n * keep..n * (keep + p)].copy_from_slice(&tail[..n * p]);
         let mut sblock = Mat::<f64>::zeros(p, keep);
         matmul(
             sblock.as_mut(),

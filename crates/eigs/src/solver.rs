@@ -14,7 +14,8 @@ use crate::operator::{LinearOperator, Mass};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Target {
     /// The k smallest, for positive semi-definite `B` (Laplacians): shift-invert about a σ
-    /// slightly below 0, scaled to the problem (`−10⁻⁸ · tr B / tr M`).
+    /// below 0 scaled to the problem, `σ = −10⁻⁴ · tr B / tr M` (a far smaller |σ| makes
+    /// `B − σM` so nearly singular that rounding in the solves limits the residuals).
     Smallest,
     /// The k nearest σ (shift-invert about σ; an LDLᵀ if σ may be inside the spectrum).
     Nearest(f64),
@@ -61,9 +62,10 @@ pub struct EigsConfig {
     /// Problems of at most this dimension are solved densely.
     pub dense_below: usize,
     /// Spectrum slices for [`Target::Smallest`]: the wanted range is cut into this many
-    /// intervals, each solved by shift-invert about its own centre, so that every Krylov basis
-    /// stays small (the reorthogonalisation cost grows with the square of the basis). `None`:
-    /// `clamp(k / 50, 1, 8)`.
+    /// intervals, each solved by shift-invert about its own centre (LDLᵀ), so that every Krylov
+    /// basis stays small. `None` or `Some(1)`: one slice — measured faster for K = 200 at 5K
+    /// and 20K vertices (interior slices need more solves per wanted pair than they save in
+    /// reorthogonalisation), so slicing is opt-in.
     pub slices: Option<usize>,
 }
 
@@ -253,21 +255,41 @@ fn rayleigh_quotients(
     phi: MatRef<'_, f64>,
     par: Par,
 ) -> Vec<f64> {
-    let (n, k) = (phi.nrows(), phi.ncols());
-    let mut bphi = Mat::<f64>::zeros(n, k);
-    let mut mphi = Mat::<f64>::zeros(n, k);
-    b.apply(phi, bphi.as_mut(), par);
-    mass.apply(phi, mphi.as_mut(), par);
-    (0..k)
-        .map(|j| {
+    let mut out = Vec::with_capacity(phi.ncols());
+    for_column_blocks(b, mass, phi, par, |x, bx, mx, _| {
+        for j in 0..x.ncols() {
             let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..n {
-                num += phi[(i, j)] * bphi[(i, j)];
-                den += phi[(i, j)] * mphi[(i, j)];
+            for i in 0..x.nrows() {
+                num += x[(i, j)] * bx[(i, j)];
+                den += x[(i, j)] * mx[(i, j)];
             }
-            num / den
-        })
-        .collect()
+            out.push(num / den);
+        }
+    });
+    out
+}
+
+/// Calls `f(x, Bx, Mx, first column)` for blocks of 16 columns of `phi` (small temporaries).
+fn for_column_blocks(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    phi: MatRef<'_, f64>,
+    par: Par,
+    mut f: impl FnMut(MatRef<'_, f64>, MatRef<'_, f64>, MatRef<'_, f64>, usize),
+) {
+    let (n, k) = (phi.nrows(), phi.ncols());
+    let width = 16.min(k.max(1));
+    let mut bx = Mat::<f64>::zeros(n, width);
+    let mut mx = Mat::<f64>::zeros(n, width);
+    let mut c0 = 0;
+    while c0 < k {
+        let w = width.min(k - c0);
+        let x = phi.subcols(c0, w);
+        b.apply(x, bx.as_mut().subcols_mut(0, w), par);
+        mass.apply(x, mx.as_mut().subcols_mut(0, w), par);
+        f(x, bx.as_ref().subcols(0, w), mx.as_ref().subcols(0, w), c0);
+        c0 += w;
+    }
 }
 
 /// Residuals `‖B φ_i − λ_i M φ_i‖₂`.
@@ -278,19 +300,17 @@ fn residuals(
     vectors: MatRef<'_, f64>,
     par: Par,
 ) -> Vec<f64> {
-    let (n, k) = (vectors.nrows(), vectors.ncols());
-    let mut bx = Mat::<f64>::zeros(n, k);
-    let mut mx = Mat::<f64>::zeros(n, k);
-    b.apply(vectors, bx.as_mut(), par);
-    mass.apply(vectors, mx.as_mut(), par);
-    (0..k)
-        .map(|j| {
-            (0..n)
-                .map(|i| (bx[(i, j)] - values[j] * mx[(i, j)]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .collect()
+    let mut out = Vec::with_capacity(vectors.ncols());
+    for_column_blocks(b, mass, vectors, par, |x, bx, mx, c0| {
+        for j in 0..x.ncols() {
+            let lam = values[c0 + j];
+            let r2: f64 = (0..x.nrows())
+                .map(|i| (bx[(i, j)] - lam * mx[(i, j)]).powi(2))
+                .sum();
+            out.push(r2.sqrt());
+        }
+    });
+    out
 }
 
 fn sorted(values: Vec<f64>, vectors: Mat<f64>) -> (Vec<f64>, Mat<f64>) {
@@ -419,8 +439,8 @@ impl EigenSolver {
         }
         let result = match cfg.target {
             Target::Smallest => {
-                let sigma = -1e-8 * trace_ratio(b, &mass);
-                let slices = cfg.slices.unwrap_or(k / 50).clamp(1, 8);
+                let sigma = -1e-4 * trace_ratio(b, &mass);
+                let slices = cfg.slices.unwrap_or(1).clamp(1, 16);
                 if slices > 1 {
                     match self.sliced(b, &mass, sigma, slices, p, par) {
                         Ok(r) => Ok(r),
@@ -470,12 +490,10 @@ impl EigenSolver {
                 });
             }
         };
-        let values = rayleigh_quotients(b, &mass, run.vectors.as_ref(), par);
-        let (values, vectors) = sorted(values, run.vectors);
-        let res = residuals(b, &mass, &values, vectors.as_ref(), par);
+        let res = residuals(b, &mass, &run.values, run.vectors.as_ref(), par);
         Ok(EigenPairs {
-            values,
-            vectors,
+            values: run.values,
+            vectors: run.vectors,
             residuals: res,
             restarts: run.restarts,
             operator_applications: run.applications,
@@ -555,8 +573,14 @@ impl EigenSolver {
             factor.solve_in_place(y.as_mut(), par);
         };
         let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
-        let values: Vec<f64> = ritz.mu.iter().map(|&mu| sigma + 1.0 / mu).collect();
-        let (values, vectors) = sorted(values, ritz.vectors);
+        let count = ritz.mu.len();
+        let basis = MatRef::from_column_major_slice(&ritz.vectors, n, count);
+        let values = rayleigh_quotients(b, mass, basis, par);
+        let mut order: Vec<usize> = (0..count).collect();
+        order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+        let vectors = Mat::<f64>::from_fn(n, count, |i, j| ritz.vectors[order[j] * n + i]);
+        let values: Vec<f64> = order.iter().map(|&i| values[i]).collect();
+        drop(ritz.vectors);
         if ritz.converged < q || values.iter().any(|v| !v.is_finite()) {
             return Err(Box::new(Partial {
                 values,

@@ -36,6 +36,7 @@ mod mesh;
 pub mod primitives;
 mod raw;
 pub mod repair;
+mod subdivision;
 
 pub use curvature::{CurvatureFrames, CurvatureOptions, VertexCurvatures};
 pub use error::{Location, MeshError, MeshErrorKind, Result};

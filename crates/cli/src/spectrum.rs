@@ -1,0 +1,144 @@
+//! `asmw spectrum`: the ALBO eigenpairs of a mesh.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use asmw_eigs::{EigenSolver, EigsConfig, EigsError, Mass, Target, Threads};
+use asmw_mesh::io::read_mesh;
+use asmw_mesh::{CurvatureFrames, CurvatureOptions, RepairOptions, VertexAreas};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+
+use crate::{npy, Failure};
+
+#[derive(clap::Args)]
+pub struct SpectrumArgs {
+    /// Mesh file (.off, .obj, .ply).
+    mesh: PathBuf,
+    /// Number of eigenpairs (the smallest).
+    #[arg(long, default_value_t = 200)]
+    k: usize,
+    /// Anisotropy α ≥ 0 (0: the cotangent Laplacian).
+    #[arg(long, default_value_t = 0.0)]
+    alpha: f64,
+    /// Angle θ in radians.
+    #[arg(long, default_value_t = 0.0)]
+    theta: f64,
+    /// Write the eigenvalues here (one per line, ascending) instead of to stdout.
+    #[arg(long)]
+    values: Option<PathBuf>,
+    /// Write the eigenvectors here as an N×K float64 .npy (A-orthonormal; rows in the file's
+    /// vertex numbering, NaN for vertices removed by repair).
+    #[arg(long)]
+    vectors: Option<PathBuf>,
+    /// Convergence tolerance of the eigensolver.
+    #[arg(long, default_value_t = 1e-10)]
+    tol: f64,
+    /// Threads (1: sequential).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Barycentric instead of mixed Voronoi vertex areas.
+    #[arg(long)]
+    barycentric: bool,
+}
+
+pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let loaded = read_mesh(&args.mesh, &RepairOptions::default()).map_err(Failure::input)?;
+    let mesh = &loaded.mesh;
+    let t_load = t0.elapsed();
+    let albo = Albo::new(args.alpha, args.theta).map_err(Failure::input)?;
+    if args.k == 0 || args.k > mesh.vertex_count() {
+        return Err(Failure::input(format!(
+            "{}: --k {} must be between 1 and the vertex count {}",
+            args.mesh.display(),
+            args.k,
+            mesh.vertex_count()
+        )));
+    }
+    let t1 = Instant::now();
+    let frames = CurvatureFrames::compute(mesh, &CurvatureOptions::default());
+    let t_frames = t1.elapsed();
+    let t2 = Instant::now();
+    let rule = if args.barycentric {
+        VertexAreas::Barycentric
+    } else {
+        VertexAreas::MixedVoronoi
+    };
+    let mass = MassMatrix::new(mesh, rule);
+    let b = AlboAssembler::new(mesh, &frames)
+        .map_err(Failure::input)?
+        .stiffness(&albo);
+    let t_operator = t2.elapsed();
+    let t3 = Instant::now();
+    let cfg = EigsConfig {
+        k: args.k,
+        target: Target::Smallest,
+        tol: args.tol,
+        threads: if args.threads <= 1 {
+            Threads::Sequential
+        } else {
+            Threads::Rayon(args.threads)
+        },
+        ..Default::default()
+    };
+    let pairs = match EigenSolver::new(cfg).solve(b.as_faer(), Mass::Diagonal(mass.diagonal())) {
+        Ok(p) => p,
+        Err(e @ EigsError::NotConverged { .. }) => return Err(Failure::numerical(e)),
+        Err(e) => return Err(Failure::numerical(e)),
+    };
+    let t_eigs = t3.elapsed();
+    let t4 = Instant::now();
+    let mut text = String::with_capacity(24 * pairs.len());
+    for v in &pairs.values {
+        text.push_str(&format!("{v:.17e}\n"));
+    }
+    match &args.values {
+        Some(p) => std::fs::write(p, text)
+            .map_err(|e| Failure::input(format!("{}: cannot write: {e}", p.display())))?,
+        None => {
+            let mut out = std::io::stdout().lock();
+            let _ = out.write_all(text.as_bytes());
+        }
+    }
+    if let Some(p) = &args.vectors {
+        let file_rows = loaded.report.file_to_mesh();
+        npy::write_f64(p, file_rows.len(), pairs.len(), |r, c| match file_rows[r] {
+            Some(v) => pairs.vectors[(v as usize, c)],
+            None => f64::NAN,
+        })
+        .map_err(|e| Failure::input(format!("{}: cannot write: {e}", p.display())))?;
+    }
+    let t_write = t4.elapsed();
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    eprintln!(
+        "{}: {} vertices, k = {}, alpha = {}, theta = {}",
+        args.mesh.display(),
+        mesh.vertex_count(),
+        args.k,
+        albo.alpha(),
+        albo.theta()
+    );
+    eprintln!(
+        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves, {} restarts), write {:.1} ms, total {:.1} ms",
+        ms(t_load),
+        ms(t_frames),
+        ms(t_operator),
+        ms(t_eigs),
+        pairs.operator_applications,
+        pairs.restarts,
+        ms(t_write),
+        ms(t0.elapsed())
+    );
+    eprintln!(
+        "largest relative residual |B phi - lambda A phi| / (|B|_1 |phi|): {:.2e}",
+        pairs.max_relative_residual()
+    );
+    if loaded.report.file_vertex_count != mesh.vertex_count() {
+        eprintln!(
+            "note: {} vertices removed by repair have NaN rows",
+            loaded.report.file_vertex_count - mesh.vertex_count()
+        );
+    }
+    Ok(())
+}

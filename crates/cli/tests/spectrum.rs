@@ -1,0 +1,148 @@
+//! `asmw spectrum` end to end: values, .npy vectors in the file's numbering, timings, errors.
+
+use assert_cmd::Command;
+
+fn asmw() -> Command {
+    Command::cargo_bin("asmw").unwrap()
+}
+
+/// An icosphere OFF file with one extra unreferenced vertex appended (file vertex `n`).
+fn sphere_file(dir: &std::path::Path) -> (std::path::PathBuf, usize) {
+    let mesh = asmw_mesh::primitives::icosphere(3, 1.0).unwrap();
+    let n = mesh.vertex_count();
+    let mut text = format!("OFF\n{} {} 0\n", n + 1, mesh.face_count());
+    for p in mesh.positions() {
+        text.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
+    }
+    text.push_str("5 5 5\n");
+    for t in mesh.triangles() {
+        text.push_str(&format!("3 {} {} {}\n", t[0], t[1], t[2]));
+    }
+    let path = dir.join("sphere.off");
+    std::fs::write(&path, text).unwrap();
+    (path, n)
+}
+
+/// Reads a little-endian float64 C-order .npy: (rows, cols, data).
+fn read_npy(path: &std::path::Path) -> (usize, usize, Vec<f64>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
+    assert!(header.contains("'descr': '<f8'") && header.contains("'fortran_order': False"));
+    assert_eq!((10 + hlen) % 64, 0);
+    let shape = &header[header.find("'shape': (").unwrap() + 10..];
+    let shape: Vec<usize> = shape[..shape.find(')').unwrap()]
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let data: Vec<f64> = bytes[10 + hlen..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(data.len(), shape[0] * shape[1]);
+    (shape[0], shape[1], data)
+}
+
+#[test]
+fn values_vectors_and_timings() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, n) = sphere_file(dir.path());
+    let values = dir.path().join("v.txt");
+    let vectors = dir.path().join("v.npy");
+    let out = asmw()
+        .arg("spectrum")
+        .arg(&mesh)
+        .args(["--k", "16", "--values"])
+        .arg(&values)
+        .arg("--vectors")
+        .arg(&vectors)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("eigensolver") && err.contains("largest relative residual"),
+        "{err}"
+    );
+    let v: Vec<f64> = std::fs::read_to_string(&values)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(v.len(), 16);
+    assert!(v.windows(2).all(|w| w[0] <= w[1]));
+    assert!(v[0].abs() < 1e-8);
+    // l = 1, 2, 3 of the unit sphere: 2, 6, 12 (to discretisation error).
+    assert!(v[1..4].iter().all(|x| (x - 2.0).abs() < 0.05), "{v:?}");
+    let (rows, cols, data) = read_npy(&vectors);
+    assert_eq!((rows, cols), (n + 1, 16));
+    // The unreferenced file vertex n has a NaN row; the others are finite.
+    assert!((0..16).all(|c| data[n * 16 + c].is_nan()));
+    assert!(data[..n * 16].iter().all(|x| x.is_finite()));
+    // First eigenvector: constant 1/sqrt(area).
+    let c0 = data[0];
+    assert!((0..n).all(|r| (data[r * 16] - c0).abs() < 1e-8));
+    assert!((c0.abs() - 1.0 / (4.0 * std::f64::consts::PI).sqrt()).abs() < 0.01);
+}
+
+#[test]
+fn values_to_stdout_and_anisotropy() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, _) = sphere_file(dir.path());
+    let iso = asmw()
+        .arg("spectrum")
+        .arg(&mesh)
+        .args(["--k", "8"])
+        .output()
+        .unwrap();
+    let aniso = asmw()
+        .arg("spectrum")
+        .arg(&mesh)
+        .args(["--k", "8", "--alpha", "10", "--theta", "0.5"])
+        .output()
+        .unwrap();
+    assert!(iso.status.success() && aniso.status.success());
+    let parse = |o: &[u8]| -> Vec<f64> {
+        String::from_utf8_lossy(o)
+            .lines()
+            .map(|l| l.parse().unwrap())
+            .collect()
+    };
+    let (a, b) = (parse(&iso.stdout), parse(&aniso.stdout));
+    assert_eq!(a.len(), 8);
+    assert!(a
+        .iter()
+        .zip(&b)
+        .skip(1)
+        .any(|(x, y)| (x - y).abs() > 1e-3 * x));
+}
+
+#[test]
+fn bad_requests_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, n) = sphere_file(dir.path());
+    for args in [
+        vec!["--k", "0"],
+        vec!["--k", &format!("{}", n + 5)],
+        vec!["--alpha", "-1"],
+    ] {
+        let out = asmw()
+            .arg("spectrum")
+            .arg(&mesh)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(String::from_utf8(out.stderr).unwrap().lines().count(), 1);
+    }
+    let out = asmw()
+        .args(["spectrum", "/nonexistent.off"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

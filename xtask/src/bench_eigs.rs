@@ -1,0 +1,353 @@
+//! `cargo xtask bench-eigs`: asmw-eigs against scipy's `eigsh` (ARPACK + SuperLU), same
+//! matrices, same machine, same run; one thread and two.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+use asmw_eigs::{EigenPairs, EigenSolver, EigsConfig, Mass, Target, Threads};
+use asmw_mesh::{
+    io, primitives, CurvatureFrames, CurvatureOptions, RepairOptions, TriMesh, VertexAreas,
+};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix, Stiffness};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+
+struct Problem {
+    label: String,
+    b: Stiffness,
+    mass: MassMatrix,
+}
+
+fn base_mesh() -> (TriMesh, String) {
+    let faust = crate::default_datasets().join("FAUST_r/tr_reg_000.off");
+    if let Ok(m) = io::read_mesh(&faust, &RepairOptions::default()) {
+        return (m.mesh, "FAUST_r tr_reg_000".into());
+    }
+    (
+        primitives::torus(2.0, 0.6, 100, 50).expect("torus"),
+        "torus 100x50".into(),
+    )
+}
+
+fn problem(mesh: &TriMesh, label: String) -> Problem {
+    let frames = CurvatureFrames::compute(mesh, &CurvatureOptions::default());
+    let b = AlboAssembler::new(mesh, &frames)
+        .expect("assembler")
+        .stiffness(&Albo::isotropic());
+    Problem {
+        label,
+        b,
+        mass: MassMatrix::new(mesh, VertexAreas::MixedVoronoi),
+    }
+}
+
+fn write_le<T: Copy>(path: &Path, data: &[T], bytes: impl Fn(T) -> [u8; 8]) -> std::io::Result<()> {
+    let mut out = Vec::with_capacity(8 * data.len());
+    for &x in data {
+        out.extend_from_slice(&bytes(x));
+    }
+    std::fs::write(path, out)
+}
+
+fn export(p: &Problem, dir: &Path) -> std::io::Result<()> {
+    let m = p.b.as_faer();
+    let s = m.symbolic();
+    write_le(&dir.join("indptr.bin"), s.col_ptr(), |x: usize| {
+        (x as u64).to_le_bytes()
+    })?;
+    write_le(&dir.join("indices.bin"), s.row_idx(), |x: usize| {
+        (x as u64).to_le_bytes()
+    })?;
+    write_le(&dir.join("data.bin"), m.val(), f64::to_le_bytes)?;
+    write_le(&dir.join("mass.bin"), p.mass.diagonal(), f64::to_le_bytes)?;
+    std::fs::write(dir.join("meta.json"), format!("{{\"n\": {}}}", p.b.dim()))
+}
+
+fn read_le(path: &Path) -> std::io::Result<Vec<[u8; 8]>> {
+    let bytes = std::fs::read(path)?;
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|c| c.try_into().unwrap_or([0; 8]))
+        .collect())
+}
+
+fn orthogonality(pairs: &EigenPairs, mass: &[f64]) -> f64 {
+    let k = pairs.len();
+    let v = &pairs.vectors;
+    let mut worst: f64 = 0.0;
+    for i in 0..k {
+        for j in 0..=i {
+            let g: f64 = (0..v.nrows())
+                .map(|r| v[(r, i)] * mass[r] * v[(r, j)])
+                .sum();
+            worst = worst.max((g - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    worst
+}
+
+fn ours(p: &Problem, k: usize, threads: Threads) -> Result<(f64, EigenPairs), String> {
+    let cfg = EigsConfig {
+        k,
+        target: Target::Smallest,
+        threads,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let pairs = EigenSolver::new(cfg)
+        .solve(p.b.as_faer(), Mass::Diagonal(p.mass.diagonal()))
+        .map_err(|e| e.to_string())?;
+    Ok((t.elapsed().as_secs_f64(), pairs))
+}
+
+struct Peer {
+    seconds: f64,
+    residual: f64,
+    orthogonality: f64,
+}
+
+fn scipy(dir: &Path, k: usize, threads: usize) -> Result<Peer, String> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/eigsh_bench.py");
+    let t = threads.to_string();
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg(dir)
+        .arg(k.to_string())
+        .env("OPENBLAS_NUM_THREADS", &t)
+        .env("OMP_NUM_THREADS", &t)
+        .env("MKL_NUM_THREADS", &t)
+        // Older OpenBLAS workarounds slow a current numpy; unset both for a fair timing.
+        .env_remove("OPENBLAS_CORETYPE")
+        .env_remove("OPENBLAS_L2_SIZE")
+        .output()
+        .map_err(|e| format!("cannot run python3: {e}"))?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .last()
+            .unwrap_or("failed")
+            .to_string());
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
+    let get = |key: &str| {
+        v[key]
+            .as_f64()
+            .ok_or_else(|| format!("no {key} in scipy output"))
+    };
+    Ok(Peer {
+        seconds: get("seconds")?,
+        residual: get("max_relative_residual")?,
+        orthogonality: get("orthogonality")?,
+    })
+}
+
+fn scipy_available() -> Result<(), String> {
+    let ok = Command::new("python3")
+        .args(["-c", "import scipy, numpy"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if ok {
+        Ok(())
+    } else {
+        Err("python3 with scipy not found (pip install scipy): peer skipped".into())
+    }
+}
+
+/// Peak resident memory of a child that solves the exported problem, in bytes.
+fn child_peak_memory(dir: &Path, k: usize) -> Option<u64> {
+    let exe = std::env::current_exe().ok()?;
+    let status = Command::new(exe)
+        .arg("bench-eigs-child")
+        .arg(dir)
+        .arg(k.to_string())
+        .status()
+        .ok()?;
+    if !status.success() {
+        return None;
+    }
+    // SAFETY: getrusage writes into the struct we pass; RUSAGE_CHILDREN is valid.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    (rc == 0).then_some(usage.ru_maxrss as u64 * 1024)
+}
+
+/// The child: loads the exported matrices and solves (for the memory measurement).
+pub fn child(args: &[String]) -> ExitCode {
+    let (Some(dir), Some(k)) = (args.first(), args.get(1).and_then(|k| k.parse().ok())) else {
+        return ExitCode::from(2);
+    };
+    let dir = PathBuf::from(dir);
+    let load = || -> std::io::Result<(SparseColMat<usize, f64>, Vec<f64>)> {
+        let cp: Vec<usize> = read_le(&dir.join("indptr.bin"))?
+            .into_iter()
+            .map(|b| u64::from_le_bytes(b) as usize)
+            .collect();
+        let ri: Vec<usize> = read_le(&dir.join("indices.bin"))?
+            .into_iter()
+            .map(|b| u64::from_le_bytes(b) as usize)
+            .collect();
+        let val: Vec<f64> = read_le(&dir.join("data.bin"))?
+            .into_iter()
+            .map(f64::from_le_bytes)
+            .collect();
+        let mass: Vec<f64> = read_le(&dir.join("mass.bin"))?
+            .into_iter()
+            .map(f64::from_le_bytes)
+            .collect();
+        let n = mass.len();
+        let sym = SymbolicSparseColMat::new_checked(n, n, cp, None, ri);
+        Ok((SparseColMat::new(sym, val), mass))
+    };
+    let Ok((b, mass)) = load() else {
+        return ExitCode::from(2);
+    };
+    let cfg = EigsConfig {
+        k,
+        ..Default::default()
+    };
+    match EigenSolver::new(cfg).solve(b.as_ref(), Mass::Diagonal(&mass)) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(3),
+    }
+}
+
+pub fn run(args: &[String]) -> ExitCode {
+    let mut k = 200;
+    let mut sizes = vec!["5k".to_string(), "20k".into(), "80k".into()];
+    let mut peer = true;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--k" => k = it.next().and_then(|v| v.parse().ok()).unwrap_or(k),
+            "--sizes" => {
+                sizes = it
+                    .next()
+                    .map(|v| v.split(',').map(String::from).collect())
+                    .unwrap_or(sizes)
+            }
+            "--no-peer" => peer = false,
+            other => {
+                eprintln!("bench-eigs: unknown argument {other}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let peer_status = if peer {
+        scipy_available()
+    } else {
+        Err("peer disabled (--no-peer)".into())
+    };
+    if let Err(why) = &peer_status {
+        eprintln!("note: {why}");
+    }
+    let (base, name) = base_mesh();
+    let mut meshes = vec![(base, name)];
+    let levels = sizes
+        .iter()
+        .filter_map(|s| match s.as_str() {
+            "5k" => Some(0),
+            "20k" => Some(1),
+            "80k" => Some(2),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0);
+    for l in 1..=levels {
+        let prev = &meshes[l - 1];
+        let sub = prev.0.subdivide_midpoint().expect("subdivision");
+        let label = format!("{} subdivided x{l}", meshes[0].1);
+        meshes.push((sub, label));
+    }
+    println!(
+        "asmw-eigs vs scipy eigsh, K = {k}, cotangent Laplacian + Voronoi mass; times in seconds"
+    );
+    println!(
+        "{:<8} {:>10} {:>10} {:>7} {:>10} {:>10} {:>7} {:>10} {:>10} {:>10} {:>11}",
+        "N",
+        "ours 1T",
+        "scipy 1T",
+        "ratio",
+        "ours 2T",
+        "scipy 2T",
+        "ratio",
+        "res ours",
+        "res scipy",
+        "orth ours",
+        "peak MB"
+    );
+    for s in &sizes {
+        let level = match s.as_str() {
+            "5k" => 0,
+            "20k" => 1,
+            "80k" => 2,
+            _ => continue,
+        };
+        let (mesh, label) = &meshes[level];
+        let p = problem(mesh, label.clone());
+        let dir =
+            std::env::temp_dir().join(format!("asmw-bench-eigs-{}-{}", std::process::id(), level));
+        if std::fs::create_dir_all(&dir)
+            .and_then(|_| export(&p, &dir))
+            .is_err()
+        {
+            eprintln!("cannot write {}", dir.display());
+            return ExitCode::FAILURE;
+        }
+        let one = ours(&p, k, Threads::Sequential);
+        let two = ours(&p, k, Threads::Rayon(2));
+        let (Ok((t1, pairs)), Ok((t2, _))) = (&one, &two) else {
+            eprintln!(
+                "{}: our solver failed: {:?} {:?}",
+                p.label,
+                one.as_ref().err(),
+                two.as_ref().err()
+            );
+            return ExitCode::FAILURE;
+        };
+        let (s1, s2) = if peer_status.is_ok() {
+            (scipy(&dir, k, 1), scipy(&dir, k, 2))
+        } else {
+            (Err("skipped".into()), Err("skipped".into()))
+        };
+        let peak = child_peak_memory(&dir, k);
+        let fmt_t = |r: &Result<Peer, String>| {
+            r.as_ref()
+                .map(|x| format!("{:.3}", x.seconds))
+                .unwrap_or_else(|_| "-".into())
+        };
+        let ratio = |ours: f64, r: &Result<Peer, String>| {
+            r.as_ref()
+                .map(|x| format!("{:.2}x", x.seconds / ours))
+                .unwrap_or_else(|_| "-".into())
+        };
+        println!(
+            "{:<8} {:>10.3} {:>10} {:>7} {:>10.3} {:>10} {:>7} {:>10.1e} {:>10} {:>10.1e} {:>11}",
+            p.b.dim(),
+            t1,
+            fmt_t(&s1),
+            ratio(*t1, &s1),
+            t2,
+            fmt_t(&s2),
+            ratio(*t2, &s2),
+            pairs.max_relative_residual(),
+            s1.as_ref()
+                .map(|x| format!("{:.1e}", x.residual))
+                .unwrap_or_else(|_| "-".into()),
+            orthogonality(pairs, p.mass.diagonal()),
+            peak.map(|b| format!("{:.0}", b as f64 / 1e6))
+                .unwrap_or_else(|| "-".into())
+        );
+        let budget = 1.5 * (p.b.dim() * 2 * k * 8) as f64;
+        println!("         ({}; {} solves, {} restarts; memory budget 1.5·N·2K·8 = {:.0} MB + factor; scipy orth {})",
+            p.label, pairs.operator_applications, pairs.restarts, budget / 1e6,
+            s1.as_ref().map(|x| format!("{:.1e}", x.orthogonality)).unwrap_or_else(|_| "-".into()));
+        if let Err(e) = &s1 {
+            if peer_status.is_ok() {
+                eprintln!("scipy failed: {e}");
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    ExitCode::SUCCESS
+}
