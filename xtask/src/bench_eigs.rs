@@ -154,22 +154,33 @@ fn scipy_available() -> Result<(), String> {
     }
 }
 
-/// Peak resident memory of a child that solves the exported problem, in bytes.
-fn child_peak_memory(dir: &Path, k: usize) -> Option<u64> {
+/// Peak resident memory (VmHWM) of a child that loads the exported problem and solves it.
+/// (peak bytes, peak before solving, factor bytes) of the child.
+fn child_peak_memory(dir: &Path, k: usize) -> Option<(u64, u64, u64)> {
     let exe = std::env::current_exe().ok()?;
-    let status = Command::new(exe)
+    let out = Command::new(exe)
         .arg("bench-eigs-child")
         .arg(dir)
         .arg(k.to_string())
-        .status()
+        .output()
         .ok()?;
-    if !status.success() {
+    if !out.status.success() {
         return None;
     }
-    // SAFETY: getrusage writes into the struct we pass; RUSAGE_CHILDREN is valid.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
-    (rc == 0).then_some(usage.ru_maxrss as u64 * 1024)
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: Vec<u64> = text
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    (v.len() == 3).then(|| (v[0], v[1], v[2]))
+}
+
+/// This process's peak resident set size in bytes (Linux `VmHWM`).
+fn own_peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// The child: loads the exported matrices and solves (for the memory measurement).
@@ -206,8 +217,14 @@ pub fn child(args: &[String]) -> ExitCode {
         k,
         ..Default::default()
     };
-    match EigenSolver::new(cfg).solve(b.as_ref(), Mass::Diagonal(&mass)) {
-        Ok(_) => ExitCode::SUCCESS,
+    let before = own_peak_memory().unwrap_or(0);
+    let mut solver = EigenSolver::new(cfg);
+    match solver.solve(b.as_ref(), Mass::Diagonal(&mass)) {
+        Ok(_) => {
+            let factor = solver.symbolic().map_or(0, |s| s.factor_len() * 8);
+            println!("{} {} {}", own_peak_memory().unwrap_or(0), before, factor);
+            ExitCode::SUCCESS
+        }
         Err(_) => ExitCode::from(3),
     }
 }
@@ -335,19 +352,29 @@ pub fn run(args: &[String]) -> ExitCode {
                 .map(|x| format!("{:.1e}", x.residual))
                 .unwrap_or_else(|_| "-".into()),
             orthogonality(pairs, p.mass.diagonal()),
-            peak.map(|b| format!("{:.0}", b as f64 / 1e6))
+            peak.map(|(b, _, _)| format!("{:.0}", b as f64 / 1e6))
                 .unwrap_or_else(|| "-".into())
         );
         let budget = 1.5 * (p.b.dim() * 2 * k * 8) as f64;
-        println!("         ({}; {} solves, {} restarts; memory budget 1.5·N·2K·8 = {:.0} MB + factor; scipy orth {})",
-            p.label, pairs.operator_applications, pairs.restarts, budget / 1e6,
+        let (solve_mb, factor_mb) = peak
+            .map(|(b, before, f)| {
+                (
+                    format!("{:.0}", (b - before.min(b)) as f64 / 1e6),
+                    format!("{:.1}", f as f64 / 1e6),
+                )
+            })
+            .unwrap_or_else(|| ("-".into(), "-".into()));
+        println!("         ({}; {} solves, {} restarts; solver peak above the loaded input {} MB, budget 1.5·N·2K·8 = {:.0} MB + factor {} MB; scipy orth {})",
+            p.label, pairs.operator_applications, pairs.restarts, solve_mb, budget / 1e6, factor_mb,
             s1.as_ref().map(|x| format!("{:.1e}", x.orthogonality)).unwrap_or_else(|_| "-".into()));
         if let Err(e) = &s1 {
             if peer_status.is_ok() {
                 eprintln!("scipy failed: {e}");
             }
         }
-        let _ = std::fs::remove_dir_all(&dir);
+        if std::env::var_os("ASMW_KEEP_BENCH").is_none() {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
     }
     ExitCode::SUCCESS
 }

@@ -316,6 +316,9 @@ pub(crate) fn thick_restart_lanczos(
     let cap = m + 2 * p;
     debug_assert!(cap <= n);
     let par = opts.par;
+    // Skinny block operations (n × p against n × e) are memory-bound: threads only contend
+    // (measured: no gain at 80K vertices). Threads go to the Rayleigh–Ritz and the restarts.
+    let skinny = Par::Seq;
     let mut rng = Normal::new(opts.seed);
     let mut v = vec![0.0; n * cap];
     let mut h = Mat::<f64>::zeros(cap, cap);
@@ -334,11 +337,11 @@ pub(crate) fn thick_restart_lanczos(
         while e < m {
             apply(view(&v, n, e, e + p), w.as_mut());
             applications += p;
-            let coef = lanczos_orthogonalise(&v, n, e, p, &mut w, mass, par);
+            let coef = lanczos_orthogonalise(&v, n, e, p, &mut w, mass, skinny);
             h.as_mut()
                 .submatrix_mut(0, e, e + p, p)
                 .copy_from(coef.as_ref());
-            let r = block_qr(view(&v, n, 0, e + p), &mut w, mass, &mut rng, par);
+            let r = block_qr(view(&v, n, 0, e + p), &mut w, mass, &mut rng, skinny);
             view_mut(&mut v, n, e + p, e + 2 * p).copy_from(w.as_ref());
             h.as_mut()
                 .submatrix_mut(e + p, e, p, p)

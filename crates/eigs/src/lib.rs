@@ -6,6 +6,7 @@
 //!   residuals, iteration counts; a deterministic seeded start.
 //! - [`SymbolicShiftInvert`]: the symbolic factorisation, reusable across every matrix of one
 //!   pattern (all θ of a mesh); [`EigenSolver`] reuses it automatically.
+//! - [`solve_operator`]: the largest-magnitude pairs of any symmetric [`LinearOperator`].
 //! - [`Threads`]: parallelism per solve (`Sequential` when running one solve per thread).
 
 // Index loops over matrix rows and columns read as the formulas do.
@@ -23,4 +24,4 @@ pub use dense::dense_generalized;
 pub use error::EigsError;
 pub use factor::{shifted, ShiftInvert, SymbolicShiftInvert};
 pub use operator::{LinearOperator, Mass};
-pub use solver::{solve, EigenPairs, EigenSolver, EigsConfig, Target, Threads};
+pub use solver::{solve, solve_operator, EigenPairs, EigenSolver, EigsConfig, Target, Threads};

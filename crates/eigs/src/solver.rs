@@ -379,6 +379,86 @@ pub fn solve(
     EigenSolver::new(cfg.clone()).solve(b, mass)
 }
 
+/// The k eigenpairs of largest magnitude of a symmetric linear operator (standard problem,
+/// `M = I`), by the same block thick-restart Lanczos: for matrix-free operators or a
+/// user-supplied inverse. Values ascending; `residuals` are `‖A φ − μ φ‖`.
+///
+/// ```
+/// use asmw_eigs::{solve_operator, EigsConfig, LinearOperator};
+/// use faer::{MatMut, MatRef, Par};
+/// struct Diagonal(Vec<f64>);
+/// impl LinearOperator for Diagonal {
+///     fn dim(&self) -> usize { self.0.len() }
+///     fn apply(&self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>, _par: Par) {
+///         for j in 0..x.ncols() { for i in 0..x.nrows() { y[(i, j)] = self.0[i] * x[(i, j)]; } }
+///     }
+/// }
+/// let op = Diagonal((1..=300).map(|i| i as f64).collect());
+/// let pairs = solve_operator(&op, &EigsConfig { k: 3, ..Default::default() }).unwrap();
+/// assert!((pairs.values[2] - 300.0).abs() < 1e-9 && (pairs.values[0] - 298.0).abs() < 1e-9);
+/// ```
+pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<EigenPairs, EigsError> {
+    let n = op.dim();
+    let k = cfg.k;
+    if k == 0 || k > n {
+        return Err(EigsError::TooMany {
+            requested: k,
+            dim: n,
+        });
+    }
+    let p = cfg.block_size.max(1).min(k);
+    let m = cfg.basis_size.unwrap_or((2 * k).max(k + 4 * p));
+    if m + 2 * p > n {
+        return Err(EigsError::InvalidOption(format!(
+            "the Krylov basis ({m} + 2·{p}) does not fit in dimension {n}: lower k or basis_size"
+        )));
+    }
+    let par = cfg.threads.par();
+    let opts = LanczosOptions {
+        block: p,
+        basis: m,
+        tol: cfg.tol,
+        max_restarts: cfg.max_restarts,
+        seed: cfg.seed,
+        par,
+    };
+    let mut apply = |x: MatRef<'_, f64>, y: MatMut<'_, f64>| op.apply(x, y, par);
+    let ritz = thick_restart_lanczos(n, k, &mut apply, &Mass::Identity, &opts);
+    let count = ritz.mu.len();
+    let mut order: Vec<usize> = (0..count).collect();
+    order.sort_by(|&a, &c| ritz.mu[a].total_cmp(&ritz.mu[c]));
+    let vectors = Mat::<f64>::from_fn(n, count, |i, j| ritz.vectors[order[j] * n + i]);
+    let values: Vec<f64> = order.iter().map(|&i| ritz.mu[i]).collect();
+    let mut ax = Mat::<f64>::zeros(n, count);
+    op.apply(vectors.as_ref(), ax.as_mut(), par);
+    let residuals = (0..count)
+        .map(|j| {
+            (0..n)
+                .map(|i| (ax[(i, j)] - values[j] * vectors[(i, j)]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let pairs = EigenPairs {
+        values,
+        vectors,
+        residuals,
+        restarts: ritz.restarts,
+        operator_applications: ritz.applications,
+        sigma: 0.0,
+        b_norm: 1.0,
+    };
+    if ritz.converged < k {
+        return Err(EigsError::NotConverged {
+            requested: k,
+            converged: ritz.converged,
+            restarts: ritz.restarts,
+            partial: Box::new(pairs),
+        });
+    }
+    Ok(pairs)
+}
+
 /// A solver that keeps the symbolic factorisation of the last pattern it saw, so that the
 /// operators of one mesh (every θ) share one ordering and elimination tree.
 #[derive(Debug, Clone)]
@@ -570,7 +650,9 @@ impl EigenSolver {
             }
             mass.apply(x, mx.as_mut(), par);
             y.copy_from(mx.as_ref());
-            factor.solve_in_place(y.as_mut(), par);
+            // The supernodal triangular solves on a few right-hand sides run slower in parallel
+            // (measured 2× slower with two threads at 80K): always sequential.
+            factor.solve_in_place(y.as_mut(), Par::Seq);
         };
         let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
         let count = ritz.mu.len();
