@@ -1,0 +1,102 @@
+//! `DescriptorConfig`: every choice of spec §6, exposed.
+
+use asmw_mesh::{CurvatureOptions, VertexAreas};
+use asmw_wavelet::{DeltaNormalisation, ScaleSet};
+
+use crate::angles::AngleRange;
+use crate::normalise::ColumnNormalisation;
+
+/// Which descriptor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DescriptorKind {
+    /// Anisotropic spectral manifold wavelet descriptor: per α and angle, the scaling and J
+    /// wavelet coefficients of the delta at each vertex (L·(J+1) values per α).
+    Asmwd,
+    /// Heat kernel signature on the isotropic basis, `dimensions` times.
+    Hks,
+    /// Wave kernel signature on the isotropic basis, `dimensions` energies.
+    Wks,
+    /// Isotropic spectral graph wavelet signature: `dimensions − 1` scales + scaling function.
+    Sgws,
+    /// Anisotropic HKS: HKS on each angle's ALBO basis, `dimensions / angles` times each.
+    Ahks,
+}
+
+impl DescriptorKind {
+    /// Upper-case name (`"ASMWD"`, `"HKS"`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            DescriptorKind::Asmwd => "ASMWD",
+            DescriptorKind::Hks => "HKS",
+            DescriptorKind::Wks => "WKS",
+            DescriptorKind::Sgws => "SGWS",
+            DescriptorKind::Ahks => "AHKS",
+        }
+    }
+
+    /// Parses `asmwd|hks|wks|sgws|ahks` (case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "asmwd" => DescriptorKind::Asmwd,
+            "hks" => DescriptorKind::Hks,
+            "wks" => DescriptorKind::Wks,
+            "sgws" => DescriptorKind::Sgws,
+            "ahks" => DescriptorKind::Ahks,
+            _ => return None,
+        })
+    }
+}
+
+/// Options of [`describe`](crate::describe). Defaults are the paper's settings with the spec's
+/// fixes: K = 200, α = 10, L = 8 distinct angles in [0, π), J = 5, e_low = 20, intrinsic delta
+/// normalisation, area-weighted RMS column scaling, 48 dimensions for the baselines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescriptorConfig {
+    /// Which descriptor.
+    pub kind: DescriptorKind,
+    /// Eigenpairs per operator.
+    pub k: usize,
+    /// Anisotropies (ASMWD: one block set per α; AHKS uses the first).
+    pub alphas: Vec<f64>,
+    /// Number of angles L.
+    pub angles: usize,
+    /// Range of the angles.
+    pub angle_range: AngleRange,
+    /// Wavelet scales (ASMWD).
+    pub scales: ScaleSet,
+    /// Delta normalisation (ASMWD, SGWS).
+    pub delta: DeltaNormalisation,
+    /// Column scaling.
+    pub columns: ColumnNormalisation,
+    /// Dimensions of HKS, WKS, SGWS and AHKS.
+    pub dimensions: usize,
+    /// Curvature estimate for the frames.
+    pub curvature: CurvatureOptions,
+    /// Vertex areas (mass).
+    pub vertex_areas: VertexAreas,
+    /// Eigensolver tolerance.
+    pub tol: f64,
+    /// Threads for the distinct operators (0: all available).
+    pub threads: usize,
+}
+
+impl DescriptorConfig {
+    /// The defaults for `kind`.
+    pub fn new(kind: DescriptorKind) -> Self {
+        DescriptorConfig {
+            kind,
+            k: 200,
+            alphas: vec![10.0],
+            angles: 8,
+            angle_range: AngleRange::Half,
+            scales: ScaleSet::default(),
+            delta: DeltaNormalisation::Intrinsic,
+            columns: ColumnNormalisation::AreaRms,
+            dimensions: 48,
+            curvature: CurvatureOptions::default(),
+            vertex_areas: VertexAreas::MixedVoronoi,
+            tol: 1e-10,
+            threads: 0,
+        }
+    }
+}

@@ -1,0 +1,261 @@
+//! `describe`: a mesh in, an N × D descriptor out, with per-stage timings.
+
+use std::time::{Duration, Instant};
+
+use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
+use asmw_mesh::{CurvatureFrames, TriMesh};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet, Spectrum};
+use faer::Mat;
+use rayon::prelude::*;
+
+use crate::angles::AngleSet;
+use crate::config::{DescriptorConfig, DescriptorKind};
+use crate::error::DescriptorError;
+use crate::heat::hks;
+use crate::normalise::normalise_columns;
+
+/// Wall time of each stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Curvature frames.
+    pub frames: Duration,
+    /// Mass and stiffness assembly.
+    pub operators: Duration,
+    /// All eigensolves (in parallel).
+    pub eigensolver: Duration,
+    /// Kernels, signatures and column scaling.
+    pub transform: Duration,
+    /// Everything.
+    pub total: Duration,
+}
+
+/// An N × D descriptor (rows in mesh vertex order) and how it was made.
+#[derive(Debug, Clone)]
+pub struct Descriptor {
+    /// The values.
+    pub values: Mat<f64>,
+    /// A label per column (`"a10_t0.3927_W2"`, `"HKS_t5"`, …).
+    pub columns: Vec<String>,
+    /// Distinct operators solved.
+    pub operators_solved: usize,
+    /// Stage timings.
+    pub timings: Timings,
+}
+
+/// The operators a configuration needs: (α, θ).
+fn operators(cfg: &DescriptorConfig, angles: &AngleSet) -> Vec<(f64, f64)> {
+    match cfg.kind {
+        DescriptorKind::Asmwd => cfg
+            .alphas
+            .iter()
+            .flat_map(|&a| angles.distinct.iter().map(move |&t| (a, t)))
+            .collect(),
+        DescriptorKind::Ahks => angles
+            .distinct
+            .iter()
+            .map(|&t| (cfg.alphas[0], t))
+            .collect(),
+        _ => vec![(0.0, 0.0)],
+    }
+}
+
+fn check(cfg: &DescriptorConfig, n: usize) -> Result<(), DescriptorError> {
+    let bad = |m: String| Err(DescriptorError::Config(m));
+    if cfg.k < 2 || cfg.k > n {
+        return bad(format!(
+            "k = {} must be between 2 and the vertex count {n}",
+            cfg.k
+        ));
+    }
+    if cfg.alphas.is_empty() || cfg.alphas.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
+        return bad(format!("alphas must be finite and >= 0: {:?}", cfg.alphas));
+    }
+    if cfg.angles == 0 {
+        return bad("at least one angle".into());
+    }
+    if cfg.dimensions == 0 || (cfg.kind == DescriptorKind::Sgws && cfg.dimensions < 2) {
+        return bad(format!("dimensions = {}", cfg.dimensions));
+    }
+    if cfg.kind == DescriptorKind::Ahks && cfg.dimensions < cfg.angles {
+        return bad(format!(
+            "AHKS needs dimensions ({}) >= angles ({})",
+            cfg.dimensions, cfg.angles
+        ));
+    }
+    Ok(())
+}
+
+/// Computes the descriptor of `mesh`.
+pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, DescriptorError> {
+    let t0 = Instant::now();
+    let n = mesh.vertex_count();
+    check(cfg, n)?;
+    let angles = AngleSet::new(cfg.angles, cfg.angle_range);
+    let ops = operators(cfg, &angles);
+    let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
+
+    let t = Instant::now();
+    let frames = if anisotropic {
+        CurvatureFrames::compute(mesh, &cfg.curvature)
+    } else {
+        // Isotropic operators ignore the frames; any valid frames do.
+        CurvatureFrames::compute(
+            mesh,
+            &asmw_mesh::CurvatureOptions {
+                smoothing_rings: 0,
+                ..cfg.curvature
+            },
+        )
+    };
+    let t_frames = t.elapsed();
+
+    let t = Instant::now();
+    let mass = MassMatrix::new(mesh, cfg.vertex_areas);
+    let assembler = AlboAssembler::new(mesh, &frames)?;
+    let stiffness: Vec<_> = ops
+        .iter()
+        .map(|&(a, th)| Albo::new(a, th).map(|albo| assembler.stiffness(&albo)))
+        .collect::<Result<_, _>>()?;
+    let t_operators = t.elapsed();
+
+    let t = Instant::now();
+    let symbolic = SymbolicShiftInvert::new(stiffness[0].as_faer().symbolic())?;
+    let eig_cfg = EigsConfig {
+        k: cfg.k,
+        target: Target::Smallest,
+        tol: cfg.tol,
+        threads: Threads::Sequential,
+        ..Default::default()
+    };
+    let solve_one = |b: &asmw_operator::Stiffness| -> Result<Spectrum, DescriptorError> {
+        let pairs = EigenSolver::with_symbolic(eig_cfg.clone(), symbolic.clone())
+            .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
+        Ok(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?)
+    };
+    let threads = if cfg.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        cfg.threads
+    };
+    let spectra: Vec<Spectrum> = if threads <= 1 || stiffness.len() == 1 {
+        stiffness.iter().map(solve_one).collect::<Result<_, _>>()?
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| DescriptorError::Config(format!("thread pool: {e}")))?;
+        pool.install(|| {
+            stiffness
+                .par_iter()
+                .map(solve_one)
+                .collect::<Result<_, _>>()
+        })?
+    };
+    let t_eigs = t.elapsed();
+
+    let t = Instant::now();
+    let (mut values, columns) = assemble(cfg, &angles, &spectra)?;
+    normalise_columns(&mut values, mass.diagonal(), cfg.columns);
+    let t_transform = t.elapsed();
+    Ok(Descriptor {
+        values,
+        columns,
+        operators_solved: spectra.len(),
+        timings: Timings {
+            frames: t_frames,
+            operators: t_operators,
+            eigensolver: t_eigs,
+            transform: t_transform,
+            total: t0.elapsed(),
+        },
+    })
+}
+
+/// The descriptor columns from the spectra, in angle order (blocks repeated where an angle
+/// recurs modulo π).
+fn assemble(
+    cfg: &DescriptorConfig,
+    angles: &AngleSet,
+    spectra: &[Spectrum],
+) -> Result<(Mat<f64>, Vec<String>), DescriptorError> {
+    let n = spectra[0].vertex_count();
+    let mut blocks: Vec<(Mat<f64>, Vec<String>)> = Vec::new();
+    match cfg.kind {
+        DescriptorKind::Asmwd => {
+            let per_alpha = angles.distinct.len();
+            for (ai, &alpha) in cfg.alphas.iter().enumerate() {
+                let distinct: Vec<Mat<f64>> = (0..per_alpha)
+                    .map(|d| {
+                        let t = Asmwt::new(&spectra[ai * per_alpha + d], MexicanHat, &cfg.scales)?;
+                        Ok(t.delta_diagonal(cfg.delta))
+                    })
+                    .collect::<Result<_, DescriptorError>>()?;
+                for (l, &theta) in angles.angles.iter().enumerate() {
+                    let block = distinct[angles.operator_of[l]].clone();
+                    let names = (0..block.ncols())
+                        .map(|c| {
+                            let what = if c == 0 {
+                                "S".to_string()
+                            } else {
+                                format!("W{c}")
+                            };
+                            format!("a{alpha}_t{theta:.4}_{what}")
+                        })
+                        .collect();
+                    blocks.push((block, names));
+                }
+            }
+        }
+        DescriptorKind::Ahks => {
+            let per = cfg.dimensions / cfg.angles;
+            let distinct: Vec<Mat<f64>> = spectra.iter().map(|s| hks(s, per)).collect();
+            for (l, &theta) in angles.angles.iter().enumerate() {
+                let names = (0..per).map(|c| format!("AHKS_t{theta:.4}_{c}")).collect();
+                blocks.push((distinct[angles.operator_of[l]].clone(), names));
+            }
+        }
+        DescriptorKind::Hks => {
+            blocks.push((
+                hks(&spectra[0], cfg.dimensions),
+                (0..cfg.dimensions).map(|c| format!("HKS_{c}")).collect(),
+            ));
+        }
+        DescriptorKind::Wks => {
+            blocks.push((
+                crate::heat::wks(&spectra[0], cfg.dimensions),
+                (0..cfg.dimensions).map(|c| format!("WKS_{c}")).collect(),
+            ));
+        }
+        DescriptorKind::Sgws => {
+            let set = ScaleSet {
+                count: cfg.dimensions - 1,
+                ..cfg.scales
+            };
+            let t = Asmwt::new(&spectra[0], MexicanHat, &set)?;
+            let names = (0..cfg.dimensions)
+                .map(|c| {
+                    if c == 0 {
+                        "SGWS_S".into()
+                    } else {
+                        format!("SGWS_W{c}")
+                    }
+                })
+                .collect();
+            blocks.push((t.delta_diagonal(cfg.delta), names));
+        }
+    }
+    let d: usize = blocks.iter().map(|b| b.0.ncols()).sum();
+    let mut values = Mat::<f64>::zeros(n, d);
+    let mut columns = Vec::with_capacity(d);
+    let mut c0 = 0;
+    for (b, names) in blocks {
+        values
+            .as_mut()
+            .subcols_mut(c0, b.ncols())
+            .copy_from(b.as_ref());
+        c0 += b.ncols();
+        columns.extend(names);
+    }
+    Ok((values, columns))
+}

@@ -1,0 +1,226 @@
+//! Descriptors: invariances, symmetry disambiguation, distinct-operator bookkeeping.
+#![allow(clippy::needless_range_loop)]
+
+use std::collections::HashMap;
+
+use asmw_descriptor::{describe, AngleRange, Descriptor, DescriptorConfig, DescriptorKind};
+use asmw_mesh::{primitives, TriMesh, VertexAreas};
+use nalgebra::{Rotation3, Unit, Vector3};
+
+fn cfg(kind: DescriptorKind) -> DescriptorConfig {
+    DescriptorConfig {
+        k: 60,
+        ..DescriptorConfig::new(kind)
+    }
+}
+
+fn row(d: &Descriptor, i: usize) -> Vec<f64> {
+    (0..d.values.ncols()).map(|c| d.values[(i, c)]).collect()
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// A smooth shape without symmetries.
+fn generic_shape() -> TriMesh {
+    primitives::ellipsoid(1.5, 1.0, 0.8, 4)
+        .unwrap()
+        .map_positions(|p| {
+            [
+                p[0] + 0.3 * p[1] * p[1],
+                p[1] + 0.2 * p[2] * p[0],
+                p[2] + 0.1 * p[0],
+            ]
+        })
+        .unwrap()
+}
+
+#[test]
+fn dimensions_labels_and_column_scaling() {
+    let mesh = generic_shape();
+    let a = primitives::icosphere(1, 1.0).unwrap();
+    let _ = a;
+    for kind in [
+        DescriptorKind::Asmwd,
+        DescriptorKind::Hks,
+        DescriptorKind::Wks,
+        DescriptorKind::Sgws,
+        DescriptorKind::Ahks,
+    ] {
+        let d = describe(&mesh, &cfg(kind)).unwrap();
+        assert_eq!(
+            (d.values.nrows(), d.values.ncols()),
+            (mesh.vertex_count(), 48),
+            "{kind:?}"
+        );
+        assert_eq!(d.columns.len(), 48);
+        assert!(d.values.col_iter().all(|c| c.iter().all(|x| x.is_finite())));
+        // Unit area-weighted RMS per column.
+        let mass = mesh.vertex_areas(VertexAreas::MixedVoronoi);
+        let total: f64 = mass.iter().sum();
+        for c in 0..48 {
+            let rms = ((0..mesh.vertex_count())
+                .map(|i| mass[i] * d.values[(i, c)].powi(2))
+                .sum::<f64>()
+                / total)
+                .sqrt();
+            assert!((rms - 1.0).abs() < 1e-12, "{kind:?} column {c}: {rms}");
+        }
+        let expected_ops = match kind {
+            DescriptorKind::Asmwd | DescriptorKind::Ahks => 8,
+            _ => 1,
+        };
+        assert_eq!(d.operators_solved, expected_ops, "{kind:?}");
+    }
+}
+
+#[test]
+fn full_angle_range_solves_four_operators_and_repeats_blocks() {
+    let mesh = generic_shape();
+    let d = describe(
+        &mesh,
+        &DescriptorConfig {
+            angle_range: AngleRange::Full,
+            ..cfg(DescriptorKind::Asmwd)
+        },
+    )
+    .unwrap();
+    assert_eq!(d.operators_solved, 4);
+    assert_eq!(d.values.ncols(), 48);
+    for l in 0..4 {
+        for c in 0..6 {
+            for i in (0..mesh.vertex_count()).step_by(97) {
+                assert_eq!(d.values[(i, 6 * l + c)], d.values[(i, 6 * (l + 4) + c)]);
+            }
+        }
+    }
+    // The half range's angle π/4 (block 2) is the full range's block 1 (2π/8 = π/4).
+    let half = describe(&mesh, &cfg(DescriptorKind::Asmwd)).unwrap();
+    for i in (0..mesh.vertex_count()).step_by(97) {
+        for c in 0..6 {
+            let (a, b) = (half.values[(i, 12 + c)], d.values[(i, 6 + c)]);
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1e-3),
+                "vertex {i}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn rigid_motion_and_uniform_scaling_leave_descriptors_unchanged() {
+    let mesh = generic_shape();
+    let rot = Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(0.3, -1.0, 0.5)), 1.1);
+    let moved = mesh
+        .map_positions(|p| {
+            let q = 2.5 * (rot * Vector3::from(p)) + Vector3::new(4.0, -1.0, 2.0);
+            [q.x, q.y, q.z]
+        })
+        .unwrap();
+    for kind in [
+        DescriptorKind::Asmwd,
+        DescriptorKind::Hks,
+        DescriptorKind::Wks,
+        DescriptorKind::Sgws,
+        DescriptorKind::Ahks,
+    ] {
+        let a = describe(&mesh, &cfg(kind)).unwrap();
+        let b = describe(&moved, &cfg(kind)).unwrap();
+        let mut worst: f64 = 0.0;
+        for i in 0..mesh.vertex_count() {
+            worst = worst
+                .max(dist(&row(&a, i), &row(&b, i)) / dist(&row(&a, i), &vec![0.0; 48]).max(1e-12));
+        }
+        assert!(worst < 1e-5, "{kind:?}: relative change {worst}");
+    }
+}
+
+/// A mirror-symmetric (x → −x) shape with no other symmetry, and the mirror map of its vertices.
+fn symmetric_shape(bend: f64) -> (TriMesh, Vec<usize>) {
+    let base = primitives::icosphere(4, 1.0).unwrap();
+    let mesh = base
+        .map_positions(|p| {
+            let (x, y, z) = (p[0], p[1], p[2]);
+            [
+                x * (1.0 + 0.3 * y),
+                1.6 * y + 0.3 * z * z,
+                0.9 * z + 0.25 * y * y + 0.2 * x * x + bend * y * y * y,
+            ]
+        })
+        .unwrap();
+    let key = |p: [f64; 3]| p.map(|c| (c + 0.0).to_bits());
+    let index: HashMap<[u64; 3], usize> = base
+        .positions()
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (key(p), i))
+        .collect();
+    let mirror = base
+        .positions()
+        .iter()
+        .map(|&p| index[&key([-p[0], p[1], p[2]])])
+        .collect();
+    (mesh, mirror)
+}
+
+#[test]
+fn anisotropy_tells_left_from_right() {
+    let (a, mirror) = symmetric_shape(0.0);
+    let (posed, _) = symmetric_shape(0.15);
+    let kinds = [DescriptorKind::Hks, DescriptorKind::Asmwd];
+    let da: Vec<Descriptor> = kinds
+        .iter()
+        .map(|&k| describe(&a, &cfg(k)).unwrap())
+        .collect();
+    let db: Vec<Descriptor> = kinds
+        .iter()
+        .map(|&k| describe(&posed, &cfg(k)).unwrap())
+        .collect();
+    let off_plane: Vec<usize> = (0..a.vertex_count())
+        .filter(|&v| a.positions()[v][0].abs() > 0.3)
+        .collect();
+    assert!(off_plane.len() > 500);
+    // On one shape: HKS coincides at mirror vertices, ASMWD differs clearly.
+    let rel = |d: &Descriptor, v: usize, w: usize| {
+        dist(&row(d, v), &row(d, w)) / dist(&row(d, v), &vec![0.0; 48])
+    };
+    let hks_mirror = off_plane
+        .iter()
+        .map(|&v| rel(&da[0], v, mirror[v]))
+        .fold(0.0, f64::max);
+    let asmwd_mirror = off_plane
+        .iter()
+        .map(|&v| rel(&da[1], v, mirror[v]))
+        .sum::<f64>()
+        / off_plane.len() as f64;
+    assert!(
+        hks_mirror < 1e-6,
+        "HKS differs at mirror vertices: {hks_mirror}"
+    );
+    assert!(
+        asmwd_mirror > 0.05,
+        "ASMWD barely differs at mirror vertices: {asmwd_mirror}"
+    );
+    // Against a posed copy: ASMWD is nearer the true counterpart than the mirror vertex.
+    let nearer = |d: &(Descriptor, Descriptor)| {
+        off_plane
+            .iter()
+            .filter(|&&v| {
+                dist(&row(&d.0, v), &row(&d.1, v)) < dist(&row(&d.0, v), &row(&d.1, mirror[v]))
+            })
+            .count() as f64
+            / off_plane.len() as f64
+    };
+    let asmwd = nearer(&(da[1].clone(), db[1].clone()));
+    let hks = nearer(&(da[0].clone(), db[0].clone()));
+    eprintln!("mirror: HKS max rel diff {hks_mirror:.1e}, ASMWD mean rel diff {asmwd_mirror:.3}; nearer counterpart than mirror: ASMWD {asmwd:.3}, HKS {hks:.3}");
+    assert!(
+        asmwd > 0.9,
+        "ASMWD nearer its counterpart for only {asmwd} of the vertices"
+    );
+}
