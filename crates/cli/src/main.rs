@@ -1,6 +1,7 @@
 //! The `asmw` command line: inspect meshes (and, as the workspace grows, compute spectra,
 //! descriptors and matches). Bad input exits 2 with one line naming the file and the fault.
 
+mod describe;
 mod info;
 mod npy;
 mod spectrum;
@@ -30,6 +31,12 @@ enum Command {
         after_help = "Examples:\n  asmw spectrum tr_reg_000.off --k 200 --values evals.txt --vectors evecs.npy\n  asmw spectrum scan.ply --k 100 --alpha 10 --theta 0.785"
     )]
     Spectrum(spectrum::SpectrumArgs),
+    /// Per-vertex descriptors (ASMWD, HKS, WKS, SGWS, AHKS) to .npy or .csv, in the file's
+    /// vertex numbering (NaN rows for vertices removed by repair).
+    #[command(
+        after_help = "Examples:\n  asmw describe tr_reg_000.off --out d.npy\n  asmw describe scan.ply --descriptor hks --out hks.csv\n  asmw describe a.off --alpha 3,10,30 --angle-range full --out d.npy"
+    )]
+    Describe(describe::DescribeArgs),
 }
 
 /// A failure of a subcommand: the message and the exit code.
@@ -85,6 +92,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
+        Command::Describe(args) => describe::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,128 @@
+//! `asmw describe` end to end: .npy and .csv outputs in the file's numbering, options, errors.
+
+use assert_cmd::Command;
+
+fn asmw() -> Command {
+    Command::cargo_bin("asmw").unwrap()
+}
+
+/// An ellipsoid OFF file with one unreferenced vertex appended (file vertex `n`).
+fn shape_file(dir: &std::path::Path) -> (std::path::PathBuf, usize) {
+    let mesh = asmw_mesh::primitives::ellipsoid(1.5, 1.0, 0.8, 3).unwrap();
+    let n = mesh.vertex_count();
+    let mut text = format!("OFF\n{} {} 0\n", n + 1, mesh.face_count());
+    for p in mesh.positions() {
+        text.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
+    }
+    text.push_str("9 9 9\n");
+    for t in mesh.triangles() {
+        text.push_str(&format!("3 {} {} {}\n", t[0], t[1], t[2]));
+    }
+    let path = dir.join("shape.off");
+    std::fs::write(&path, text).unwrap();
+    (path, n)
+}
+
+#[test]
+fn npy_and_csv_in_file_numbering() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, n) = shape_file(dir.path());
+    let npy = dir.path().join("d.npy");
+    let out = asmw()
+        .arg("describe")
+        .arg(&mesh)
+        .args(["--k", "30", "--out"])
+        .arg(&npy)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("ASMWD") && err.contains("8 operators") && err.contains("NaN rows"),
+        "{err}"
+    );
+    let bytes = std::fs::read(&npy).unwrap();
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
+    assert!(
+        header.contains(&format!("'shape': ({}, 48)", n + 1)),
+        "{header}"
+    );
+    let data: Vec<f64> = bytes[10 + hlen..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert!(data[n * 48..].iter().all(|x| x.is_nan()));
+    assert!(data[..n * 48].iter().all(|x| x.is_finite()));
+
+    let csv = dir.path().join("h.csv");
+    let out = asmw()
+        .arg("describe")
+        .arg(&mesh)
+        .args(["--k", "30", "--descriptor", "hks", "--out"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), n + 2);
+    assert_eq!(lines[0].split(',').count(), 48);
+    assert!(lines[0].starts_with("HKS_0"));
+}
+
+#[test]
+fn full_range_solves_four_operators() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, _) = shape_file(dir.path());
+    let out = asmw()
+        .arg("describe")
+        .arg(&mesh)
+        .args(["--k", "30", "--angle-range", "full", "--out"])
+        .arg(dir.path().join("f.npy"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4 operators"));
+}
+
+#[test]
+fn bad_options_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, n) = shape_file(dir.path());
+    let o = dir.path().join("x.npy");
+    let cases: Vec<Vec<String>> = vec![
+        vec!["--descriptor".into(), "sift".into()],
+        vec!["--alpha".into(), "ten".into()],
+        vec!["--angle-range".into(), "quarter".into()],
+        vec!["--k".into(), format!("{}", n + 10)],
+    ];
+    for args in cases {
+        let out = asmw()
+            .arg("describe")
+            .arg(&mesh)
+            .args(&args)
+            .arg("--out")
+            .arg(&o)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8(out.stderr).unwrap().lines().count(),
+            1,
+            "{args:?}"
+        );
+    }
+    let out = asmw()
+        .arg("describe")
+        .arg(&mesh)
+        .arg("--out")
+        .arg(dir.path().join("x.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
