@@ -3,6 +3,8 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
+//! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
+//!   default shape of the README's main command).
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]`: our eigensolver against scipy's
 //!   `eigsh` on the same matrices, one thread and two, with ratios, residuals and peak memory.
 
@@ -19,9 +21,10 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
+        Some("fixtures") => fixtures(),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
             ExitCode::from(2)
         }
     }
@@ -111,4 +114,33 @@ fn datasets(dir: Option<PathBuf>) -> ExitCode {
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
+}
+
+/// A torus with smooth bumps (no symmetry), about 2.5K vertices.
+fn bumpy_torus() -> Result<asmw_mesh::TriMesh, asmw_mesh::MeshError> {
+    let torus = asmw_mesh::primitives::torus(2.0, 0.7, 70, 36)?;
+    torus.map_positions(|p| {
+        let (x, y, z) = (p[0], p[1], p[2]);
+        let u = y.atan2(x);
+        let bump = 1.0 + 0.15 * (3.0 * u).sin() + 0.08 * (5.0 * u + 1.0).cos();
+        [
+            x * bump,
+            y * (1.0 + 0.1 * (2.0 * u).cos()),
+            z * (1.0 + 0.25 * (u + 0.5).sin()),
+        ]
+    })
+}
+
+fn fixtures() -> ExitCode {
+    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/bumpy_torus.off");
+    match bumpy_torus().and_then(|m| io::write_mesh(&out, &m, None).map(|_| m)) {
+        Ok(m) => {
+            println!("wrote {} ({} vertices)", out.display(), m.vertex_count());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -325,3 +325,12 @@ fn ply_colours_are_written() {
     assert!(text.contains("property uchar red"));
     assert!(io::encode(&mesh, Format::Ply, Some(&colors[1..])).is_err());
 }
+
+#[test]
+fn generated_default_shape_loads_clean() {
+    // fixtures/bumpy_torus.off is written by `cargo xtask fixtures` (the README's default).
+    let m = load("bumpy_torus.off");
+    assert_eq!(m.mesh.vertex_count(), 2520);
+    assert_eq!(m.mesh.euler_characteristic(), 0);
+    assert!(m.report.repairs.is_empty() && m.report.warnings.is_empty());
+}
