@@ -1,5 +1,7 @@
 //! `asmw describe` end to end: .npy and .csv outputs in the file's numbering, options, errors.
 
+mod common;
+
 use assert_cmd::Command;
 
 fn asmw() -> Command {
@@ -9,18 +11,10 @@ fn asmw() -> Command {
 /// An ellipsoid OFF file with one unreferenced vertex appended (file vertex `n`).
 fn shape_file(dir: &std::path::Path) -> (std::path::PathBuf, usize) {
     let mesh = asmw_mesh::primitives::ellipsoid(1.5, 1.0, 0.8, 3).unwrap();
-    let n = mesh.vertex_count();
-    let mut text = format!("OFF\n{} {} 0\n", n + 1, mesh.face_count());
-    for p in mesh.positions() {
-        text.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
-    }
-    text.push_str("9 9 9\n");
-    for t in mesh.triangles() {
-        text.push_str(&format!("3 {} {} {}\n", t[0], t[1], t[2]));
-    }
-    let path = dir.join("shape.off");
-    std::fs::write(&path, text).unwrap();
-    (path, n)
+    (
+        common::off_with_unused_vertex(&mesh, dir, "shape.off"),
+        mesh.vertex_count(),
+    )
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! `asmw spectrum` end to end: values, .npy vectors in the file's numbering, timings, errors.
 
+mod common;
+
 use assert_cmd::Command;
 
 fn asmw() -> Command {
@@ -9,18 +11,10 @@ fn asmw() -> Command {
 /// An icosphere OFF file with one extra unreferenced vertex appended (file vertex `n`).
 fn sphere_file(dir: &std::path::Path) -> (std::path::PathBuf, usize) {
     let mesh = asmw_mesh::primitives::icosphere(3, 1.0).unwrap();
-    let n = mesh.vertex_count();
-    let mut text = format!("OFF\n{} {} 0\n", n + 1, mesh.face_count());
-    for p in mesh.positions() {
-        text.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
-    }
-    text.push_str("5 5 5\n");
-    for t in mesh.triangles() {
-        text.push_str(&format!("3 {} {} {}\n", t[0], t[1], t[2]));
-    }
-    let path = dir.join("sphere.off");
-    std::fs::write(&path, text).unwrap();
-    (path, n)
+    (
+        common::off_with_unused_vertex(&mesh, dir, "sphere.off"),
+        mesh.vertex_count(),
+    )
 }
 
 /// Reads a little-endian float64 C-order .npy: (rows, cols, data).

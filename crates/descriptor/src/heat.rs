@@ -7,6 +7,23 @@ use faer::Mat;
 /// First eigenvalue counted as non-zero: above this fraction of λ_max.
 const ZERO: f64 = 1e-8;
 
+/// Column `c` of `out` ← `Σ_k w_k Φ_k(i)² / scale`.
+fn weighted_squares(spectrum: &Spectrum, w: &[f64], scale: f64, out: &mut Mat<f64>, c: usize) {
+    let phi = spectrum.vectors();
+    let col = out.col_as_slice_mut(c);
+    for (k, &wk) in w.iter().enumerate() {
+        if wk == 0.0 {
+            continue;
+        }
+        for (o, p) in col.iter_mut().zip(phi.col_as_slice(k)) {
+            *o += wk * p * p;
+        }
+    }
+    if scale > 0.0 {
+        col.iter_mut().for_each(|o| *o /= scale);
+    }
+}
+
 fn first_nonzero(values: &[f64]) -> Option<usize> {
     let top = values.last().copied().unwrap_or(0.0);
     values.iter().position(|&l| l > ZERO * top)
@@ -59,7 +76,6 @@ pub fn wks(spectrum: &Spectrum, count: usize) -> Mat<f64> {
     let sigma = 7.0 * (emax - emin) / count as f64;
     emin += 2.0 * sigma;
     emax -= 2.0 * sigma;
-    let phi = spectrum.vectors();
     for c in 0..count {
         let s = if count == 1 {
             0.5
@@ -79,20 +95,7 @@ pub fn wks(spectrum: &Spectrum, count: usize) -> Mat<f64> {
             })
             .collect();
         let total: f64 = w.iter().sum();
-        for (k, &wk) in w.iter().enumerate() {
-            if wk == 0.0 {
-                continue;
-            }
-            let col = phi.col_as_slice(k);
-            for i in 0..n {
-                out[(i, c)] += wk * col[i] * col[i];
-            }
-        }
-        if total > 0.0 {
-            for i in 0..n {
-                out[(i, c)] /= total;
-            }
-        }
+        weighted_squares(spectrum, &w, total, &mut out, c);
     }
     out
 }

@@ -94,27 +94,8 @@ fn block_orthogonalise(
     mass: &Mass<'_>,
     par: Par,
 ) -> Mat<f64> {
-    let (n, q) = (w.nrows(), w.ncols());
-    let c = basis.ncols();
-    let mut total = Mat::<f64>::zeros(c, q);
-    let mut mw = Mat::<f64>::zeros(n, q);
-    let mut coef = Mat::<f64>::zeros(c, q);
-    if c == 0 {
-        return total;
-    }
-    for _ in 0..2 {
-        mass.apply(w.as_ref(), mw.as_mut(), par);
-        matmul(
-            coef.as_mut(),
-            Accum::Replace,
-            basis.transpose(),
-            mw.as_ref(),
-            1.0,
-            par,
-        );
-        matmul(w.as_mut(), Accum::Add, basis, coef.as_ref(), -1.0, par);
-        total += &coef;
-    }
+    let mut total = block_orthogonalise_once(basis, w, mass, par);
+    total += &block_orthogonalise_once(basis, w, mass, par);
     total
 }
 
