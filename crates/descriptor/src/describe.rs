@@ -88,30 +88,61 @@ fn check(cfg: &DescriptorConfig, n: usize) -> Result<(), DescriptorError> {
 
 /// Computes the descriptor of `mesh`.
 pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, DescriptorError> {
+    let mut all = describe_all(mesh, std::slice::from_ref(cfg))?;
+    all.pop().ok_or_else(|| DescriptorError::Config("no descriptor".into()))
+}
+
+/// Computes several descriptors of one mesh, solving every distinct operator once (ASMWD and
+/// AHKS share their ALBO bases; HKS, WKS and SGWS the isotropic one). The configurations must
+/// agree on `k`, `tol`, `vertex_areas` and `curvature`.
+pub fn describe_all(
+    mesh: &TriMesh,
+    cfgs: &[DescriptorConfig],
+) -> Result<Vec<Descriptor>, DescriptorError> {
     let t0 = Instant::now();
     let n = mesh.vertex_count();
-    check(cfg, n)?;
-    let angles = AngleSet::new(cfg.angles, cfg.angle_range);
-    let ops = operators(cfg, &angles);
+    let Some(first) = cfgs.first() else {
+        return Ok(vec![]);
+    };
+    for cfg in cfgs {
+        check(cfg, n)?;
+        if cfg.k != first.k
+            || cfg.tol != first.tol
+            || cfg.vertex_areas != first.vertex_areas
+            || cfg.curvature != first.curvature
+        {
+            return Err(DescriptorError::Config(
+                "descriptors computed together must share k, tol, vertex areas and curvature options".into(),
+            ));
+        }
+    }
+    let angle_sets: Vec<AngleSet> = cfgs.iter().map(|c| AngleSet::new(c.angles, c.angle_range)).collect();
+    let per_cfg: Vec<Vec<(f64, f64)>> = cfgs.iter().zip(&angle_sets).map(|(c, a)| operators(c, a)).collect();
+    let mut ops: Vec<(f64, f64)> = Vec::new();
+    for &(a, t) in per_cfg.iter().flatten() {
+        if !ops.iter().any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == t.to_bits()) {
+            ops.push((a, t));
+        }
+    }
     let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
 
     let t = Instant::now();
     let frames = if anisotropic {
-        CurvatureFrames::compute(mesh, &cfg.curvature)
+        CurvatureFrames::compute(mesh, &first.curvature)
     } else {
         // Isotropic operators ignore the frames; any valid frames do.
         CurvatureFrames::compute(
             mesh,
             &asmw_mesh::CurvatureOptions {
                 smoothing_rings: 0,
-                ..cfg.curvature
+                ..first.curvature
             },
         )
     };
     let t_frames = t.elapsed();
 
     let t = Instant::now();
-    let mass = MassMatrix::new(mesh, cfg.vertex_areas);
+    let mass = MassMatrix::new(mesh, first.vertex_areas);
     let assembler = AlboAssembler::new(mesh, &frames)?;
     let stiffness: Vec<_> = ops
         .iter()
@@ -122,9 +153,9 @@ pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, De
     let t = Instant::now();
     let symbolic = SymbolicShiftInvert::new(stiffness[0].as_faer().symbolic())?;
     let eig_cfg = EigsConfig {
-        k: cfg.k,
+        k: first.k,
         target: Target::Smallest,
-        tol: cfg.tol,
+        tol: first.tol,
         threads: Threads::Sequential,
         ..Default::default()
     };
@@ -133,11 +164,8 @@ pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, De
             .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
         Ok(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?)
     };
-    let threads = if cfg.threads == 0 {
-        rayon::current_num_threads()
-    } else {
-        cfg.threads
-    };
+    let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
+    let threads = if threads == 0 { rayon::current_num_threads() } else { threads };
     let spectra: Vec<Spectrum> = if threads <= 1 || stiffness.len() == 1 {
         stiffness.iter().map(solve_one).collect::<Result<_, _>>()?
     } else {
@@ -145,31 +173,39 @@ pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, De
             .num_threads(threads)
             .build()
             .map_err(|e| DescriptorError::Config(format!("thread pool: {e}")))?;
-        pool.install(|| {
-            stiffness
-                .par_iter()
-                .map(solve_one)
-                .collect::<Result<_, _>>()
-        })?
+        pool.install(|| stiffness.par_iter().map(solve_one).collect::<Result<_, _>>())?
     };
     let t_eigs = t.elapsed();
 
-    let t = Instant::now();
-    let (mut values, columns) = assemble(cfg, &angles, &spectra)?;
-    normalise_columns(&mut values, mass.diagonal(), cfg.columns);
-    let t_transform = t.elapsed();
-    Ok(Descriptor {
-        values,
-        columns,
-        operators_solved: spectra.len(),
-        timings: Timings {
-            frames: t_frames,
-            operators: t_operators,
-            eigensolver: t_eigs,
-            transform: t_transform,
-            total: t0.elapsed(),
-        },
-    })
+    let mut out = Vec::with_capacity(cfgs.len());
+    for ((cfg, angles), needed) in cfgs.iter().zip(&angle_sets).zip(&per_cfg) {
+        let t = Instant::now();
+        let mine: Vec<&Spectrum> = needed
+            .iter()
+            .map(|&(a, th)| {
+                let i = ops
+                    .iter()
+                    .position(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
+                    .unwrap_or(0);
+                &spectra[i]
+            })
+            .collect();
+        let (mut values, columns) = assemble(cfg, angles, &mine)?;
+        normalise_columns(&mut values, mass.diagonal(), cfg.columns);
+        out.push(Descriptor {
+            values,
+            columns,
+            operators_solved: needed.len(),
+            timings: Timings {
+                frames: t_frames,
+                operators: t_operators,
+                eigensolver: t_eigs,
+                transform: t.elapsed(),
+                total: t0.elapsed(),
+            },
+        });
+    }
+    Ok(out)
 }
 
 /// The descriptor columns from the spectra, in angle order (blocks repeated where an angle
@@ -177,7 +213,7 @@ pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, De
 fn assemble(
     cfg: &DescriptorConfig,
     angles: &AngleSet,
-    spectra: &[Spectrum],
+    spectra: &[&Spectrum],
 ) -> Result<(Mat<f64>, Vec<String>), DescriptorError> {
     let n = spectra[0].vertex_count();
     let mut blocks: Vec<(Mat<f64>, Vec<String>)> = Vec::new();
@@ -187,7 +223,7 @@ fn assemble(
             for (ai, &alpha) in cfg.alphas.iter().enumerate() {
                 let distinct: Vec<Mat<f64>> = (0..per_alpha)
                     .map(|d| {
-                        let t = Asmwt::new(&spectra[ai * per_alpha + d], MexicanHat, &cfg.scales)?;
+                        let t = Asmwt::new(spectra[ai * per_alpha + d], MexicanHat, &cfg.scales)?;
                         Ok(t.delta_diagonal(cfg.delta))
                     })
                     .collect::<Result<_, DescriptorError>>()?;
@@ -217,13 +253,13 @@ fn assemble(
         }
         DescriptorKind::Hks => {
             blocks.push((
-                hks(&spectra[0], cfg.dimensions),
+                hks(spectra[0], cfg.dimensions),
                 (0..cfg.dimensions).map(|c| format!("HKS_{c}")).collect(),
             ));
         }
         DescriptorKind::Wks => {
             blocks.push((
-                crate::heat::wks(&spectra[0], cfg.dimensions),
+                crate::heat::wks(spectra[0], cfg.dimensions),
                 (0..cfg.dimensions).map(|c| format!("WKS_{c}")).collect(),
             ));
         }
@@ -232,7 +268,7 @@ fn assemble(
                 count: cfg.dimensions - 1,
                 ..cfg.scales
             };
-            let t = Asmwt::new(&spectra[0], MexicanHat, &set)?;
+            let t = Asmwt::new(spectra[0], MexicanHat, &set)?;
             let names = (0..cfg.dimensions)
                 .map(|c| {
                     if c == 0 {

@@ -19,6 +19,6 @@ pub mod normalise;
 
 pub use angles::{AngleRange, AngleSet};
 pub use config::{DescriptorConfig, DescriptorKind};
-pub use describe::{describe, Descriptor, Timings};
+pub use describe::{describe, describe_all, Descriptor, Timings};
 pub use error::DescriptorError;
 pub use normalise::ColumnNormalisation;

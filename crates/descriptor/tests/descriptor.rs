@@ -224,3 +224,21 @@ fn anisotropy_tells_left_from_right() {
         "ASMWD nearer its counterpart for only {asmwd} of the vertices"
     );
 }
+
+#[test]
+fn describe_all_shares_operators_and_agrees_with_describe() {
+    let mesh = generic_shape();
+    let kinds = [DescriptorKind::Asmwd, DescriptorKind::Ahks, DescriptorKind::Hks, DescriptorKind::Sgws];
+    let cfgs: Vec<DescriptorConfig> = kinds.iter().map(|&k| cfg(k)).collect();
+    let all = asmw_descriptor::describe_all(&mesh, &cfgs).unwrap();
+    for (d, c) in all.iter().zip(&cfgs) {
+        let one = describe(&mesh, c).unwrap();
+        assert_eq!(d.columns, one.columns);
+        for i in (0..mesh.vertex_count()).step_by(53) {
+            assert!(dist(&row(d, i), &row(&one, i)) <= 1e-8 * dist(&row(&one, i), &vec![0.0; 48]));
+        }
+    }
+    let mut bad = cfgs.clone();
+    bad[1].k = 50;
+    assert!(asmw_descriptor::describe_all(&mesh, &bad).is_err());
+}
