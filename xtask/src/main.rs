@@ -3,12 +3,16 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
+//! - `eval [--dataset DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks] [--out DIR] [--k K]`:
+//!   the CAESAR-style evaluation on a BCICP-layout collection (default ../shared/datasets/FAUST_r,
+//!   40 pairs): results.json and report.md.
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
 //!   default shape of the README's main command).
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]`: our eigensolver against scipy's
 //!   `eigsh` on the same matrices, one thread and two, with ratios, residuals and peak memory.
 
 mod bench_eigs;
+mod eval;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -22,9 +26,10 @@ fn main() -> ExitCode {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
         Some("fixtures") => fixtures(),
+        Some("eval") => eval::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset DIR] [--pairs N] [--descriptors LIST] [--out DIR]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
             ExitCode::from(2)
         }
     }
