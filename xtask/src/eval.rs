@@ -7,7 +7,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use asmw_descriptor::{describe_all, Descriptor, DescriptorConfig, DescriptorKind};
-use asmw_match::{evaluate, nearest_neighbours, true_ranks, Collection, Evaluation, HeatGeodesics, PairErrors};
+use asmw_match::{
+    evaluate, nearest_neighbours, true_ranks, Collection, Evaluation, HeatGeodesics, PairErrors,
+};
 use asmw_mesh::{io, RepairOptions, TriMesh};
 use faer::Mat;
 use serde_json::json;
@@ -31,13 +33,23 @@ fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
         dataset: crate::default_datasets().join("FAUST_r"),
         pairs: 40,
-        kinds: vec![DescriptorKind::Asmwd, DescriptorKind::Hks, DescriptorKind::Wks, DescriptorKind::Sgws, DescriptorKind::Ahks],
+        kinds: vec![
+            DescriptorKind::Asmwd,
+            DescriptorKind::Hks,
+            DescriptorKind::Wks,
+            DescriptorKind::Sgws,
+            DescriptorKind::Ahks,
+        ],
         out: PathBuf::from("results"),
         k: 200,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        let mut value = || it.next().cloned().ok_or_else(|| format!("{a} needs a value"));
+        let mut value = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{a} needs a value"))
+        };
         match a.as_str() {
             "--dataset" => {
                 let v = value()?;
@@ -46,13 +58,23 @@ fn parse(args: &[String]) -> Result<Options, String> {
                 }
                 o.dataset = PathBuf::from(v);
             }
-            "--pairs" => o.pairs = value()?.parse().map_err(|_| "--pairs takes a number".to_string())?,
-            "--k" => o.k = value()?.parse().map_err(|_| "--k takes a number".to_string())?,
+            "--pairs" => {
+                o.pairs = value()?
+                    .parse()
+                    .map_err(|_| "--pairs takes a number".to_string())?
+            }
+            "--k" => {
+                o.k = value()?
+                    .parse()
+                    .map_err(|_| "--k takes a number".to_string())?
+            }
             "--out" => o.out = PathBuf::from(value()?),
             "--descriptors" => {
                 o.kinds = value()?
                     .split(',')
-                    .map(|s| DescriptorKind::parse(s).ok_or_else(|| format!("unknown descriptor {s:?}")))
+                    .map(|s| {
+                        DescriptorKind::parse(s).ok_or_else(|| format!("unknown descriptor {s:?}"))
+                    })
                     .collect::<Result<_, _>>()?
             }
             other => return Err(format!("unknown argument {other}")),
@@ -66,12 +88,22 @@ fn row(m: &Mat<f64>, i: usize) -> Vec<f64> {
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn to_mesh(ids: &[usize], map: &[Option<u32>], what: &str) -> Result<Vec<usize>, String> {
     ids.iter()
-        .map(|&v| map.get(v).copied().flatten().map(|m| m as usize).ok_or_else(|| format!("{what}: landmark vertex {v} is not in the repaired mesh")))
+        .map(|&v| {
+            map.get(v)
+                .copied()
+                .flatten()
+                .map(|m| m as usize)
+                .ok_or_else(|| format!("{what}: landmark vertex {v} is not in the repaired mesh"))
+        })
         .collect()
 }
 
@@ -91,8 +123,18 @@ pub fn run(args: &[String]) -> ExitCode {
         }
     };
     let pairs: Vec<_> = collection.pairs.iter().take(o.pairs).cloned().collect();
-    let cfgs: Vec<DescriptorConfig> = o.kinds.iter().map(|&k| DescriptorConfig { k: o.k, ..DescriptorConfig::new(k) }).collect();
-    let mut names: Vec<String> = pairs.iter().flat_map(|p| [p.source.clone(), p.target.clone()]).collect();
+    let cfgs: Vec<DescriptorConfig> = o
+        .kinds
+        .iter()
+        .map(|&k| DescriptorConfig {
+            k: o.k,
+            ..DescriptorConfig::new(k)
+        })
+        .collect();
+    let mut names: Vec<String> = pairs
+        .iter()
+        .flat_map(|p| [p.source.clone(), p.target.clone()])
+        .collect();
     names.sort();
     names.dedup();
     let t0 = Instant::now();
@@ -114,17 +156,45 @@ pub fn run(args: &[String]) -> ExitCode {
             }
         };
         let seconds = t.elapsed().as_secs_f64();
-        println!("[{}/{}] descriptors of {name}: {seconds:.1} s (elapsed {:.0} s)", i + 1, names.len(), t0.elapsed().as_secs_f64());
-        shapes.insert(name.clone(), Shape { file_to_mesh: loaded.report.file_to_mesh(), mesh: loaded.mesh, descriptors, seconds });
+        println!(
+            "[{}/{}] descriptors of {name}: {seconds:.1} s (elapsed {:.0} s)",
+            i + 1,
+            names.len(),
+            t0.elapsed().as_secs_f64()
+        );
+        shapes.insert(
+            name.clone(),
+            Shape {
+                file_to_mesh: loaded.report.file_to_mesh(),
+                mesh: loaded.mesh,
+                descriptors,
+                seconds,
+            },
+        );
     }
     let mut per_kind: Vec<Vec<PairErrors>> = vec![Vec::new(); cfgs.len()];
     for (pi, pair) in pairs.iter().enumerate() {
         let t = Instant::now();
         let (a, b) = (&shapes[&pair.source], &shapes[&pair.target]);
         let result = (|| -> Result<(), String> {
-            let la = to_mesh(&collection.landmarks(&pair.source).map_err(|e| e.to_string())?, &a.file_to_mesh, &pair.source)?;
-            let lb = to_mesh(&collection.landmarks(&pair.target).map_err(|e| e.to_string())?, &b.file_to_mesh, &pair.target)?;
-            let sb = match collection.symmetric_landmarks(&pair.target).map_err(|e| e.to_string())? {
+            let la = to_mesh(
+                &collection
+                    .landmarks(&pair.source)
+                    .map_err(|e| e.to_string())?,
+                &a.file_to_mesh,
+                &pair.source,
+            )?;
+            let lb = to_mesh(
+                &collection
+                    .landmarks(&pair.target)
+                    .map_err(|e| e.to_string())?,
+                &b.file_to_mesh,
+                &pair.target,
+            )?;
+            let sb = match collection
+                .symmetric_landmarks(&pair.target)
+                .map_err(|e| e.to_string())?
+            {
                 Some(s) => Some(to_mesh(&s, &b.file_to_mesh, &pair.target)?),
                 None => None,
             };
@@ -137,14 +207,21 @@ pub fn run(args: &[String]) -> ExitCode {
                 let (da, db) = (&a.descriptors[ki].values, &b.descriptors[ki].values);
                 let src = Mat::<f64>::from_fn(la.len(), da.ncols(), |i, c| da[(la[i], c)]);
                 let p = nearest_neighbours(src.as_ref(), db.as_ref()).map_err(|e| e.to_string())?;
-                let truth: Vec<(usize, usize)> = la.iter().zip(&lb).map(|(&s, &t)| (s, t)).collect();
-                let ranks = true_ranks(da.as_ref(), db.as_ref(), &truth).map_err(|e| e.to_string())?;
+                let truth: Vec<(usize, usize)> =
+                    la.iter().zip(&lb).map(|(&s, &t)| (s, t)).collect();
+                let ranks =
+                    true_ranks(da.as_ref(), db.as_ref(), &truth).map_err(|e| e.to_string())?;
                 let mut state = 0x1234_5678u64 ^ pi as u64;
-                let positive = truth.iter().map(|&(s, t)| dist(&row(da, s), &row(db, t))).collect();
+                let positive = truth
+                    .iter()
+                    .map(|&(s, t)| dist(&row(da, s), &row(db, t)))
+                    .collect();
                 let negative = truth
                     .iter()
                     .map(|&(s, t)| {
-                        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        state = state
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
                         let mut r = (state >> 33) as usize % db.nrows();
                         if r == t {
                             r = (r + 1) % db.nrows();
@@ -153,25 +230,41 @@ pub fn run(args: &[String]) -> ExitCode {
                     })
                     .collect();
                 preds.push(p);
-                partial.push(PairErrors { direct: vec![0.0; la.len()], symmetric: sb.as_ref().map(|_| vec![0.0; la.len()]), ranks, positive_distances: positive, negative_distances: negative });
+                partial.push(PairErrors {
+                    direct: vec![0.0; la.len()],
+                    symmetric: sb.as_ref().map(|_| vec![0.0; la.len()]),
+                    ranks,
+                    positive_distances: positive,
+                    negative_distances: negative,
+                });
             }
-            // Geodesic errors: distance fields from each true (and symmetric) target landmark.
-            let mut sources: Vec<(usize, usize, bool)> = lb.iter().enumerate().map(|(k, &v)| (k, v, false)).collect();
+            // Geodesic errors: one distance field per distinct target vertex among the true and
+            // symmetric landmarks (when every vertex is a landmark, the symmetric set is a
+            // permutation of the direct one and costs nothing more).
+            let mut uses: std::collections::BTreeMap<usize, Vec<(usize, bool)>> =
+                Default::default();
+            for (k, &v) in lb.iter().enumerate() {
+                uses.entry(v).or_default().push((k, false));
+            }
             if let Some(s) = &sb {
-                sources.extend(s.iter().enumerate().map(|(k, &v)| (k, v, true)));
+                for (k, &v) in s.iter().enumerate() {
+                    uses.entry(v).or_default().push((k, true));
+                }
             }
+            let sources: Vec<usize> = uses.keys().copied().collect();
             for chunk in sources.chunks(32) {
-                let verts: Vec<usize> = chunk.iter().map(|c| c.1).collect();
-                let fields = geo.distances(&verts).map_err(|e| e.to_string())?;
-                for (&(k, _, sym), field) in chunk.iter().zip(&fields) {
-                    for (ki, p) in preds.iter().enumerate() {
-                        let e = field[p[k]] / scale;
-                        if sym {
-                            if let Some(s) = partial[ki].symmetric.as_mut() {
-                                s[k] = e;
+                let fields = geo.distances(chunk).map_err(|e| e.to_string())?;
+                for (v, field) in chunk.iter().zip(&fields) {
+                    for &(k, sym) in &uses[v] {
+                        for (ki, p) in preds.iter().enumerate() {
+                            let e = field[p[k]] / scale;
+                            if sym {
+                                if let Some(s) = partial[ki].symmetric.as_mut() {
+                                    s[k] = e;
+                                }
+                            } else {
+                                partial[ki].direct[k] = e;
                             }
-                        } else {
-                            partial[ki].direct[k] = e;
                         }
                     }
                 }
@@ -189,28 +282,52 @@ pub fn run(args: &[String]) -> ExitCode {
             .iter()
             .enumerate()
             .map(|(ki, c)| {
-                let d = &per_kind[ki].last().map(|p| p.direct.iter().sum::<f64>() / p.direct.len().max(1) as f64).unwrap_or(0.0);
+                let d = &per_kind[ki]
+                    .last()
+                    .map(|p| p.direct.iter().sum::<f64>() / p.direct.len().max(1) as f64)
+                    .unwrap_or(0.0);
                 format!("{} {d:.3}", c.kind.name())
             })
             .collect();
-        println!("[{}/{}] {} -> {}: {} ({:.1} s)", pi + 1, pairs.len(), pair.source, pair.target, line.join(", "), t.elapsed().as_secs_f64());
+        println!(
+            "[{}/{}] {} -> {}: {} ({:.1} s)",
+            pi + 1,
+            pairs.len(),
+            pair.source,
+            pair.target,
+            line.join(", "),
+            t.elapsed().as_secs_f64()
+        );
     }
     let evals: Vec<(String, Evaluation, f64)> = cfgs
         .iter()
         .enumerate()
         .map(|(ki, c)| {
-            let secs = names.iter().map(|n| shapes[n].seconds).sum::<f64>() / names.len().max(1) as f64;
+            let secs =
+                names.iter().map(|n| shapes[n].seconds).sum::<f64>() / names.len().max(1) as f64;
             (c.kind.name().to_string(), evaluate(&per_kind[ki]), secs)
         })
         .collect();
-    if let Err(e) = write(&o, &collection, pairs.len(), &evals, t0.elapsed().as_secs_f64()) {
+    if let Err(e) = write(
+        &o,
+        &collection,
+        pairs.len(),
+        &evals,
+        t0.elapsed().as_secs_f64(),
+    ) {
         eprintln!("eval: cannot write results: {e}");
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
 }
 
-fn write(o: &Options, c: &Collection, pairs: usize, evals: &[(String, Evaluation, f64)], seconds: f64) -> std::io::Result<()> {
+fn write(
+    o: &Options,
+    c: &Collection,
+    pairs: usize,
+    evals: &[(String, Evaluation, f64)],
+    seconds: f64,
+) -> std::io::Result<()> {
     std::fs::create_dir_all(&o.out)?;
     let mut descriptors = serde_json::Map::new();
     for (name, e, secs) in evals {
@@ -236,19 +353,31 @@ fn write(o: &Options, c: &Collection, pairs: usize, evals: &[(String, Evaluation
         "peer_maps": {},
         "seconds": seconds,
     });
-    std::fs::write(o.out.join("results.json"), serde_json::to_string_pretty(&results)?)?;
+    std::fs::write(
+        o.out.join("results.json"),
+        serde_json::to_string_pretty(&results)?,
+    )?;
     let mut md = format!(
         "# Evaluation: {} — first {pairs} pairs of test_pairs.txt\n\nNearest neighbours in descriptor space, heat-method geodesic error normalised by √area, asymmetric protocol (a match to the mirror point counts as wrong). Total {seconds:.0} s.\n\n| descriptor | mean error | symmetry-tolerant | nearer the mirror | CMC@1 | CMC@10 | CQC@0.05 | s/shape (all descriptors together) |\n|---|---|---|---|---|---|---|---|\n",
         c.name
     );
     for (name, e, secs) in evals {
-        let cqc05 = e.cqc.iter().find(|(eps, _)| (*eps - 0.05).abs() < 1e-9).map(|x| x.1).unwrap_or(0.0);
+        let cqc05 = e
+            .cqc
+            .iter()
+            .find(|(eps, _)| (*eps - 0.05).abs() < 1e-9)
+            .map(|x| x.1)
+            .unwrap_or(0.0);
         md.push_str(&format!(
             "| {name} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {secs:.1} |\n",
             e.mean_geodesic_error, e.sym_tolerant_error, e.flip_rate, e.cmc[0].1, e.cmc[9].1, cqc05
         ));
     }
     std::fs::write(o.out.join("report.md"), md)?;
-    println!("wrote {} and {}", o.out.join("results.json").display(), o.out.join("report.md").display());
+    println!(
+        "wrote {} and {}",
+        o.out.join("results.json").display(),
+        o.out.join("report.md").display()
+    );
     Ok(())
 }

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use asmw_eigs::{EigenSolver, EigsConfig, EigsError, Mass, Target, Threads};
+use asmw_eigs::{EigenSolver, EigsConfig, Mass, Target, Threads};
 use asmw_mesh::io::read_mesh;
 use asmw_mesh::{CurvatureFrames, CurvatureOptions, RepairOptions, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -82,11 +82,10 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         },
         ..Default::default()
     };
-    let pairs = match EigenSolver::new(cfg).solve(b.as_faer(), Mass::Diagonal(mass.diagonal())) {
-        Ok(p) => p,
-        Err(e @ EigsError::NotConverged { .. }) => return Err(Failure::numerical(e)),
-        Err(e) => return Err(Failure::numerical(e)),
-    };
+    // Inputs were checked above: what the solver refuses now is numerical.
+    let pairs = EigenSolver::new(cfg)
+        .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))
+        .map_err(|e| Failure::numerical(format!("{}: {e}", args.mesh.display())))?;
     let t_eigs = t3.elapsed();
     let t4 = Instant::now();
     let mut text = String::with_capacity(24 * pairs.len());

@@ -89,7 +89,8 @@ fn check(cfg: &DescriptorConfig, n: usize) -> Result<(), DescriptorError> {
 /// Computes the descriptor of `mesh`.
 pub fn describe(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Descriptor, DescriptorError> {
     let mut all = describe_all(mesh, std::slice::from_ref(cfg))?;
-    all.pop().ok_or_else(|| DescriptorError::Config("no descriptor".into()))
+    all.pop()
+        .ok_or_else(|| DescriptorError::Config("no descriptor".into()))
 }
 
 /// Computes several descriptors of one mesh, solving every distinct operator once (ASMWD and
@@ -116,11 +117,21 @@ pub fn describe_all(
             ));
         }
     }
-    let angle_sets: Vec<AngleSet> = cfgs.iter().map(|c| AngleSet::new(c.angles, c.angle_range)).collect();
-    let per_cfg: Vec<Vec<(f64, f64)>> = cfgs.iter().zip(&angle_sets).map(|(c, a)| operators(c, a)).collect();
+    let angle_sets: Vec<AngleSet> = cfgs
+        .iter()
+        .map(|c| AngleSet::new(c.angles, c.angle_range))
+        .collect();
+    let per_cfg: Vec<Vec<(f64, f64)>> = cfgs
+        .iter()
+        .zip(&angle_sets)
+        .map(|(c, a)| operators(c, a))
+        .collect();
     let mut ops: Vec<(f64, f64)> = Vec::new();
     for &(a, t) in per_cfg.iter().flatten() {
-        if !ops.iter().any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == t.to_bits()) {
+        if !ops
+            .iter()
+            .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == t.to_bits())
+        {
             ops.push((a, t));
         }
     }
@@ -165,7 +176,11 @@ pub fn describe_all(
         Ok(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?)
     };
     let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
-    let threads = if threads == 0 { rayon::current_num_threads() } else { threads };
+    let threads = if threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        threads
+    };
     let spectra: Vec<Spectrum> = if threads <= 1 || stiffness.len() == 1 {
         stiffness.iter().map(solve_one).collect::<Result<_, _>>()?
     } else {
@@ -173,7 +188,12 @@ pub fn describe_all(
             .num_threads(threads)
             .build()
             .map_err(|e| DescriptorError::Config(format!("thread pool: {e}")))?;
-        pool.install(|| stiffness.par_iter().map(solve_one).collect::<Result<_, _>>())?
+        pool.install(|| {
+            stiffness
+                .par_iter()
+                .map(solve_one)
+                .collect::<Result<_, _>>()
+        })?
     };
     let t_eigs = t.elapsed();
 

@@ -228,7 +228,12 @@ fn anisotropy_tells_left_from_right() {
 #[test]
 fn describe_all_shares_operators_and_agrees_with_describe() {
     let mesh = generic_shape();
-    let kinds = [DescriptorKind::Asmwd, DescriptorKind::Ahks, DescriptorKind::Hks, DescriptorKind::Sgws];
+    let kinds = [
+        DescriptorKind::Asmwd,
+        DescriptorKind::Ahks,
+        DescriptorKind::Hks,
+        DescriptorKind::Sgws,
+    ];
     let cfgs: Vec<DescriptorConfig> = kinds.iter().map(|&k| cfg(k)).collect();
     let all = asmw_descriptor::describe_all(&mesh, &cfgs).unwrap();
     for (d, c) in all.iter().zip(&cfgs) {

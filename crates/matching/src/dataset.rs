@@ -26,7 +26,10 @@ pub struct Collection {
 }
 
 fn bad(path: &Path, message: String) -> MatchError {
-    MatchError::Dataset { path: path.to_path_buf(), message }
+    MatchError::Dataset {
+        path: path.to_path_buf(),
+        message,
+    }
 }
 
 impl Collection {
@@ -39,12 +42,23 @@ impl Collection {
         for (i, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             match (it.next(), it.next()) {
-                (Some(a), Some(b)) => pairs.push(Pair { source: a.into(), target: b.into() }),
+                (Some(a), Some(b)) => pairs.push(Pair {
+                    source: a.into(),
+                    target: b.into(),
+                }),
                 (None, _) => {}
-                _ => return Err(bad(&path, format!("line {}: expected two shape names", i + 1))),
+                _ => {
+                    return Err(bad(
+                        &path,
+                        format!("line {}: expected two shape names", i + 1),
+                    ))
+                }
             }
         }
-        let name = dir.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
         Ok(Collection { dir, name, pairs })
     }
 
@@ -59,8 +73,12 @@ impl Collection {
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
             .map(|(i, l)| {
-                let v: usize = l.trim().parse().map_err(|_| bad(path, format!("line {}: not a vertex id: {l:?}", i + 1)))?;
-                v.checked_sub(1).ok_or_else(|| bad(path, format!("line {}: ids are 1-based, found 0", i + 1)))
+                let v: usize = l
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(path, format!("line {}: not a vertex id: {l:?}", i + 1)))?;
+                v.checked_sub(1)
+                    .ok_or_else(|| bad(path, format!("line {}: ids are 1-based, found 0", i + 1)))
             })
             .collect()
     }

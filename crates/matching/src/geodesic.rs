@@ -37,7 +37,10 @@ impl HeatGeodesics {
         let fail = |e: asmw_eigs::EigsError| MatchError::Geodesic(e.to_string());
         let frames = asmw_mesh::CurvatureFrames::compute(
             mesh,
-            &asmw_mesh::CurvatureOptions { smoothing_rings: 0, ..Default::default() },
+            &asmw_mesh::CurvatureOptions {
+                smoothing_rings: 0,
+                ..Default::default()
+            },
         );
         let b = AlboAssembler::new(mesh, &frames)
             .map_err(|e| MatchError::Geodesic(e.to_string()))?
@@ -47,11 +50,13 @@ impl HeatGeodesics {
         let symbolic = SymbolicShiftInvert::new(b.as_faer().symbolic()).map_err(fail)?;
         // (M + tB) u = δ  ⇔  (B − σM) u = δ / t with σ = −1/t.
         let heat_matrix = shifted(b.as_faer(), &m, -1.0 / t).map_err(fail)?;
-        let heat = ShiftInvert::new(&symbolic, heat_matrix.as_ref(), -1.0 / t, true, Par::Seq).map_err(fail)?;
+        let heat = ShiftInvert::new(&symbolic, heat_matrix.as_ref(), -1.0 / t, true, Par::Seq)
+            .map_err(fail)?;
         // B φ = −div X, regularised by a tiny multiple of M (fixes the constant).
         let eps = 1e-10 / t;
         let poisson_matrix = shifted(b.as_faer(), &m, -eps).map_err(fail)?;
-        let poisson = ShiftInvert::new(&symbolic, poisson_matrix.as_ref(), -eps, true, Par::Seq).map_err(fail)?;
+        let poisson = ShiftInvert::new(&symbolic, poisson_matrix.as_ref(), -eps, true, Par::Seq)
+            .map_err(fail)?;
         let cots = mesh.corner_cotangents();
         let faces = (0..mesh.face_count())
             .map(|f| {
@@ -59,8 +64,11 @@ impl HeatGeodesics {
                 let cross = (p[1] - p[0]).cross(&(p[2] - p[0]));
                 let twice_area = cross.norm();
                 let nrm = cross / twice_area;
-                let grad = std::array::from_fn(|k| nrm.cross(&(p[(k + 2) % 3] - p[(k + 1) % 3])) / twice_area);
-                let edge_from = std::array::from_fn(|k| [p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]]);
+                let grad = std::array::from_fn(|k| {
+                    nrm.cross(&(p[(k + 2) % 3] - p[(k + 1) % 3])) / twice_area
+                });
+                let edge_from =
+                    std::array::from_fn(|k| [p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]]);
                 FaceTerms {
                     corners: mesh.triangles()[f].map(|v| v as usize),
                     grad,
@@ -69,13 +77,22 @@ impl HeatGeodesics {
                 }
             })
             .collect();
-        Ok(HeatGeodesics { n: mesh.vertex_count(), heat, poisson, faces, time: t })
+        Ok(HeatGeodesics {
+            n: mesh.vertex_count(),
+            heat,
+            poisson,
+            faces,
+            time: t,
+        })
     }
 
     /// Distances from each source to every vertex: one vector per source.
     pub fn distances(&self, sources: &[usize]) -> Result<Vec<Vec<f64>>, MatchError> {
         if let Some(&s) = sources.iter().find(|&&s| s >= self.n) {
-            return Err(MatchError::Dimension(format!("source vertex {s} of {}", self.n)));
+            return Err(MatchError::Dimension(format!(
+                "source vertex {s} of {}",
+                self.n
+            )));
         }
         let mut out = Vec::with_capacity(sources.len());
         for chunk in sources.chunks(32) {
@@ -90,14 +107,15 @@ impl HeatGeodesics {
                 for c in 0..q {
                     let g: Vector3<f64> = (0..3).map(|k| u[(f.corners[k], c)] * f.grad[k]).sum();
                     let len = g.norm();
-                    if !(len > 0.0) {
+                    if len.is_nan() || len <= 0.0 {
                         continue;
                     }
                     let x = -g / len;
                     for k in 0..3 {
                         // Corner k: edges to k+1 (opposite k+2) and to k+2 (opposite k+1).
                         let [e1, e2] = f.edge_from[k];
-                        let d = 0.5 * (f.cot[(k + 2) % 3] * e1.dot(&x) + f.cot[(k + 1) % 3] * e2.dot(&x));
+                        let d = 0.5
+                            * (f.cot[(k + 2) % 3] * e1.dot(&x) + f.cot[(k + 1) % 3] * e2.dot(&x));
                         div[(f.corners[k], c)] -= d;
                     }
                 }

@@ -48,7 +48,10 @@ pub struct Evaluation {
 /// assert!((e.mean_geodesic_error - 0.1).abs() < 1e-12 && (e.flip_rate - 0.5).abs() < 1e-12);
 /// ```
 pub fn evaluate(pairs: &[PairErrors]) -> Evaluation {
-    let direct: Vec<f64> = pairs.iter().flat_map(|p| p.direct.iter().copied()).collect();
+    let direct: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.direct.iter().copied())
+        .collect();
     let m = direct.len().max(1) as f64;
     let mut tolerant = Vec::with_capacity(direct.len());
     let mut flips = 0usize;
@@ -67,7 +70,12 @@ pub fn evaluate(pairs: &[PairErrors]) -> Evaluation {
     }
     let ranks: Vec<usize> = pairs.iter().flat_map(|p| p.ranks.iter().copied()).collect();
     let cmc = (1..=100)
-        .map(|r| (r, ranks.iter().filter(|&&x| x <= r).count() as f64 / ranks.len().max(1) as f64))
+        .map(|r| {
+            (
+                r,
+                ranks.iter().filter(|&&x| x <= r).count() as f64 / ranks.len().max(1) as f64,
+            )
+        })
         .collect();
     let cqc = (0..=50)
         .map(|i| {
@@ -75,8 +83,14 @@ pub fn evaluate(pairs: &[PairErrors]) -> Evaluation {
             (eps, direct.iter().filter(|&&d| d <= eps).count() as f64 / m)
         })
         .collect();
-    let pos: Vec<f64> = pairs.iter().flat_map(|p| p.positive_distances.iter().copied()).collect();
-    let neg: Vec<f64> = pairs.iter().flat_map(|p| p.negative_distances.iter().copied()).collect();
+    let pos: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.positive_distances.iter().copied())
+        .collect();
+    let neg: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.negative_distances.iter().copied())
+        .collect();
     Evaluation {
         pairs: pairs.len(),
         matches: direct.len(),
@@ -95,7 +109,11 @@ fn roc(pos: &[f64], neg: &[f64]) -> Vec<(f64, f64)> {
         return vec![];
     }
     let lo = pos.iter().chain(neg).cloned().fold(f64::INFINITY, f64::min);
-    let hi = pos.iter().chain(neg).cloned().fold(f64::NEG_INFINITY, f64::max);
+    let hi = pos
+        .iter()
+        .chain(neg)
+        .cloned()
+        .fold(f64::NEG_INFINITY, f64::max);
     (0..=100)
         .map(|i| {
             let th = lo + (hi - lo) * i as f64 / 100.0;

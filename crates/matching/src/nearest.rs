@@ -37,7 +37,14 @@ fn for_distance_blocks(
             let s = source.subrows(r0, rows);
             let sn = squared_norms(s);
             let mut d = Mat::<f64>::zeros(rows, target.nrows());
-            matmul(d.as_mut(), Accum::Replace, s, target.transpose(), -2.0, Par::Seq);
+            matmul(
+                d.as_mut(),
+                Accum::Replace,
+                s,
+                target.transpose(),
+                -2.0,
+                Par::Seq,
+            );
             for i in 0..rows {
                 for j in 0..target.nrows() {
                     d[(i, j)] += sn[i] + tn[j];

@@ -7,7 +7,13 @@ use asmw_mesh::{primitives, TriMesh};
 use faer::Mat;
 
 /// Mean and max relative error of distances from `source` for vertices farther than `min_dist`.
-fn errors(mesh: &TriMesh, source: usize, truth: impl Fn([f64; 3]) -> f64, min_dist: f64, keep: impl Fn([f64; 3]) -> bool) -> (f64, f64) {
+fn errors(
+    mesh: &TriMesh,
+    source: usize,
+    truth: impl Fn([f64; 3]) -> f64,
+    min_dist: f64,
+    keep: impl Fn([f64; 3]) -> bool,
+) -> (f64, f64) {
     let g = HeatGeodesics::new(mesh, 1.0).unwrap();
     let d = &g.distances(&[source]).unwrap()[0];
     let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0);
@@ -28,9 +34,13 @@ fn plane_geodesics_are_euclidean() {
     let mesh = primitives::grid(100, 100, 1.0, 1.0).unwrap();
     let s = 50 * 101 + 50;
     let c = mesh.positions()[s];
-    let (mean, max) = errors(&mesh, s, |p| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt(), 0.05, |p| {
-        p[0] > 0.05 && p[0] < 0.95 && p[1] > 0.05 && p[1] < 0.95
-    });
+    let (mean, max) = errors(
+        &mesh,
+        s,
+        |p| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt(),
+        0.05,
+        |p| p[0] > 0.05 && p[0] < 0.95 && p[1] > 0.05 && p[1] < 0.95,
+    );
     eprintln!("plane: mean {mean:.4} max {max:.4}");
     assert!(mean < 0.02, "mean relative error {mean}");
 }
@@ -40,10 +50,20 @@ fn sphere_geodesics_are_great_circles() {
     let mesh = primitives::icosphere(5, 1.0).unwrap();
     assert!(mesh.vertex_count() >= 10_000);
     let c = mesh.positions()[0];
-    let (mean, max) = errors(&mesh, 0, |p| (p[0] * c[0] + p[1] * c[1] + p[2] * c[2]).clamp(-1.0, 1.0).acos(), 0.1, |p| {
-        // Away from the antipode, where the distance is not smooth.
-        (p[0] * c[0] + p[1] * c[1] + p[2] * c[2]) > -0.95
-    });
+    let (mean, max) = errors(
+        &mesh,
+        0,
+        |p| {
+            (p[0] * c[0] + p[1] * c[1] + p[2] * c[2])
+                .clamp(-1.0, 1.0)
+                .acos()
+        },
+        0.1,
+        |p| {
+            // Away from the antipode, where the distance is not smooth.
+            (p[0] * c[0] + p[1] * c[1] + p[2] * c[2]) > -0.95
+        },
+    );
     eprintln!("sphere: mean {mean:.4} max {max:.4}");
     assert!(mean < 0.02, "mean relative error {mean}");
 }
@@ -74,15 +94,23 @@ fn cylinder_geodesics_unroll() {
 fn nearest_neighbours_and_ranks_match_brute_force() {
     let mut state = 7u64;
     let mut rnd = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let s = Mat::<f64>::from_fn(700, 12, |_, _| rnd());
     let t = Mat::<f64>::from_fn(600, 12, |_, _| rnd());
     let nn = nearest_neighbours(s.as_ref(), t.as_ref()).unwrap();
-    let d = |i: usize, j: usize| (0..12).map(|c| (s[(i, c)] - t[(j, c)]).powi(2)).sum::<f64>();
+    let d = |i: usize, j: usize| {
+        (0..12)
+            .map(|c| (s[(i, c)] - t[(j, c)]).powi(2))
+            .sum::<f64>()
+    };
     for i in 0..700 {
-        let best = (0..600).min_by(|&a, &b| d(i, a).total_cmp(&d(i, b))).unwrap();
+        let best = (0..600)
+            .min_by(|&a, &b| d(i, a).total_cmp(&d(i, b)))
+            .unwrap();
         assert_eq!(nn[i], best);
     }
     let truth: Vec<(usize, usize)> = (0..50).map(|i| (i * 3, (i * 7) % 600)).collect();
@@ -96,7 +124,8 @@ fn nearest_neighbours_and_ranks_match_brute_force() {
 
 #[test]
 fn bcicp_layout_of_the_datasets() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/datasets/FAUST_r");
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/datasets/FAUST_r");
     if !dir.is_dir() {
         eprintln!("skipped: no ../shared/datasets/FAUST_r");
         return;
