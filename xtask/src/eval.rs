@@ -27,6 +27,9 @@ struct Options {
     kinds: Vec<DescriptorKind>,
     out: PathBuf,
     k: usize,
+    e_low: Option<f64>,
+    alpha: Option<f64>,
+    area_weighted_delta: bool,
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
@@ -42,6 +45,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
         ],
         out: PathBuf::from("results"),
         k: 200,
+        e_low: None,
+        alpha: None,
+        area_weighted_delta: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -69,6 +75,21 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     .map_err(|_| "--k takes a number".to_string())?
             }
             "--out" => o.out = PathBuf::from(value()?),
+            "--e-low" => {
+                o.e_low = Some(
+                    value()?
+                        .parse()
+                        .map_err(|_| "--e-low takes a number".to_string())?,
+                )
+            }
+            "--alpha" => {
+                o.alpha = Some(
+                    value()?
+                        .parse()
+                        .map_err(|_| "--alpha takes a number".to_string())?,
+                )
+            }
+            "--area-weighted-delta" => o.area_weighted_delta = true,
             "--descriptors" => {
                 o.kinds = value()?
                     .split(',')
@@ -126,9 +147,21 @@ pub fn run(args: &[String]) -> ExitCode {
     let cfgs: Vec<DescriptorConfig> = o
         .kinds
         .iter()
-        .map(|&k| DescriptorConfig {
-            k: o.k,
-            ..DescriptorConfig::new(k)
+        .map(|&kind| {
+            let mut c = DescriptorConfig {
+                k: o.k,
+                ..DescriptorConfig::new(kind)
+            };
+            if let Some(e) = o.e_low {
+                c.scales.e_low = e;
+            }
+            if let Some(a) = o.alpha {
+                c.alphas = vec![a];
+            }
+            if o.area_weighted_delta {
+                c.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
+            }
+            c
         })
         .collect();
     let mut names: Vec<String> = pairs
@@ -349,6 +382,7 @@ fn write(
         "dataset": c.name,
         "pairs": pairs,
         "direction": "source -> target of test_pairs.txt",
+        "options": {"k": o.k, "e_low": o.e_low, "alpha": o.alpha, "area_weighted_delta": o.area_weighted_delta},
         "descriptors": descriptors,
         "peer_maps": {},
         "seconds": seconds,

@@ -3,7 +3,8 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
-//! - `eval [--dataset DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks] [--out DIR] [--k K]`:
+//! - `eval [--dataset DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks] [--out DIR] [--k K]
+//!   [--e-low E] [--alpha A] [--area-weighted-delta]`:
 //!   the CAESAR-style evaluation on a BCICP-layout collection (default ../shared/datasets/FAUST_r,
 //!   40 pairs): results.json and report.md.
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded

@@ -32,9 +32,9 @@ pub struct DescribeArgs {
     /// Wavelet scales J (ASMWD).
     #[arg(long, default_value_t = 5)]
     scales: usize,
-    /// e_low = λ_max / λ_min of the wavelet scales.
-    #[arg(long, default_value_t = 20.0)]
-    e_low: f64,
+    /// e_low = λ_max / λ_min of the wavelet scales (default: 100 for ASMWD, 20 for SGWS).
+    #[arg(long)]
+    e_low: Option<f64>,
     /// half: L distinct angles in [0, π); full: the paper's L angles in [0, 2π).
     #[arg(long, default_value = "half")]
     angle_range: String,
@@ -89,7 +89,9 @@ pub fn run(args: &DescribeArgs) -> Result<(), Failure> {
     cfg.angles = args.angles;
     cfg.angle_range = angle_range;
     cfg.scales.count = args.scales;
-    cfg.scales.e_low = args.e_low;
+    if let Some(e) = args.e_low {
+        cfg.scales.e_low = e;
+    }
     cfg.threads = args.threads;
     if args.area_weighted_delta {
         cfg.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;

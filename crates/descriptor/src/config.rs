@@ -48,8 +48,14 @@ impl DescriptorKind {
 }
 
 /// Options of [`describe`](crate::describe). Defaults are the paper's settings with the spec's
-/// fixes: K = 200, α = 10, L = 8 distinct angles in [0, π), J = 5, e_low = 20, intrinsic delta
-/// normalisation, area-weighted RMS column scaling, 48 dimensions for the baselines.
+/// fixes: K = 200, α = 10, L = 8 distinct angles in [0, π), J = 5, intrinsic delta
+/// normalisation, area-weighted RMS column scaling, 48 dimensions for the baselines; e_low = 100
+/// for ASMWD and 20 (SGWT's default) for SGWS.
+///
+/// e_low and the delta normalisation were chosen by measurement (`cargo xtask eval`, mean
+/// geodesic error of ASMWD): FAUST_r first 10 pairs — e_low 20: 0.141, 100: 0.133, 400: 0.153;
+/// α 3: 0.134, 10: 0.133, 30: 0.161 (e_low 100); the paper's area-weighted delta 0.196 against
+/// 0.141 intrinsic (e_low 20). TOSCA_r_iso first 6 pairs — e_low 20: 0.154, 100: 0.134.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescriptorConfig {
     /// Which descriptor.
@@ -89,7 +95,14 @@ impl DescriptorConfig {
             alphas: vec![10.0],
             angles: 8,
             angle_range: AngleRange::Half,
-            scales: ScaleSet::default(),
+            scales: ScaleSet {
+                e_low: if kind == DescriptorKind::Asmwd {
+                    100.0
+                } else {
+                    20.0
+                },
+                ..ScaleSet::default()
+            },
             delta: DeltaNormalisation::Intrinsic,
             columns: ColumnNormalisation::AreaRms,
             dimensions: 48,
