@@ -206,17 +206,16 @@ pub fn run(args: &[String]) -> ExitCode {
         );
     }
     let mut per_kind: Vec<Vec<PairErrors>> = vec![Vec::new(); cfgs.len()];
+    let methods = collection.peer_methods();
+    let mut per_peer: Vec<Vec<PairErrors>> = vec![Vec::new(); methods.len()];
     for (pi, pair) in pairs.iter().enumerate() {
         let t = Instant::now();
         let (a, b) = (&shapes[&pair.source], &shapes[&pair.target]);
         let result = (|| -> Result<(), String> {
-            let la = to_mesh(
-                &collection
-                    .landmarks(&pair.source)
-                    .map_err(|e| e.to_string())?,
-                &a.file_to_mesh,
-                &pair.source,
-            )?;
+            let la_file = collection
+                .landmarks(&pair.source)
+                .map_err(|e| e.to_string())?;
+            let la = to_mesh(&la_file, &a.file_to_mesh, &pair.source)?;
             let lb = to_mesh(
                 &collection
                     .landmarks(&pair.target)
@@ -271,6 +270,28 @@ pub fn run(args: &[String]) -> ExitCode {
                     negative_distances: negative,
                 });
             }
+            // Peers' maps: predictions for the same landmarks (file numbering → mesh).
+            let mut peer_preds: Vec<(usize, Vec<Option<usize>>)> = Vec::new();
+            for (mi, m) in methods.iter().enumerate() {
+                if let Some(map) = collection
+                    .peer_map(m, &pair.source, &pair.target)
+                    .map_err(|e| e.to_string())?
+                {
+                    let p = la_file
+                        .iter()
+                        .map(|&v| {
+                            map.get(v)
+                                .copied()
+                                .flatten()
+                                .and_then(|t| b.file_to_mesh.get(t).copied().flatten())
+                                .map(|x| x as usize)
+                        })
+                        .collect();
+                    peer_preds.push((mi, p));
+                }
+            }
+            let mut peer_direct = vec![vec![f64::NAN; la.len()]; peer_preds.len()];
+            let mut peer_sym = vec![vec![f64::NAN; la.len()]; peer_preds.len()];
             // Geodesic errors: one distance field per distinct target vertex among the true and
             // symmetric landmarks (when every vertex is a landmark, the symmetric set is a
             // permutation of the direct one and costs nothing more).
@@ -299,11 +320,34 @@ pub fn run(args: &[String]) -> ExitCode {
                                 partial[ki].direct[k] = e;
                             }
                         }
+                        for (pi, (_, p)) in peer_preds.iter().enumerate() {
+                            if let Some(t) = p[k] {
+                                let e = field[t] / scale;
+                                if sym {
+                                    peer_sym[pi][k] = e;
+                                } else {
+                                    peer_direct[pi][k] = e;
+                                }
+                            }
+                        }
                     }
                 }
             }
             for (ki, p) in partial.into_iter().enumerate() {
                 per_kind[ki].push(p);
+            }
+            // A peer's missing matches (NaN in its map) are left out and counted.
+            for (pi, (mi, _)) in peer_preds.iter().enumerate() {
+                let keep: Vec<usize> = (0..la.len())
+                    .filter(|&k| peer_direct[pi][k].is_finite())
+                    .collect();
+                per_peer[*mi].push(PairErrors {
+                    direct: keep.iter().map(|&k| peer_direct[pi][k]).collect(),
+                    symmetric: sb
+                        .as_ref()
+                        .map(|_| keep.iter().map(|&k| peer_sym[pi][k]).collect()),
+                    ..Default::default()
+                });
             }
             Ok(())
         })();
@@ -341,11 +385,18 @@ pub fn run(args: &[String]) -> ExitCode {
             (c.kind.name().to_string(), evaluate(&per_kind[ki]), secs)
         })
         .collect();
+    let peers: Vec<(String, Evaluation)> = methods
+        .iter()
+        .zip(&per_peer)
+        .filter(|(_, p)| !p.is_empty())
+        .map(|(m, p)| (m.clone(), evaluate(p)))
+        .collect();
     if let Err(e) = write(
         &o,
         &collection,
         pairs.len(),
         &evals,
+        &peers,
         t0.elapsed().as_secs_f64(),
     ) {
         eprintln!("eval: cannot write results: {e}");
@@ -359,9 +410,24 @@ fn write(
     c: &Collection,
     pairs: usize,
     evals: &[(String, Evaluation, f64)],
+    peers: &[(String, Evaluation)],
     seconds: f64,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(&o.out)?;
+    let mut peer_maps = serde_json::Map::new();
+    for (name, e) in peers {
+        peer_maps.insert(
+            name.clone(),
+            json!({
+                "mean_geodesic_error": e.mean_geodesic_error,
+                "sym_tolerant_error": e.sym_tolerant_error,
+                "flip_rate": e.flip_rate,
+                "pairs": e.pairs,
+                "matches": e.matches,
+                "cqc": e.cqc,
+            }),
+        );
+    }
     let mut descriptors = serde_json::Map::new();
     for (name, e, secs) in evals {
         descriptors.insert(
@@ -384,7 +450,7 @@ fn write(
         "direction": "source -> target of test_pairs.txt",
         "options": {"k": o.k, "e_low": o.e_low, "alpha": o.alpha, "area_weighted_delta": o.area_weighted_delta},
         "descriptors": descriptors,
-        "peer_maps": {},
+        "peer_maps": peer_maps,
         "seconds": seconds,
     });
     std::fs::write(
@@ -406,6 +472,21 @@ fn write(
             "| {name} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {secs:.1} |\n",
             e.mean_geodesic_error, e.sym_tolerant_error, e.flip_rate, e.cmc[0].1, e.cmc[9].1, cqc05
         ));
+    }
+    if !peers.is_empty() {
+        md.push_str("\nPeers' maps (`maps/*.zip`), evaluated by the same code on the pairs they cover:\n\n| method | pairs | mean error | symmetry-tolerant | nearer the mirror | CQC@0.05 |\n|---|---|---|---|---|---|\n");
+        for (name, e) in peers {
+            let cqc05 = e
+                .cqc
+                .iter()
+                .find(|(eps, _)| (*eps - 0.05).abs() < 1e-9)
+                .map(|x| x.1)
+                .unwrap_or(0.0);
+            md.push_str(&format!(
+                "| {name} | {} | {:.3} | {:.3} | {:.2} | {:.3} |\n",
+                e.pairs, e.mean_geodesic_error, e.sym_tolerant_error, e.flip_rate, cqc05
+            ));
+        }
     }
     std::fs::write(o.out.join("report.md"), md)?;
     println!(

@@ -1,6 +1,9 @@
 //! The BCICP dataset layout of ../shared/datasets (FAUST_r, TOSCA_r): `test_pairs.txt`,
-//! `<shape>.off`, `corres/<shape>.vts` and `corres/<shape>.sym.vts` (1-based landmark ids).
+//! `<shape>.off`, `corres/<shape>.vts` and `corres/<shape>.sym.vts` (1-based landmark ids), and
+//! peers' maps in `maps/<METHOD>.zip` (`<METHOD>/<A>_<B>.map`: line v is the vertex of B matched
+//! to vertex v of A; 1-based except BIM, which is 0-based; `NaN` where a method gives none).
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::error::MatchError;
@@ -96,5 +99,74 @@ impl Collection {
         } else {
             Ok(None)
         }
+    }
+}
+
+impl Collection {
+    /// The peers' methods with a map archive in `maps/`, sorted.
+    pub fn peer_methods(&self) -> Vec<String> {
+        let mut out: Vec<String> = std::fs::read_dir(self.dir.join("maps"))
+            .map(|r| {
+                r.filter_map(|e| e.ok())
+                    .filter_map(|e| {
+                        let p = e.path();
+                        (p.extension().is_some_and(|x| x == "zip"))
+                            .then(|| p.file_stem().map(|s| s.to_string_lossy().to_string()))
+                            .flatten()
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        out.sort();
+        out
+    }
+
+    /// The peer `method`'s map from `source` to `target`: for each source vertex (file
+    /// numbering), its target vertex (file numbering, 0-based) or `None` where the method gives
+    /// none. `Ok(None)` when the archive holds no map for this pair.
+    pub fn peer_map(
+        &self,
+        method: &str,
+        source: &str,
+        target: &str,
+    ) -> Result<Option<Vec<Option<usize>>>, MatchError> {
+        let path = self.dir.join("maps").join(format!("{method}.zip"));
+        let file = std::fs::File::open(&path).map_err(|e| bad(&path, e.to_string()))?;
+        let mut archive = zip::ZipArchive::new(file).map_err(|e| bad(&path, e.to_string()))?;
+        let suffix = format!("{source}_{target}.map");
+        let Some(name) = archive
+            .file_names()
+            .filter_map(|n| n.ok().map(|n| n.to_string()))
+            .find(|n| n.rsplit('/').next() == Some(suffix.as_str()))
+        else {
+            return Ok(None);
+        };
+        let mut text = String::new();
+        archive
+            .by_name(&name)
+            .map_err(|e| bad(&path, e.to_string()))?
+            .read_to_string(&mut text)
+            .map_err(|e| bad(&path, format!("{name}: {e}")))?;
+        let one_based = method != "BIM";
+        let mut map = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let t = line.trim();
+            if t.is_empty() {
+                continue;
+            }
+            if t.eq_ignore_ascii_case("nan") {
+                map.push(None);
+                continue;
+            }
+            let v: f64 = t.parse().map_err(|_| {
+                bad(
+                    &path,
+                    format!("{name} line {}: not a vertex id: {t:?}", i + 1),
+                )
+            })?;
+            let v = v as i64 - i64::from(one_based);
+            map.push((v >= 0).then_some(v as usize));
+        }
+        Ok(Some(map))
     }
 }

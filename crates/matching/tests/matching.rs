@@ -140,3 +140,31 @@ fn bcicp_layout_of_the_datasets() {
     assert_eq!(sym.len(), b.len());
     assert!(c.mesh_path(&p.source).is_file());
 }
+
+#[test]
+fn peer_maps_are_read_from_the_archives() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/datasets/FAUST_r");
+    if !dir.is_dir() {
+        eprintln!("skipped: no ../shared/datasets/FAUST_r");
+        return;
+    }
+    let c = Collection::open(&dir).unwrap();
+    assert_eq!(c.peer_methods(), vec!["WKSini_symm".to_string()]);
+    let p = &c.pairs[0];
+    let map = c
+        .peer_map("WKSini_symm", &p.source, &p.target)
+        .unwrap()
+        .unwrap();
+    let n_source = asmw_mesh::io::read_mesh(c.mesh_path(&p.source), &Default::default())
+        .unwrap()
+        .report
+        .file_vertex_count;
+    let n_target = asmw_mesh::io::read_mesh(c.mesh_path(&p.target), &Default::default())
+        .unwrap()
+        .report
+        .file_vertex_count;
+    assert_eq!(map.len(), n_source);
+    assert!(map.iter().all(|v| v.is_some_and(|t| t < n_target)));
+    assert!(c.peer_map("WKSini_symm", "nope", "none").unwrap().is_none());
+}
