@@ -405,6 +405,14 @@ pub fn run(args: &[String]) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// The CQC value at threshold `eps` (0 if the curve has no such point).
+fn cqc_at(e: &Evaluation, eps: f64) -> f64 {
+    e.cqc
+        .iter()
+        .find(|(x, _)| (*x - eps).abs() < 1e-9)
+        .map_or(0.0, |x| x.1)
+}
+
 fn write(
     o: &Options,
     c: &Collection,
@@ -462,12 +470,7 @@ fn write(
         c.name
     );
     for (name, e, secs) in evals {
-        let cqc05 = e
-            .cqc
-            .iter()
-            .find(|(eps, _)| (*eps - 0.05).abs() < 1e-9)
-            .map(|x| x.1)
-            .unwrap_or(0.0);
+        let cqc05 = cqc_at(e, 0.05);
         md.push_str(&format!(
             "| {name} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {:.3} | {secs:.1} |\n",
             e.mean_geodesic_error, e.sym_tolerant_error, e.flip_rate, e.cmc[0].1, e.cmc[9].1, cqc05
@@ -476,12 +479,7 @@ fn write(
     if !peers.is_empty() {
         md.push_str("\nPeers' maps (`maps/*.zip`), evaluated by the same code on the pairs they cover:\n\n| method | pairs | mean error | symmetry-tolerant | nearer the mirror | CQC@0.05 |\n|---|---|---|---|---|---|\n");
         for (name, e) in peers {
-            let cqc05 = e
-                .cqc
-                .iter()
-                .find(|(eps, _)| (*eps - 0.05).abs() < 1e-9)
-                .map(|x| x.1)
-                .unwrap_or(0.0);
+            let cqc05 = cqc_at(e, 0.05);
             md.push_str(&format!(
                 "| {name} | {} | {:.3} | {:.3} | {:.2} | {:.3} |\n",
                 e.pairs, e.mean_geodesic_error, e.sym_tolerant_error, e.flip_rate, cqc05

@@ -122,14 +122,19 @@ fn nearest_neighbours_and_ranks_match_brute_force() {
     assert!(nearest_neighbours(s.as_ref(), Mat::<f64>::zeros(3, 5).as_ref()).is_err());
 }
 
-#[test]
-fn bcicp_layout_of_the_datasets() {
+/// ../shared/datasets/FAUST_r, if present.
+fn faust_dir() -> Option<std::path::PathBuf> {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/datasets/FAUST_r");
-    if !dir.is_dir() {
+    dir.is_dir().then_some(dir)
+}
+
+#[test]
+fn bcicp_layout_of_the_datasets() {
+    let Some(dir) = faust_dir() else {
         eprintln!("skipped: no ../shared/datasets/FAUST_r");
         return;
-    }
+    };
     let c = Collection::open(&dir).unwrap();
     assert_eq!(c.pairs.len(), 300);
     let p = &c.pairs[0];
@@ -143,12 +148,10 @@ fn bcicp_layout_of_the_datasets() {
 
 #[test]
 fn peer_maps_are_read_from_the_archives() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/datasets/FAUST_r");
-    if !dir.is_dir() {
+    let Some(dir) = faust_dir() else {
         eprintln!("skipped: no ../shared/datasets/FAUST_r");
         return;
-    }
+    };
     let c = Collection::open(&dir).unwrap();
     assert_eq!(c.peer_methods(), vec!["WKSini_symm".to_string()]);
     let p = &c.pairs[0];
