@@ -7,9 +7,11 @@ pub mod error;
 pub mod geodesic;
 pub mod metrics;
 pub mod nearest;
+pub mod synthetic;
 
 pub use dataset::{Collection, Pair};
 pub use error::MatchError;
 pub use geodesic::HeatGeodesics;
 pub use metrics::{evaluate, Evaluation, PairErrors};
 pub use nearest::{nearest_neighbours, true_ranks};
+pub use synthetic::{SyntheticCollection, SyntheticOptions};
