@@ -24,6 +24,9 @@ pub struct Timings {
     pub operators: Duration,
     /// All eigensolves (in parallel).
     pub eigensolver: Duration,
+    /// This descriptor's part of `eigensolver`: each operator's share of the time split evenly
+    /// among the descriptors of the call that use it.
+    pub eigensolver_share: Duration,
     /// Kernels, signatures and column scaling.
     pub transform: Duration,
     /// Everything.
@@ -197,6 +200,19 @@ pub fn describe_all(
     };
     let t_eigs = t.elapsed();
 
+    // How many descriptors use each operator, to split the eigensolver time fairly.
+    let users: Vec<usize> = ops
+        .iter()
+        .map(|&(a, th)| {
+            per_cfg
+                .iter()
+                .filter(|need| {
+                    need.iter()
+                        .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
+                })
+                .count()
+        })
+        .collect();
     let mut out = Vec::with_capacity(cfgs.len());
     for ((cfg, angles), needed) in cfgs.iter().zip(&angle_sets).zip(&per_cfg) {
         let t = Instant::now();
@@ -210,6 +226,16 @@ pub fn describe_all(
                 &spectra[i]
             })
             .collect();
+        let share: f64 = ops
+            .iter()
+            .zip(&users)
+            .filter(|(&(a, th), _)| {
+                needed
+                    .iter()
+                    .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
+            })
+            .map(|(_, &n)| 1.0 / (n.max(1) * ops.len()) as f64)
+            .sum();
         let (mut values, columns) = assemble(cfg, angles, &mine)?;
         normalise_columns(&mut values, mass.diagonal(), cfg.columns);
         out.push(Descriptor {
@@ -220,6 +246,7 @@ pub fn describe_all(
                 frames: t_frames,
                 operators: t_operators,
                 eigensolver: t_eigs,
+                eigensolver_share: t_eigs.mul_f64(share),
                 transform: t.elapsed(),
                 total: t0.elapsed(),
             },

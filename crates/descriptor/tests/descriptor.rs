@@ -236,6 +236,19 @@ fn describe_all_shares_operators_and_agrees_with_describe() {
     ];
     let cfgs: Vec<DescriptorConfig> = kinds.iter().map(|&k| cfg(k)).collect();
     let all = asmw_descriptor::describe_all(&mesh, &cfgs).unwrap();
+    // The eigensolver time is split among the descriptors without loss; ASMWD and AHKS share
+    // their ALBO operators, HKS and SGWS the isotropic one.
+    let total = all[0].timings.eigensolver.as_secs_f64();
+    let shares: Vec<f64> = all
+        .iter()
+        .map(|d| d.timings.eigensolver_share.as_secs_f64())
+        .collect();
+    assert!(
+        (shares.iter().sum::<f64>() - total).abs() <= 1e-6 * total + 1e-9,
+        "{shares:?} vs {total}"
+    );
+    assert!((shares[0] - shares[1]).abs() <= 1e-6 * total + 1e-9);
+    assert!((shares[2] - shares[3]).abs() <= 1e-6 * total + 1e-9);
     for (d, c) in all.iter().zip(&cfgs) {
         let one = describe(&mesh, c).unwrap();
         assert_eq!(d.columns, one.columns);

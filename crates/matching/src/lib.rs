@@ -13,5 +13,5 @@ pub use dataset::{Collection, Pair};
 pub use error::MatchError;
 pub use geodesic::HeatGeodesics;
 pub use metrics::{evaluate, Evaluation, PairErrors};
-pub use nearest::{nearest_neighbours, true_ranks};
+pub use nearest::{nearest_and_true_ranks, nearest_neighbours, true_ranks};
 pub use synthetic::{SyntheticCollection, SyntheticOptions};

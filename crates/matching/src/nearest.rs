@@ -105,3 +105,78 @@ pub fn true_ranks(
             .collect()
     })
 }
+
+/// For each `(source row, true target row)`: the nearest target row and the rank (1-based) of
+/// the true one, from a single distance computation — what an evaluation needs for its map and
+/// its CMC curve at once. Equal to [`nearest_neighbours`] on those rows and [`true_ranks`].
+///
+/// ```
+/// use faer::Mat;
+/// let s = Mat::<f64>::from_fn(2, 1, |i, _| i as f64);
+/// let t = Mat::<f64>::from_fn(3, 1, |i, _| 1.0 - 0.4 * i as f64);
+/// let (nearest, ranks) =
+///     asmw_match::nearest_and_true_ranks(s.as_ref(), t.as_ref(), &[(0, 0), (1, 1)]).unwrap();
+/// assert_eq!((nearest, ranks), (vec![2, 0], vec![3, 2]));
+/// ```
+pub fn nearest_and_true_ranks(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    truth: &[(usize, usize)],
+) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
+    if let Some(&(s, t)) = truth
+        .iter()
+        .find(|&&(s, t)| s >= source.nrows() || t >= target.nrows())
+    {
+        return Err(MatchError::Dimension(format!(
+            "ground-truth pair ({s}, {t}) outside {} source and {} target rows",
+            source.nrows(),
+            target.nrows()
+        )));
+    }
+    let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    let both = for_distance_blocks(sub.as_ref(), target, |r0, d| {
+        (0..d.nrows())
+            .flat_map(|i| {
+                let dt = d[(i, truth[r0 + i].1)];
+                let (mut best, mut arg, mut closer) = (f64::INFINITY, 0usize, 0usize);
+                for j in 0..d.ncols() {
+                    let x = d[(i, j)];
+                    if x < best {
+                        (best, arg) = (x, j);
+                    }
+                    closer += usize::from(x < dt);
+                }
+                [arg, 1 + closer]
+            })
+            .collect()
+    })?;
+    Ok((
+        both.iter().step_by(2).copied().collect(),
+        both.iter().skip(1).step_by(2).copied().collect(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combined_pass_equals_the_two_separate_ones() {
+        let mut state = 7u64;
+        let mut rnd = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (state >> 40) as f64 / (1u64 << 24) as f64
+        };
+        let s = Mat::<f64>::from_fn(600, 5, |_, _| rnd());
+        let t = Mat::<f64>::from_fn(700, 5, |_, _| rnd());
+        let truth: Vec<(usize, usize)> = (0..600).step_by(3).map(|i| (i, (i * 7) % 700)).collect();
+        let (nearest, ranks) = nearest_and_true_ranks(s.as_ref(), t.as_ref(), &truth).unwrap();
+        let rows = Mat::<f64>::from_fn(truth.len(), 5, |i, c| s[(truth[i].0, c)]);
+        assert_eq!(
+            nearest,
+            nearest_neighbours(rows.as_ref(), t.as_ref()).unwrap()
+        );
+        assert_eq!(ranks, true_ranks(s.as_ref(), t.as_ref(), &truth).unwrap());
+        assert!(nearest_and_true_ranks(s.as_ref(), t.as_ref(), &[(600, 0)]).is_err());
+    }
+}
