@@ -1,0 +1,577 @@
+//! `cargo xtask eval`: descriptors → nearest-neighbour maps (both directions of every pair) →
+//! geodesic errors and curves, on the embedded synthetic collection or a BCICP-layout folder
+//! (FAUST_r, TOSCA_r), written to `DIR/results.json`, `DIR/report.md` and CMC/ROC/CQC plots.
+
+mod cache;
+mod progress;
+mod report;
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use asmw_descriptor::{describe_all, DescriptorConfig, DescriptorKind};
+use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_match::{evaluate, nearest_and_true_ranks, Collection, HeatGeodesics, PairErrors};
+use asmw_mesh::{io, RepairOptions, TriMesh};
+use clap::Parser;
+use faer::Mat;
+use rayon::prelude::*;
+
+use cache::Cache;
+use progress::Progress;
+
+/// Evaluates descriptors by nearest-neighbour matching against ground truth (spec §7).
+#[derive(Parser, Debug)]
+#[command(
+    name = "cargo xtask eval",
+    after_help = "Examples:\n  cargo xtask eval                                  # synthetic collection, 40 pairs\n  cargo xtask eval --dataset ../shared/datasets/FAUST_r --pairs 300\n  cargo xtask eval --descriptors asmwd,hks --subjects 3 --poses 3 --pairs 10"
+)]
+pub struct Args {
+    /// `synthetic` (the embedded CAESAR-style collection) or a BCICP-layout folder.
+    #[arg(long, default_value = "synthetic")]
+    dataset: String,
+    /// Pairs of test_pairs.txt to evaluate (from the top).
+    #[arg(long, default_value_t = 40)]
+    pairs: usize,
+    /// Descriptors, comma separated: asmwd,hks,wks,sgws,ahks.
+    #[arg(long, default_value = "asmwd,hks,wks,sgws,ahks", value_delimiter = ',')]
+    descriptors: Vec<String>,
+    /// Output folder.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+    /// Descriptor cache folder (default OUT/cache).
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// Compute every descriptor afresh and store nothing.
+    #[arg(long)]
+    no_cache: bool,
+    /// Match source → target only (default: both directions of every pair).
+    #[arg(long)]
+    one_direction: bool,
+    /// Eigenpairs per operator.
+    #[arg(long, default_value_t = 200)]
+    k: usize,
+    /// ASMWD's e_low (default: the descriptor default).
+    #[arg(long)]
+    e_low: Option<f64>,
+    /// Anisotropy α of ASMWD and AHKS.
+    #[arg(long)]
+    alpha: Option<f64>,
+    /// Area-weighted delta normalisation.
+    #[arg(long)]
+    area_weighted_delta: bool,
+    /// Synthetic: subjects.
+    #[arg(long, default_value_t = 5)]
+    subjects: usize,
+    /// Synthetic: poses per subject.
+    #[arg(long, default_value_t = 4)]
+    poses: usize,
+    /// Synthetic: seed.
+    #[arg(long, default_value_t = 2019)]
+    seed: u64,
+    /// Synthetic: vertex noise (fraction of the mean edge length).
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Synthetic: Catmull–Clark levels (3: 6530 vertices; 2: 1634).
+    #[arg(long, default_value_t = 3)]
+    levels: u32,
+}
+
+/// A shape loaded with its descriptors.
+struct Shape {
+    mesh: TriMesh,
+    file_to_mesh: Vec<Option<u32>>,
+    descriptors: Vec<Mat<f64>>,
+    seconds: Vec<f64>,
+}
+
+/// A pair in one direction.
+#[derive(Clone)]
+struct Directed {
+    source: String,
+    target: String,
+}
+
+fn to_mesh(ids: &[usize], map: &[Option<u32>], what: &str) -> Result<Vec<usize>, String> {
+    ids.iter()
+        .map(|&v| {
+            map.get(v)
+                .copied()
+                .flatten()
+                .map(|m| m as usize)
+                .ok_or_else(|| format!("{what}: landmark vertex {v} is not in the repaired mesh"))
+        })
+        .collect()
+}
+
+fn row_dist(a: &Mat<f64>, i: usize, b: &Mat<f64>, j: usize) -> f64 {
+    (0..a.ncols())
+        .map(|c| (a[(i, c)] - b[(j, c)]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Everything computed for one directed pair before the geodesic errors are filled in.
+struct Pending {
+    d: Directed,
+    lb: Vec<usize>,
+    sb: Option<Vec<usize>>,
+    preds: Vec<Vec<usize>>,
+    partial: Vec<PairErrors>,
+    peers: Vec<(usize, Vec<Option<usize>>)>,
+}
+
+pub fn run(args: &[String]) -> ExitCode {
+    let a =
+        match Args::try_parse_from(std::iter::once("eval".to_string()).chain(args.iter().cloned()))
+        {
+            Ok(a) => a,
+            Err(e) => {
+                let _ = e.print();
+                return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            }
+        };
+    match evaluate_all(&a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((code, msg)) => {
+            eprintln!("eval: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+type Failure = (u8, String);
+
+fn bad_input(e: impl std::fmt::Display) -> Failure {
+    (2, e.to_string())
+}
+
+fn configs(a: &Args) -> Result<Vec<DescriptorConfig>, Failure> {
+    a.descriptors
+        .iter()
+        .map(|s| {
+            let kind = DescriptorKind::parse(s).ok_or_else(|| {
+                bad_input(format!(
+                    "unknown descriptor {s:?} (asmwd, hks, wks, sgws, ahks)"
+                ))
+            })?;
+            let mut c = DescriptorConfig {
+                k: a.k,
+                ..DescriptorConfig::new(kind)
+            };
+            if let Some(e) = a.e_low {
+                c.scales.e_low = e;
+            }
+            if let Some(al) = a.alpha {
+                c.alphas = vec![al];
+            }
+            if a.area_weighted_delta {
+                c.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
+            }
+            Ok(c)
+        })
+        .collect()
+}
+
+fn open_collection(a: &Args) -> Result<Collection, Failure> {
+    if a.dataset == "synthetic" {
+        let opts = SyntheticOptions {
+            subjects: a.subjects,
+            poses: a.poses,
+            seed: a.seed,
+            noise: a.noise,
+            levels: a.levels,
+        };
+        let t = Instant::now();
+        let c = SyntheticCollection::generate(&opts).map_err(bad_input)?;
+        let dir = a.out.join("synthetic");
+        let col = c.write_bcicp(&dir).map_err(bad_input)?;
+        eprintln!(
+            "synthetic collection: {} shapes of {} vertices ({} subjects × {} poses, seed {}), {} pairs, written to {} in {:.1} s",
+            c.shapes.len(),
+            c.symmetry.len(),
+            opts.subjects,
+            opts.poses,
+            opts.seed,
+            c.pairs.len(),
+            dir.display(),
+            t.elapsed().as_secs_f64()
+        );
+        Ok(Collection {
+            name: "synthetic".into(),
+            ..col
+        })
+    } else {
+        Collection::open(&a.dataset).map_err(bad_input)
+    }
+}
+
+fn load_shapes(
+    names: &[String],
+    collection: &Collection,
+    cfgs: &[DescriptorConfig],
+    cache: &Cache,
+) -> Result<HashMap<String, Shape>, Failure> {
+    let mut progress = Progress::new("descriptors", names.len() as u64);
+    let mut shapes = HashMap::new();
+    for name in names {
+        let path = collection.mesh_path(name);
+        let bytes =
+            std::fs::read(&path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+        let loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(bad_input)?;
+        let n = loaded.mesh.vertex_count();
+        let keys: Vec<String> = cfgs.iter().map(|c| cache::key(&bytes, c)).collect();
+        let mut got: Vec<Option<cache::Entry>> = keys.iter().map(|k| cache.get(k, n)).collect();
+        let missing: Vec<usize> = (0..cfgs.len()).filter(|&i| got[i].is_none()).collect();
+        let t = Instant::now();
+        if !missing.is_empty() {
+            let todo: Vec<DescriptorConfig> = missing.iter().map(|&i| cfgs[i].clone()).collect();
+            let computed =
+                describe_all(&loaded.mesh, &todo).map_err(|e| (3, format!("{name}: {e}")))?;
+            for (&i, d) in missing.iter().zip(computed) {
+                let tm = &d.timings;
+                let seconds =
+                    (tm.frames + tm.operators + tm.eigensolver_share + tm.transform).as_secs_f64();
+                let entry = cache::Entry {
+                    values: d.values,
+                    seconds,
+                };
+                cache.put(&keys[i], &entry);
+                got[i] = Some(entry);
+            }
+        }
+        let (descriptors, seconds): (Vec<_>, Vec<_>) = got
+            .into_iter()
+            .flatten()
+            .map(|e| (e.values, e.seconds))
+            .unzip();
+        progress.step(&format!(
+            "{name}: {} computed, {} cached ({:.1} s)",
+            missing.len(),
+            cfgs.len() - missing.len(),
+            t.elapsed().as_secs_f64()
+        ));
+        shapes.insert(
+            name.clone(),
+            Shape {
+                file_to_mesh: loaded.report.file_to_mesh(),
+                mesh: loaded.mesh,
+                descriptors,
+                seconds,
+            },
+        );
+    }
+    progress.finish();
+    Ok(shapes)
+}
+
+/// Predictions, ranks and descriptor distances of one directed pair.
+fn match_pair(
+    d: &Directed,
+    collection: &Collection,
+    shapes: &HashMap<String, Shape>,
+    methods: &[String],
+    seed: u64,
+) -> Result<Pending, String> {
+    let (a, b) = (&shapes[&d.source], &shapes[&d.target]);
+    let la_file = collection.landmarks(&d.source).map_err(|e| e.to_string())?;
+    let la = to_mesh(&la_file, &a.file_to_mesh, &d.source)?;
+    let lb = to_mesh(
+        &collection.landmarks(&d.target).map_err(|e| e.to_string())?,
+        &b.file_to_mesh,
+        &d.target,
+    )?;
+    if la.len() != lb.len() {
+        return Err(format!(
+            "{} has {} landmarks, {} has {}",
+            d.source,
+            la.len(),
+            d.target,
+            lb.len()
+        ));
+    }
+    let sb = match collection
+        .symmetric_landmarks(&d.target)
+        .map_err(|e| e.to_string())?
+    {
+        Some(s) => Some(to_mesh(&s, &b.file_to_mesh, &d.target)?),
+        None => None,
+    };
+    let truth: Vec<(usize, usize)> = la.iter().zip(&lb).map(|(&s, &t)| (s, t)).collect();
+    let mut preds = Vec::new();
+    let mut partial = Vec::new();
+    for (da, db) in a.descriptors.iter().zip(&b.descriptors) {
+        let (p, ranks) =
+            nearest_and_true_ranks(da.as_ref(), db.as_ref(), &truth).map_err(|e| e.to_string())?;
+        let mut state = seed;
+        let positive = truth.iter().map(|&(s, t)| row_dist(da, s, db, t)).collect();
+        let negative = truth
+            .iter()
+            .map(|&(s, t)| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let mut r = (state >> 33) as usize % db.nrows();
+                if r == t {
+                    r = (r + 1) % db.nrows();
+                }
+                row_dist(da, s, db, r)
+            })
+            .collect();
+        preds.push(p);
+        partial.push(PairErrors {
+            direct: vec![0.0; la.len()],
+            symmetric: sb.as_ref().map(|_| vec![0.0; la.len()]),
+            ranks,
+            positive_distances: positive,
+            negative_distances: negative,
+        });
+    }
+    // Peers' maps for this direction, where the archive has one (file numbering → mesh).
+    let mut peers = Vec::new();
+    for (mi, m) in methods.iter().enumerate() {
+        if let Some(map) = collection
+            .peer_map(m, &d.source, &d.target)
+            .map_err(|e| e.to_string())?
+        {
+            let p = la_file
+                .iter()
+                .map(|&v| {
+                    map.get(v)
+                        .copied()
+                        .flatten()
+                        .and_then(|t| b.file_to_mesh.get(t).copied().flatten())
+                        .map(|x| x as usize)
+                })
+                .collect();
+            peers.push((mi, p));
+        }
+    }
+    Ok(Pending {
+        d: d.clone(),
+        lb,
+        sb,
+        preds,
+        partial,
+        peers,
+    })
+}
+
+/// Fills the geodesic errors of every pending pair of one target shape: one heat-method
+/// distance field per distinct target vertex among all their true and symmetric landmarks.
+fn fill_geodesics(
+    target: &Shape,
+    pending: &mut [Pending],
+    peer_errors: &mut [Vec<(Vec<f64>, Vec<f64>)>],
+) -> Result<(), String> {
+    let geo = HeatGeodesics::new(&target.mesh, 1.0).map_err(|e| e.to_string())?;
+    let scale = target.mesh.total_area().sqrt();
+    // uses[v] = (pending index, landmark index, symmetric?)
+    let mut uses: BTreeMap<usize, Vec<(usize, usize, bool)>> = BTreeMap::new();
+    for (pi, p) in pending.iter().enumerate() {
+        for (k, &v) in p.lb.iter().enumerate() {
+            uses.entry(v).or_default().push((pi, k, false));
+        }
+        if let Some(s) = &p.sb {
+            for (k, &v) in s.iter().enumerate() {
+                uses.entry(v).or_default().push((pi, k, true));
+            }
+        }
+    }
+    let sources: Vec<usize> = uses.keys().copied().collect();
+    let batch = 64 * rayon::current_num_threads().max(1);
+    for group in sources.chunks(batch) {
+        let fields: Vec<Vec<Vec<f64>>> = group
+            .par_chunks(64)
+            .map(|c| geo.distances(c))
+            .collect::<Result<_, _>>()
+            .map_err(|e| e.to_string())?;
+        for (v, field) in group.iter().zip(fields.iter().flatten()) {
+            for &(pi, k, sym) in &uses[v] {
+                let p = &mut pending[pi];
+                for (ki, pred) in p.preds.iter().enumerate() {
+                    let e = field[pred[k]] / scale;
+                    if sym {
+                        if let Some(s) = p.partial[ki].symmetric.as_mut() {
+                            s[k] = e;
+                        }
+                    } else {
+                        p.partial[ki].direct[k] = e;
+                    }
+                }
+                for (j, (_, pred)) in p.peers.iter().enumerate() {
+                    if let Some(t) = pred[k] {
+                        let e = field[t] / scale;
+                        let slot = &mut peer_errors[pi][j];
+                        if sym {
+                            slot.1[k] = e;
+                        } else {
+                            slot.0[k] = e;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn evaluate_all(a: &Args) -> Result<(), Failure> {
+    let cfgs = configs(a)?;
+    if cfgs.is_empty() {
+        return Err(bad_input("no descriptors to evaluate"));
+    }
+    let t0 = Instant::now();
+    let collection = open_collection(a)?;
+    let pairs: Vec<_> = collection.pairs.iter().take(a.pairs).cloned().collect();
+    if pairs.is_empty() {
+        return Err(bad_input(format!(
+            "{}: no pairs to evaluate",
+            collection.name
+        )));
+    }
+    let mut names: Vec<String> = pairs
+        .iter()
+        .flat_map(|p| [p.source.clone(), p.target.clone()])
+        .collect();
+    names.sort();
+    names.dedup();
+    let cache = Cache::new(if a.no_cache {
+        None
+    } else {
+        Some(
+            a.cache
+                .clone()
+                .unwrap_or_else(|| cache::default_dir(&a.out)),
+        )
+    });
+    let shapes = load_shapes(&names, &collection, &cfgs, &cache)?;
+    // Directed pairs, grouped by target so each target's distance fields are computed once.
+    let mut by_target: BTreeMap<String, Vec<Directed>> = BTreeMap::new();
+    for p in &pairs {
+        by_target
+            .entry(p.target.clone())
+            .or_default()
+            .push(Directed {
+                source: p.source.clone(),
+                target: p.target.clone(),
+            });
+        if !a.one_direction {
+            by_target
+                .entry(p.source.clone())
+                .or_default()
+                .push(Directed {
+                    source: p.target.clone(),
+                    target: p.source.clone(),
+                });
+        }
+    }
+    let directed_count: usize = by_target.values().map(Vec::len).sum();
+    let methods = collection.peer_methods();
+    let mut per_kind: Vec<Vec<PairErrors>> = vec![Vec::new(); cfgs.len()];
+    let mut per_peer: Vec<Vec<PairErrors>> = vec![Vec::new(); methods.len()];
+    let mut progress = Progress::new("matching", directed_count as u64);
+    for (ti, (target, list)) in by_target.iter().enumerate() {
+        let t = Instant::now();
+        let mut pending: Vec<Pending> = list
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                match_pair(
+                    d,
+                    &collection,
+                    &shapes,
+                    &methods,
+                    0x1234_5678 ^ (ti * 1000 + i) as u64,
+                )
+            })
+            .collect::<Result<_, _>>()
+            .map_err(|e| bad_input(format!("{target}: {e}")))?;
+        let mut peer_errors: Vec<Vec<(Vec<f64>, Vec<f64>)>> = pending
+            .iter()
+            .map(|p| {
+                p.peers
+                    .iter()
+                    .map(|_| (vec![f64::NAN; p.lb.len()], vec![f64::NAN; p.lb.len()]))
+                    .collect()
+            })
+            .collect();
+        fill_geodesics(&shapes[target], &mut pending, &mut peer_errors)
+            .map_err(|e| (3, format!("{target}: {e}")))?;
+        let seconds = t.elapsed().as_secs_f64() / pending.len().max(1) as f64;
+        for (p, errs) in pending.into_iter().zip(peer_errors) {
+            let line: Vec<String> = cfgs
+                .iter()
+                .zip(&p.partial)
+                .map(|(c, e)| {
+                    format!(
+                        "{} {:.3}",
+                        c.kind.name(),
+                        e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64
+                    )
+                })
+                .collect();
+            for ((mi, _), (direct, sym)) in p.peers.iter().zip(errs) {
+                // A peer's missing matches (NaN in its map) are left out.
+                let keep: Vec<usize> = (0..direct.len())
+                    .filter(|&k| direct[k].is_finite())
+                    .collect();
+                per_peer[*mi].push(PairErrors {
+                    direct: keep.iter().map(|&k| direct[k]).collect(),
+                    symmetric: p
+                        .sb
+                        .as_ref()
+                        .map(|_| keep.iter().map(|&k| sym[k]).collect()),
+                    ..Default::default()
+                });
+            }
+            for (ki, e) in p.partial.into_iter().enumerate() {
+                per_kind[ki].push(e);
+            }
+            progress.step(&format!(
+                "{} -> {}: {} ({seconds:.1} s)",
+                p.d.source,
+                p.d.target,
+                line.join(", ")
+            ));
+        }
+    }
+    progress.finish();
+    let evals: Vec<report::DescriptorResult> = cfgs
+        .iter()
+        .enumerate()
+        .map(|(ki, c)| report::DescriptorResult {
+            name: c.kind.name().to_string(),
+            anisotropic: matches!(c.kind, DescriptorKind::Asmwd | DescriptorKind::Ahks),
+            eval: evaluate(&per_kind[ki]),
+            seconds_per_shape: names.iter().map(|n| shapes[n].seconds[ki]).sum::<f64>()
+                / names.len() as f64,
+        })
+        .collect();
+    let peers: Vec<(String, asmw_match::Evaluation)> = methods
+        .iter()
+        .zip(&per_peer)
+        .filter(|(_, p)| !p.is_empty())
+        .map(|(m, p)| (m.clone(), evaluate(p)))
+        .collect();
+    let run = report::Run {
+        dataset: collection.name.clone(),
+        pairs: pairs.len(),
+        directed: directed_count,
+        both_directions: !a.one_direction,
+        options: serde_json::json!({
+            "k": a.k, "e_low": a.e_low, "alpha": a.alpha,
+            "area_weighted_delta": a.area_weighted_delta,
+            "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
+                "subjects": a.subjects, "poses": a.poses, "seed": a.seed,
+                "noise": a.noise, "levels": a.levels,
+            })),
+        }),
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    report::write(&a.out, &run, &evals, &peers)
+        .map_err(|e| (1, format!("cannot write results: {e}")))?;
+    Ok(())
+}

@@ -1,0 +1,120 @@
+//! `cargo xtask eval` end to end on a small synthetic subset (what CI runs): outputs, plots,
+//! the descriptor cache, the left/right benchmark, and bad input.
+
+use std::process::Command;
+
+fn xtask() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+}
+
+fn small(out: &std::path::Path) -> std::process::Output {
+    xtask()
+        .args([
+            "eval",
+            "--subjects",
+            "2",
+            "--poses",
+            "2",
+            "--levels",
+            "2",
+            "--pairs",
+            "2",
+        ])
+        .args(["--k", "60", "--descriptors", "asmwd,hks", "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn synthetic_subset_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let first = small(&out);
+    let log = String::from_utf8_lossy(&first.stderr);
+    assert!(first.status.success(), "{log}");
+    assert!(log.contains("2 computed, 0 cached"), "{log}");
+    let results: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(results["dataset"], "synthetic");
+    assert_eq!(results["pairs"], 2);
+    assert_eq!(results["directed_pairs"], 4);
+    assert_eq!(results["direction"], "both");
+    for name in ["ASMWD", "HKS"] {
+        let d = &results["descriptors"][name];
+        for field in [
+            "mean_geodesic_error",
+            "sym_tolerant_error",
+            "flip_rate",
+            "seconds_per_shape",
+        ] {
+            assert!(
+                d[field].as_f64().is_some_and(f64::is_finite),
+                "{name}.{field}: {d}"
+            );
+        }
+        for curve in ["cmc", "roc", "cqc"] {
+            assert!(
+                d[curve].as_array().is_some_and(|c| c.len() > 10),
+                "{name}.{curve}"
+            );
+        }
+        // Every vertex is a landmark: 4 directed matches of 1634 vertices.
+        assert_eq!(d["matches"], 4 * 1634);
+    }
+    // The benchmark's point: on mirror-symmetric bodies the isotropic HKS confuses left and
+    // right about half the time; the anisotropic ASMWD does so much less.
+    let flip = |n: &str| results["descriptors"][n]["flip_rate"].as_f64().unwrap();
+    assert!(flip("HKS") > 0.35, "HKS flip rate {}", flip("HKS"));
+    assert!(
+        flip("ASMWD") < flip("HKS") - 0.1,
+        "ASMWD {} vs HKS {}",
+        flip("ASMWD"),
+        flip("HKS")
+    );
+    for plot in ["cmc", "roc", "cqc"] {
+        let png = std::fs::read(out.join(format!("{plot}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let svg = std::fs::read_to_string(out.join(format!("{plot}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("ASMWD") && svg.contains("stroke-dasharray")
+        );
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("| ASMWD |") && md.contains("cqc.png"));
+    // A rerun takes every descriptor from the cache and gives the same numbers.
+    let second = small(&out);
+    let log = String::from_utf8_lossy(&second.stderr);
+    assert!(second.status.success(), "{log}");
+    assert!(
+        log.contains("0 computed, 2 cached") && !log.contains("1 computed"),
+        "{log}"
+    );
+    let again: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(
+        again["descriptors"]["ASMWD"]["mean_geodesic_error"],
+        results["descriptors"]["ASMWD"]["mean_geodesic_error"]
+    );
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        vec!["eval", "--dataset", "/nonexistent/collection"],
+        vec!["eval", "--descriptors", "nope"],
+        vec!["eval", "--subjects", "0"],
+        vec!["eval", "--pairs", "many"],
+    ] {
+        let o = xtask()
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
