@@ -1,10 +1,15 @@
-//! The `asmw` command line: inspect meshes (and, as the workspace grows, compute spectra,
-//! descriptors and matches). Bad input exits 2 with one line naming the file and the fault.
+//! The `asmw` command line: inspect meshes, compute spectra and descriptors, match shapes and
+//! draw the results. Bad input exits 2 with one line naming the file and the fault.
 
+mod config;
 mod describe;
 mod info;
+mod matching;
 mod npy;
+mod options;
+mod progress;
 mod spectrum;
+mod viz;
 
 use std::process::ExitCode;
 
@@ -12,13 +17,36 @@ use clap::{Parser, Subcommand};
 
 /// Anisotropic spectral shape analysis: mesh inspection, spectra, descriptors, matching.
 #[derive(Parser)]
-#[command(name = "asmw", version, about, propagate_version = true)]
 #[command(
-    after_help = "Exit codes: 0 success, 2 bad input (file, format, mesh), 3 numerical failure."
+    name = "asmw",
+    version,
+    about,
+    propagate_version = true,
+    args_override_self = true
+)]
+#[command(
+    after_help = "Options may also come from a TOML file, one table per subcommand, flags winning:\n  asmw --config asmw.toml describe a.off --out a.npy\n  # asmw.toml\n  [describe]\n  k = 150\n  alpha = \"3,10\"\n  [\"viz distance\"]\n  width = 1600\n\nExit codes: 0 success, 2 bad input (file, format, mesh, options), 3 numerical failure."
 )]
 struct Cli {
+    /// Options from a TOML file (a table per subcommand: [describe], [match], ["viz distance"], …).
+    #[arg(long, global = true, value_name = "FILE.toml")]
+    config: Option<std::path::PathBuf>,
+    /// Print nothing on stderr but errors.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print stage timings and details on stderr.
+    #[arg(long, short, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+/// What every subcommand is told about output.
+pub struct Ctx {
+    /// No summaries on stderr.
+    pub quiet: bool,
+    /// Extra detail on stderr.
+    pub verbose: bool,
 }
 
 #[derive(Subcommand)]
@@ -32,11 +60,19 @@ enum Command {
     )]
     Spectrum(spectrum::SpectrumArgs),
     /// Per-vertex descriptors (ASMWD, HKS, WKS, SGWS, AHKS) to .npy or .csv, in the file's
-    /// vertex numbering (NaN rows for vertices removed by repair).
+    /// vertex numbering (NaN rows for vertices removed by repair); --batch for a whole folder.
     #[command(
-        after_help = "Examples:\n  asmw describe tr_reg_000.off --out d.npy\n  asmw describe scan.ply --descriptor hks --out hks.csv\n  asmw describe a.off --alpha 3,10,30 --angle-range full --out d.npy"
+        after_help = "Examples:\n  asmw describe tr_reg_000.off --out d.npy\n  asmw describe scan.ply --descriptor hks --out hks.csv\n  asmw describe a.off --alpha 3,10,30 --angle-range full --out d.npy\n  asmw describe --batch scans/ --out descriptors/ --jobs 2\n  asmw describe --batch scans/ --out descriptors/ --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT"
     )]
     Describe(describe::DescribeArgs),
+    /// A vertex-to-vertex map from SRC to TGT by nearest neighbours in descriptor space.
+    #[command(
+        after_help = "Examples:\n  asmw match a.off b.off --out map.txt\n  asmw match a.off b.off --out map.txt --descriptor hks --one-based --json"
+    )]
+    Match(matching::MatchArgs),
+    /// Pictures: descriptor distance (the paper's Figure 4) and maps by colour transfer.
+    #[command(subcommand)]
+    Viz(viz::VizCommand),
 }
 
 /// A failure of a subcommand: the message and the exit code.
@@ -64,7 +100,14 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let args = match config::expand(std::env::args_os().collect()) {
+        Ok(a) => a,
+        Err(message) => {
+            eprintln!("asmw: error: {}", message.replace('\n', " "));
+            return ExitCode::from(2);
+        }
+    };
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -89,10 +132,16 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let ctx = Ctx {
+        quiet: cli.quiet,
+        verbose: cli.verbose,
+    };
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
-        Command::Describe(args) => describe::run(&args),
+        Command::Describe(args) => describe::run(&args, &ctx),
+        Command::Match(args) => matching::run(&args, &ctx),
+        Command::Viz(cmd) => viz::run(&cmd, &ctx),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -19,3 +19,30 @@ pub fn off_with_unused_vertex(mesh: &asmw_mesh::TriMesh, dir: &Path, name: &str)
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// Two synthetic bodies (one subject, the standard pose and a random one) of 1634 vertices, as
+/// OFF files `a.off` (asymmetric pose) and `b.off` (another pose of the same subject).
+pub fn bodies(dir: &Path) -> (PathBuf, PathBuf) {
+    use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+    let c = SyntheticCollection::generate(&SyntheticOptions {
+        subjects: 1,
+        poses: 3,
+        levels: 2,
+        ..Default::default()
+    })
+    .unwrap();
+    let (a, b) = (dir.join("a.off"), dir.join("b.off"));
+    asmw_mesh::io::write_mesh(&a, &c.shapes[1].mesh, None).unwrap();
+    asmw_mesh::io::write_mesh(&b, &c.shapes[2].mesh, None).unwrap();
+    (a, b)
+}
+
+/// Decodes a PNG: (width, height, RGB bytes).
+pub fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}

@@ -1,0 +1,367 @@
+//! `asmw match`, `asmw viz distance`, `asmw viz map`, `--config`, `--quiet` end to end.
+
+mod common;
+
+use assert_cmd::Command;
+
+fn asmw() -> Command {
+    Command::cargo_bin("asmw").unwrap()
+}
+
+const FAST: [&str; 2] = ["--k", "40"];
+
+fn lines(path: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn match_writes_one_line_per_source_vertex_in_file_numbering() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let n = asmw_mesh::io::read_mesh(&a, &Default::default())
+        .unwrap()
+        .mesh
+        .vertex_count();
+    let map = dir.path().join("map.txt");
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(FAST)
+        .arg("--out")
+        .arg(&map)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["source_vertices"], n);
+    assert_eq!(summary["descriptor"], "ASMWD");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("source vertices matched by ASMWD"), "{err}");
+    let zero: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
+    assert_eq!(zero.len(), n);
+    assert!(zero.iter().all(|&t| t < n));
+    // Matching a shape to itself is the identity; 1-based output is the same map plus one.
+    let one = dir.path().join("one.txt");
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&a)
+        .args(FAST)
+        .arg("--out")
+        .arg(&one)
+        .arg("--one-based")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let one: Vec<usize> = lines(&one).iter().map(|l| l.parse().unwrap()).collect();
+    let identity = one.iter().enumerate().filter(|(v, &t)| t == v + 1).count();
+    assert_eq!(identity, n, "self-match must be the identity");
+    // A vertex removed by repair (unreferenced) gets NaN.
+    let mesh = asmw_mesh::io::read_mesh(&a, &Default::default())
+        .unwrap()
+        .mesh;
+    let extra = common::off_with_unused_vertex(&mesh, dir.path(), "extra.off");
+    let out = asmw()
+        .arg("match")
+        .arg(&extra)
+        .arg(&b)
+        .args(FAST)
+        .arg("--out")
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let l = lines(&map);
+    assert_eq!(l.len(), n + 1);
+    assert_eq!(l[n], "NaN");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 removed by repair"));
+}
+
+#[test]
+fn match_errors_are_one_line_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = common::bodies(dir.path());
+    let map = dir.path().join("map.txt");
+    for args in [
+        vec![
+            "match",
+            a.to_str().unwrap(),
+            "/nonexistent.off",
+            "--out",
+            map.to_str().unwrap(),
+        ],
+        vec![
+            "match",
+            a.to_str().unwrap(),
+            a.to_str().unwrap(),
+            "--descriptor",
+            "nope",
+            "--out",
+            map.to_str().unwrap(),
+        ],
+        vec![
+            "match",
+            a.to_str().unwrap(),
+            a.to_str().unwrap(),
+            "--k",
+            "40",
+            "--out",
+            "/nonexistent/dir/map.txt",
+        ],
+        vec!["match", a.to_str().unwrap()],
+    ] {
+        let out = asmw().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("asmw: error:"), "{err}");
+    }
+}
+
+fn distance_png(
+    dir: &std::path::Path,
+    mesh: &std::path::Path,
+    vertex: usize,
+    extra: &[&str],
+) -> (u32, u32, Vec<u8>) {
+    let png = dir.join(format!("d{vertex}.png"));
+    let out = asmw()
+        .args(["viz", "distance"])
+        .arg(mesh)
+        .args([
+            "--vertex",
+            &vertex.to_string(),
+            "--width",
+            "640",
+            "--height",
+            "300",
+        ])
+        .args(FAST)
+        .args(extra)
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    common::decode_png(&png)
+}
+
+#[test]
+fn viz_distance_png_has_the_size_and_depends_on_the_vertex() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let (w, h, p1) = distance_png(dir.path(), &a, 10, &[]);
+    assert_eq!((w, h), (640, 300));
+    let (_, _, p2) = distance_png(dir.path(), &a, 900, &[]);
+    let differing = p1
+        .chunks(3)
+        .zip(p2.chunks(3))
+        .filter(|(x, y)| x != y)
+        .count();
+    assert!(differing > 2000, "only {differing} pixels differ");
+    // Colours: not a grey picture.
+    assert!(
+        p1.chunks(3).any(|c| c[2] > 150 && c[0] < 60),
+        "no cold colour"
+    );
+    assert!(
+        p1.chunks(3).any(|c| c[0] > 150 && c[2] < 60),
+        "no hot colour"
+    );
+    // With a target: the nearest vertex in magenta on the right half.
+    let (w, _, p3) = distance_png(dir.path(), &a, 10, &["--target", b.to_str().unwrap()]);
+    let magenta_right = p3
+        .chunks(3)
+        .enumerate()
+        .filter(|(i, c)| (i % w as usize) >= w as usize / 2 && c == &[255, 0, 255])
+        .count();
+    assert!(magenta_right > 5, "{magenta_right}");
+    // PLY with per-vertex colours, and the target beside it.
+    let ply = dir.path().join("d.ply");
+    let out = asmw()
+        .args(["viz", "distance"])
+        .arg(&a)
+        .args(["--vertex", "10"])
+        .args(FAST)
+        .args(["--target", b.to_str().unwrap(), "--out"])
+        .arg(&ply)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let head = std::fs::read(&ply).unwrap();
+    assert!(String::from_utf8_lossy(&head[..300]).contains("property uchar red"));
+    assert!(dir.path().join("d.target.ply").is_file());
+}
+
+#[test]
+fn viz_errors_are_one_line_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let png = dir.path().join("x.png");
+    let bad_map = dir.path().join("bad.txt");
+    std::fs::write(&bad_map, "0\n1\n").unwrap();
+    let far_map = dir.path().join("far.txt");
+    let n = asmw_mesh::io::read_mesh(&a, &Default::default())
+        .unwrap()
+        .mesh
+        .vertex_count();
+    std::fs::write(&far_map, format!("{}\n", 10 * n).repeat(n)).unwrap();
+    let (a, b, png) = (
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        png.to_str().unwrap(),
+    );
+    for (args, needle) in [
+        (
+            vec![
+                "viz", "distance", a, "--vertex", "999999", "--k", "40", "--out", png,
+            ],
+            "out of range",
+        ),
+        (
+            vec!["viz", "distance", a, "--vertex", "1", "--out", "x.jpg"],
+            ".png or .ply",
+        ),
+        (
+            vec![
+                "viz", "distance", a, "--vertex", "1", "--k", "40", "--width", "3", "--out", png,
+            ],
+            "--width",
+        ),
+        (
+            vec!["viz", "map", a, b, bad_map.to_str().unwrap(), "--out", png],
+            "2 lines",
+        ),
+        (
+            vec!["viz", "map", a, b, far_map.to_str().unwrap(), "--out", png],
+            "line 1",
+        ),
+        (
+            vec!["viz", "map", a, b, "/nonexistent.txt", "--out", png],
+            "nonexistent",
+        ),
+    ] {
+        let out = asmw().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn viz_map_colours_the_target_through_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let map = dir.path().join("map.txt");
+    assert!(asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(FAST)
+        .arg("--out")
+        .arg(&map)
+        .output()
+        .unwrap()
+        .status
+        .success());
+    let png = dir.path().join("map.png");
+    let out = asmw()
+        .args(["viz", "map"])
+        .arg(&a)
+        .arg(&b)
+        .arg(&map)
+        .args([
+            "--width", "800", "--height", "400", "--views", "1", "--json", "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(summary["mapped_source_vertices"].as_u64().unwrap() > 1000);
+    let (w, h, pixels) = common::decode_png(&png);
+    assert_eq!((w, h), (800, 400));
+    // Both halves show a coloured body (no grey fill: every target vertex got a colour).
+    for half in 0..2 {
+        let coloured = pixels
+            .chunks(3)
+            .enumerate()
+            .filter(|(i, c)| {
+                (i % w as usize) / (w as usize / 2) == half
+                    && c != &[255, 255, 255]
+                    && !(c[0] == c[1] && c[1] == c[2])
+            })
+            .count();
+        assert!(coloured > 3000, "half {half}: {coloured}");
+    }
+}
+
+#[test]
+fn config_file_options_and_flags_that_win_and_quiet() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = common::bodies(dir.path());
+    let cfg = dir.path().join("asmw.toml");
+    std::fs::write(&cfg, "[describe]\ndescriptor = \"hks\"\nk = 40\n").unwrap();
+    let npy = dir.path().join("a.npy");
+    let run = |extra: &[&str]| {
+        asmw()
+            .arg("--config")
+            .arg(&cfg)
+            .arg("describe")
+            .arg(&a)
+            .args(extra)
+            .arg("--json")
+            .arg("--out")
+            .arg(&npy)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["descriptor"], "HKS");
+    let out = run(&["--descriptor", "wks"]);
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["descriptor"], "WKS", "the command line wins");
+    let out = run(&["--quiet"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(&cfg, "[describe]\nnot_an_option = 1\n").unwrap();
+    let out = run(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::write(&cfg, "[describe\n").unwrap();
+    let out = run(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("asmw.toml"));
+}
