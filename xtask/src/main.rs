@@ -3,10 +3,11 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
-//! - `eval [--dataset DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks] [--out DIR] [--k K]
-//!   [--e-low E] [--alpha A] [--area-weighted-delta]`:
-//!   the CAESAR-style evaluation on a BCICP-layout collection (default ../shared/datasets/FAUST_r,
-//!   40 pairs): results.json and report.md.
+//! - `eval [--dataset synthetic|DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks]
+//!   [--out DIR] …` (`--help` lists all): the CAESAR-style evaluation on the embedded synthetic
+//!   collection (default) or a BCICP-layout folder: results.json, report.md, CMC/ROC/CQC plots.
+//! - `synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]`: writes
+//!   the synthetic collection alone (BCICP layout).
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
 //!   default shape of the README's main command).
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]`: our eigensolver against scipy's
@@ -28,9 +29,10 @@ fn main() -> ExitCode {
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
+        Some("synthetic") => eval::synthetic(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
             ExitCode::from(2)
         }
     }

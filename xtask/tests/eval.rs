@@ -20,7 +20,15 @@ fn small(out: &std::path::Path) -> std::process::Output {
             "--pairs",
             "2",
         ])
-        .args(["--k", "60", "--descriptors", "asmwd,hks", "--out"])
+        .args([
+            "--k",
+            "60",
+            "--descriptors",
+            "asmwd,hks",
+            "--landmarks",
+            "0",
+            "--out",
+        ])
         .arg(out)
         .output()
         .unwrap()

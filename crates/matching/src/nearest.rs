@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::error::MatchError;
 
-const BLOCK: usize = 256;
+const BLOCK: usize = 64;
 
 fn squared_norms(m: MatRef<'_, f64>) -> Vec<f64> {
     (0..m.nrows())
@@ -15,12 +15,15 @@ fn squared_norms(m: MatRef<'_, f64>) -> Vec<f64> {
         .collect()
 }
 
-/// Calls `f(first_row, distances²)` for blocks of source rows: distances² is rows × N_target.
-fn for_distance_blocks(
+/// Calls `f(source_row, distances²)` for every source row, with the squared distances to all
+/// target rows in one contiguous slice; results in source order. The distances come from one
+/// GEMM per block of source rows, `T Sᵀ` (column-major, so a source's column is contiguous),
+/// plus the squared norms, and are never stored for more than one block.
+fn for_each_row<R: Send>(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
-    f: impl Fn(usize, &Mat<f64>) -> Vec<usize> + Sync,
-) -> Result<Vec<usize>, MatchError> {
+    f: impl Fn(usize, &[f64]) -> R + Sync,
+) -> Result<Vec<R>, MatchError> {
     if source.ncols() != target.ncols() {
         return Err(MatchError::Dimension(format!(
             "descriptors of {} and {} dimensions",
@@ -30,30 +33,62 @@ fn for_distance_blocks(
     }
     let tn = squared_norms(target);
     let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
-    let parts: Vec<Vec<usize>> = starts
+    let parts: Vec<Vec<R>> = starts
         .par_iter()
         .map(|&r0| {
             let rows = BLOCK.min(source.nrows() - r0);
             let s = source.subrows(r0, rows);
             let sn = squared_norms(s);
-            let mut d = Mat::<f64>::zeros(rows, target.nrows());
+            let mut g = Mat::<f64>::zeros(target.nrows(), rows);
             matmul(
-                d.as_mut(),
+                g.as_mut(),
                 Accum::Replace,
-                s,
-                target.transpose(),
+                target,
+                s.transpose(),
                 -2.0,
                 Par::Seq,
             );
-            for i in 0..rows {
-                for j in 0..target.nrows() {
-                    d[(i, j)] += sn[i] + tn[j];
-                }
-            }
-            f(r0, &d)
+            let mut d = vec![0.0; target.nrows()];
+            (0..rows)
+                .map(|c| {
+                    let col = g.col(c);
+                    for (j, x) in d.iter_mut().enumerate() {
+                        *x = col[j] + sn[c] + tn[j];
+                    }
+                    f(r0 + c, &d)
+                })
+                .collect()
         })
         .collect();
     Ok(parts.into_iter().flatten().collect())
+}
+
+fn check_truth(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    truth: &[(usize, usize)],
+) -> Result<(), MatchError> {
+    match truth
+        .iter()
+        .find(|&&(s, t)| s >= source.nrows() || t >= target.nrows())
+    {
+        Some(&(s, t)) => Err(MatchError::Dimension(format!(
+            "ground-truth pair ({s}, {t}) outside {} source and {} target rows",
+            source.nrows(),
+            target.nrows()
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn argmin(d: &[f64]) -> usize {
+    let mut best = (f64::INFINITY, 0usize);
+    for (j, &x) in d.iter().enumerate() {
+        if x < best.0 {
+            best = (x, j);
+        }
+    }
+    best.1
 }
 
 /// For every source row, the index of the nearest target row (Euclidean; ties to the lower
@@ -69,20 +104,7 @@ pub fn nearest_neighbours(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, MatchError> {
-    for_distance_blocks(source, target, |_, d| {
-        (0..d.nrows())
-            .map(|i| {
-                let mut best = (f64::INFINITY, 0usize);
-                for j in 0..d.ncols() {
-                    let x = d[(i, j)];
-                    if x < best.0 {
-                        best = (x, j);
-                    }
-                }
-                best.1
-            })
-            .collect()
-    })
+    for_each_row(source, target, |_, d| argmin(d))
 }
 
 /// For each `(source row, true target row)`, the rank (1-based) of the true target among all
@@ -92,17 +114,11 @@ pub fn true_ranks(
     target: MatRef<'_, f64>,
     truth: &[(usize, usize)],
 ) -> Result<Vec<usize>, MatchError> {
-    // Rows of the source that appear in the truth, in order.
-    let rows: Vec<usize> = truth.iter().map(|&(s, _)| s).collect();
-    let sub = Mat::<f64>::from_fn(rows.len(), source.ncols(), |i, c| source[(rows[i], c)]);
-    for_distance_blocks(sub.as_ref(), target, |r0, d| {
-        (0..d.nrows())
-            .map(|i| {
-                let t = truth[r0 + i].1;
-                let dt = d[(i, t)];
-                1 + (0..d.ncols()).filter(|&j| d[(i, j)] < dt).count()
-            })
-            .collect()
+    check_truth(source, target, truth)?;
+    let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    for_each_row(sub.as_ref(), target, |i, d| {
+        let dt = d[truth[i].1];
+        1 + d.iter().filter(|&&x| x < dt).count()
     })
 }
 
@@ -123,37 +139,20 @@ pub fn nearest_and_true_ranks(
     target: MatRef<'_, f64>,
     truth: &[(usize, usize)],
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
-    if let Some(&(s, t)) = truth
-        .iter()
-        .find(|&&(s, t)| s >= source.nrows() || t >= target.nrows())
-    {
-        return Err(MatchError::Dimension(format!(
-            "ground-truth pair ({s}, {t}) outside {} source and {} target rows",
-            source.nrows(),
-            target.nrows()
-        )));
-    }
+    check_truth(source, target, truth)?;
     let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
-    let both = for_distance_blocks(sub.as_ref(), target, |r0, d| {
-        (0..d.nrows())
-            .flat_map(|i| {
-                let dt = d[(i, truth[r0 + i].1)];
-                let (mut best, mut arg, mut closer) = (f64::INFINITY, 0usize, 0usize);
-                for j in 0..d.ncols() {
-                    let x = d[(i, j)];
-                    if x < best {
-                        (best, arg) = (x, j);
-                    }
-                    closer += usize::from(x < dt);
-                }
-                [arg, 1 + closer]
-            })
-            .collect()
+    let both = for_each_row(sub.as_ref(), target, |i, d| {
+        let dt = d[truth[i].1];
+        let (mut best, mut arg, mut closer) = (f64::INFINITY, 0usize, 0usize);
+        for (j, &x) in d.iter().enumerate() {
+            if x < best {
+                (best, arg) = (x, j);
+            }
+            closer += usize::from(x < dt);
+        }
+        (arg, 1 + closer)
     })?;
-    Ok((
-        both.iter().step_by(2).copied().collect(),
-        both.iter().skip(1).step_by(2).copied().collect(),
-    ))
+    Ok(both.into_iter().unzip())
 }
 
 #[cfg(test)]
@@ -178,5 +177,18 @@ mod tests {
         );
         assert_eq!(ranks, true_ranks(s.as_ref(), t.as_ref(), &truth).unwrap());
         assert!(nearest_and_true_ranks(s.as_ref(), t.as_ref(), &[(600, 0)]).is_err());
+        assert!(true_ranks(s.as_ref(), t.as_ref(), &[(0, 700)]).is_err());
+        // Against a direct computation.
+        let d = |i: usize, j: usize| (0..5).map(|c| (s[(i, c)] - t[(j, c)]).powi(2)).sum::<f64>();
+        for (k, &(i, j)) in truth.iter().enumerate().step_by(17) {
+            let best = (0..700)
+                .min_by(|&a, &b| d(i, a).total_cmp(&d(i, b)))
+                .unwrap();
+            assert_eq!(nearest[k], best);
+            assert_eq!(
+                ranks[k],
+                1 + (0..700).filter(|&x| d(i, x) < d(i, j)).count()
+            );
+        }
     }
 }

@@ -206,4 +206,18 @@ fn bcicp_layout_round_trips_through_collection() {
         "{:?}",
         loaded.report.repairs
     );
+    // A landmark subset: the same vertices on every shape, mirrored in .sym.vts.
+    let sub = SyntheticCollection::generate(&SyntheticOptions {
+        landmarks: Some(50),
+        ..c.options.clone()
+    })
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let col = sub.write_bcicp(dir.path()).unwrap();
+    let marks = col.landmarks(name).unwrap();
+    assert_eq!(marks.len(), 50);
+    assert!(marks.windows(2).all(|w| w[0] < w[1]) && marks[49] < n);
+    assert_eq!(marks, col.landmarks(&c.shapes[0].name).unwrap());
+    let sym = col.symmetric_landmarks(name).unwrap().unwrap();
+    assert!(marks.iter().zip(&sym).all(|(&m, &s)| c.symmetry[m] == s));
 }

@@ -62,6 +62,13 @@ pub struct Args {
     /// Area-weighted delta normalisation.
     #[arg(long)]
     area_weighted_delta: bool,
+    #[command(flatten)]
+    synthetic: SyntheticArgs,
+}
+
+/// The synthetic collection's options (`eval` and `synthetic`).
+#[derive(clap::Args, Debug)]
+pub struct SyntheticArgs {
     /// Synthetic: subjects.
     #[arg(long, default_value_t = 5)]
     subjects: usize,
@@ -77,6 +84,72 @@ pub struct Args {
     /// Synthetic: Catmull–Clark levels (3: 6530 vertices; 2: 1634).
     #[arg(long, default_value_t = 3)]
     levels: u32,
+    /// Synthetic: ground-truth landmarks per shape, drawn uniformly (0: every vertex).
+    #[arg(long, default_value_t = 1000)]
+    landmarks: usize,
+}
+
+impl SyntheticArgs {
+    fn options(&self) -> SyntheticOptions {
+        SyntheticOptions {
+            subjects: self.subjects,
+            poses: self.poses,
+            seed: self.seed,
+            noise: self.noise,
+            levels: self.levels,
+            landmarks: (self.landmarks > 0).then_some(self.landmarks),
+        }
+    }
+}
+
+/// Writes the synthetic collection in the BCICP layout.
+#[derive(Parser, Debug)]
+#[command(name = "cargo xtask synthetic")]
+pub struct SyntheticCommand {
+    /// Output folder.
+    #[arg(long, default_value = "synthetic")]
+    out: PathBuf,
+    #[command(flatten)]
+    synthetic: SyntheticArgs,
+}
+
+/// `cargo xtask synthetic`: the collection alone, for the CLI examples and other tools.
+pub fn synthetic(args: &[String]) -> ExitCode {
+    let a = match SyntheticCommand::try_parse_from(
+        std::iter::once("synthetic".to_string()).chain(args.iter().cloned()),
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    match write_synthetic(&a.synthetic, &a.out) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err((code, msg)) => {
+            eprintln!("synthetic: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn write_synthetic(a: &SyntheticArgs, dir: &std::path::Path) -> Result<Collection, Failure> {
+    let opts = a.options();
+    let t = Instant::now();
+    let c = SyntheticCollection::generate(&opts).map_err(bad_input)?;
+    let col = c.write_bcicp(dir).map_err(bad_input)?;
+    eprintln!(
+        "synthetic collection: {} shapes of {} vertices ({} subjects × {} poses, seed {}), {} pairs, written to {} in {:.1} s",
+        c.shapes.len(),
+        c.symmetry.len(),
+        opts.subjects,
+        opts.poses,
+        opts.seed,
+        c.pairs.len(),
+        dir.display(),
+        t.elapsed().as_secs_f64()
+    );
+    Ok(col)
 }
 
 /// A shape loaded with its descriptors.
@@ -177,28 +250,7 @@ fn configs(a: &Args) -> Result<Vec<DescriptorConfig>, Failure> {
 
 fn open_collection(a: &Args) -> Result<Collection, Failure> {
     if a.dataset == "synthetic" {
-        let opts = SyntheticOptions {
-            subjects: a.subjects,
-            poses: a.poses,
-            seed: a.seed,
-            noise: a.noise,
-            levels: a.levels,
-        };
-        let t = Instant::now();
-        let c = SyntheticCollection::generate(&opts).map_err(bad_input)?;
-        let dir = a.out.join("synthetic");
-        let col = c.write_bcicp(&dir).map_err(bad_input)?;
-        eprintln!(
-            "synthetic collection: {} shapes of {} vertices ({} subjects × {} poses, seed {}), {} pairs, written to {} in {:.1} s",
-            c.shapes.len(),
-            c.symmetry.len(),
-            opts.subjects,
-            opts.poses,
-            opts.seed,
-            c.pairs.len(),
-            dir.display(),
-            t.elapsed().as_secs_f64()
-        );
+        let col = write_synthetic(&a.synthetic, &a.out.join("synthetic"))?;
         Ok(Collection {
             name: "synthetic".into(),
             ..col
@@ -565,8 +617,9 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "k": a.k, "e_low": a.e_low, "alpha": a.alpha,
             "area_weighted_delta": a.area_weighted_delta,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
-                "subjects": a.subjects, "poses": a.poses, "seed": a.seed,
-                "noise": a.noise, "levels": a.levels,
+                "subjects": a.synthetic.subjects, "poses": a.synthetic.poses, "seed": a.synthetic.seed,
+                "noise": a.synthetic.noise, "levels": a.synthetic.levels,
+                "landmarks": a.synthetic.landmarks,
             })),
         }),
         seconds: t0.elapsed().as_secs_f64(),

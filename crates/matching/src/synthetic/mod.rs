@@ -76,6 +76,10 @@ pub struct SyntheticOptions {
     pub noise: f64,
     /// Catmull–Clark levels: 3 gives 6530 vertices (CAESAR's "nearly 6K"), 2 gives 1634.
     pub levels: u32,
+    /// Ground-truth landmarks written by [`SyntheticCollection::write_bcicp`]: this many
+    /// vertices drawn uniformly (the same ones on every shape), or every vertex if `None` or
+    /// more than there are.
+    pub landmarks: Option<usize>,
 }
 
 impl Default for SyntheticOptions {
@@ -86,6 +90,7 @@ impl Default for SyntheticOptions {
             seed: 2019,
             noise: 0.0,
             levels: 3,
+            landmarks: None,
         }
     }
 }
@@ -243,9 +248,30 @@ impl SyntheticCollection {
         })
     }
 
+    /// The ground-truth landmark vertices (ascending): every vertex, or the
+    /// [`SyntheticOptions::landmarks`] drawn with the collection's seed.
+    pub fn landmarks(&self) -> Vec<usize> {
+        let n = self.symmetry.len();
+        match self.options.landmarks {
+            Some(m) if m < n => {
+                // Partial Fisher–Yates: the first m of a seeded permutation.
+                let mut all: Vec<usize> = (0..n).collect();
+                let mut rng = SplitMix::new(self.options.seed.wrapping_add(11));
+                for i in 0..m {
+                    let j = i + (rng.next_u64() % (n - i) as u64) as usize;
+                    all.swap(i, j);
+                }
+                let mut marks = all[..m].to_vec();
+                marks.sort_unstable();
+                marks
+            }
+            _ => (0..n).collect(),
+        }
+    }
+
     /// Writes the collection in the BCICP layout (`test_pairs.txt`, `<shape>.off`,
-    /// `corres/<shape>.vts` listing every vertex, `corres/<shape>.sym.vts` their mirror images)
-    /// and opens it.
+    /// `corres/<shape>.vts` listing the landmarks, `corres/<shape>.sym.vts` their mirror
+    /// images) and opens it.
     pub fn write_bcicp(&self, dir: impl AsRef<Path>) -> Result<Collection, MatchError> {
         let dir = dir.as_ref();
         let io_err = |path: &Path, e: std::io::Error| MatchError::Dataset {
@@ -254,12 +280,11 @@ impl SyntheticCollection {
         };
         let corres = dir.join("corres");
         std::fs::create_dir_all(&corres).map_err(|e| io_err(&corres, e))?;
-        let n = self.symmetry.len();
-        let ids: String = (1..=n).map(|v| format!("{v}\n")).collect();
-        let sym: String = self
-            .symmetry
+        let marks = self.landmarks();
+        let ids: String = marks.iter().map(|v| format!("{}\n", v + 1)).collect();
+        let sym: String = marks
             .iter()
-            .map(|&s| format!("{}\n", s + 1))
+            .map(|&v| format!("{}\n", self.symmetry[v] + 1))
             .collect();
         for s in &self.shapes {
             let path = dir.join(format!("{}.off", s.name));
