@@ -365,3 +365,125 @@ fn config_file_options_and_flags_that_win_and_quiet() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("asmw.toml"));
 }
+
+#[test]
+fn viz_wavelet_single_and_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = common::bodies(dir.path());
+    let one = dir.path().join("w.png");
+    let out = asmw()
+        .args(["viz", "wavelet"])
+        .arg(&a)
+        .args([
+            "--vertex", "700", "--k", "40", "--scale", "2", "--width", "300", "--height", "200",
+            "--views", "1", "--out",
+        ])
+        .arg(&one)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (w, h, px) = common::decode_png(&one);
+    assert_eq!((w, h), (300, 200));
+    // Signed colours: both red (positive) and blue (negative) lobes appear.
+    assert!(
+        px.chunks(3).any(|c| c[0] > 150 && c[2] < 120),
+        "no positive lobe"
+    );
+    assert!(
+        px.chunks(3).any(|c| c[2] > 150 && c[0] < 120),
+        "no negative lobe"
+    );
+    let grid = dir.path().join("g.png");
+    let out = asmw()
+        .args(["viz", "wavelet"])
+        .arg(&a)
+        .args([
+            "--vertex", "700", "--k", "40", "--grid", "--width", "900", "--height", "300", "--out",
+        ])
+        .arg(&grid)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(common::decode_png(&grid).0, 900);
+    for (args, needle) in [
+        (
+            vec!["--vertex", "700", "--scale", "9", "--out", "x.png"],
+            "--scale 9",
+        ),
+        (vec!["--vertex", "700", "--grid", "--out", "x.ply"], ".png"),
+        (
+            vec!["--vertex", "99999", "--k", "40", "--out", "x.png"],
+            "out of range",
+        ),
+    ] {
+        let out = asmw()
+            .args(["viz", "wavelet"])
+            .arg(&a)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(needle),
+            "{args:?}"
+        );
+    }
+}
+
+#[test]
+fn viz_curves_png_and_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let svg = dir.path().join("c.svg");
+    let out = asmw()
+        .args([
+            "viz", "curves", a, "10", b, "10", a, "900", b, "900", "--k", "40", "--json", "--out",
+        ])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert!(doc.starts_with("<svg") && doc.contains("stroke-dasharray") && doc.contains("a:900"));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["points"].as_array().unwrap().len(), 4);
+    assert_eq!(s["points"][0]["values"].as_array().unwrap().len(), 48);
+    let png = dir.path().join("c.png");
+    let out = asmw()
+        .args([
+            "viz", "curves", a, "10", b, "10", "--k", "40", "--width", "500", "--height", "300",
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(common::decode_png(&png).0, 500);
+    for args in [
+        vec![a, "10", b],
+        vec![a, "x", b, "1"],
+        vec![a, "10", b, "999999"],
+    ] {
+        let out = asmw()
+            .args(["viz", "curves"])
+            .args(&args)
+            .args(["--k", "40", "--out"])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+}

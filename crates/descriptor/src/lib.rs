@@ -11,6 +11,7 @@
 //! ```
 
 pub mod angles;
+pub mod basis;
 pub mod config;
 pub mod describe;
 pub mod error;
@@ -18,6 +19,7 @@ pub mod heat;
 pub mod normalise;
 
 pub use angles::{AngleRange, AngleSet};
+pub use basis::albo_spectra;
 pub use config::{DescriptorConfig, DescriptorKind};
 pub use describe::{describe, describe_all, Descriptor, Timings};
 pub use error::DescriptorError;

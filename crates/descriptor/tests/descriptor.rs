@@ -260,3 +260,45 @@ fn describe_all_shares_operators_and_agrees_with_describe() {
     bad[1].k = 50;
     assert!(asmw_descriptor::describe_all(&mesh, &bad).is_err());
 }
+
+#[test]
+fn isotropic_wavelet_on_a_sphere_is_rotationally_symmetric_about_its_centre() {
+    use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet, Spectrum};
+    // Latitude–longitude sphere: rotations by 2π/40 about z map the mesh to itself, so a
+    // wavelet centred at the pole must take one value per ring.
+    let (rings, segments) = (24, 40);
+    let mesh = primitives::uv_sphere(rings, segments, 1.0).unwrap();
+    let mut c = cfg(DescriptorKind::Asmwd);
+    c.k = 61;
+    let s = &asmw_descriptor::albo_spectra(&mesh, &[(0.0, 0.0)], &c).unwrap()[0];
+    // Keep whole eigenspaces: cut at the last gap.
+    let v = s.values();
+    let k = (1..v.len())
+        .rev()
+        .find(|&i| v[i] - v[i - 1] > 1e-6 * v[i])
+        .unwrap();
+    assert!(k > 30, "{k}");
+    let phi = s.vectors();
+    let sub = Spectrum::new(
+        v[..k].to_vec(),
+        faer::Mat::from_fn(phi.nrows(), k, |i, j| phi[(i, j)]),
+        s.mass().to_vec(),
+    )
+    .unwrap();
+    let t = Asmwt::new(&sub, MexicanHat, &ScaleSet::default()).unwrap();
+    for scale in [None, Some(0), Some(2), Some(4)] {
+        let w = t.wavelet_at(scale, 0).unwrap();
+        let max = w.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        for r in 0..rings - 1 {
+            let ring: Vec<f64> = (0..segments).map(|j| w[1 + r * segments + j]).collect();
+            let spread = ring.iter().fold(f64::NEG_INFINITY, |a, &x| a.max(x))
+                - ring.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+            assert!(
+                spread <= 1e-6 * max,
+                "scale {scale:?} ring {r}: spread {spread} of {max}"
+            );
+        }
+        // And it is centred: largest in magnitude at the pole's ring side, not the antipode.
+        assert!(w[0].abs() > w[mesh.vertex_count() - 1].abs());
+    }
+}

@@ -131,6 +131,23 @@ impl Canvas {
         out
     }
 
+    /// Canvases one above the other (left-aligned, padded with `background`).
+    pub fn vstack(parts: &[Canvas], background: Rgb) -> Canvas {
+        let w = parts.iter().map(|p| p.width).max().unwrap_or(0);
+        let h = parts.iter().map(|p| p.height).sum();
+        let mut out = Canvas::new(w, h, background);
+        let mut y0 = 0;
+        for p in parts {
+            for y in 0..p.height {
+                for x in 0..p.width {
+                    out.pixels[((y0 + y) * w + x) as usize] = p.get(x, y);
+                }
+            }
+            y0 += p.height;
+        }
+        out
+    }
+
     /// The image as PNG bytes (8-bit RGB).
     pub fn encode_png(&self) -> Result<Vec<u8>, VizError> {
         if self.width == 0 || self.height == 0 {

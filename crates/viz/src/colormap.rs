@@ -14,6 +14,8 @@ pub enum Colormap {
     Hot,
     /// Light grey → dark grey.
     Grey,
+    /// Blue → white → red, for signed values centred on 0.5 (wavelets).
+    Diverging,
 }
 
 fn lerp(a: Rgb, b: Rgb, t: f64) -> Rgb {
@@ -53,7 +55,37 @@ impl Colormap {
                 piecewise(&[[0, 0, 0], [230, 0, 0], [255, 210, 0], [255, 255, 255]], t)
             }
             Colormap::Grey => piecewise(&[[235, 235, 235], [60, 60, 60]], t),
+            Colormap::Diverging => piecewise(
+                &[
+                    [30, 60, 170],
+                    [120, 170, 230],
+                    [245, 245, 245],
+                    [235, 130, 100],
+                    [170, 20, 30],
+                ],
+                t,
+            ),
         }
+    }
+
+    /// Colours for signed values: 0 in the middle of the map, ±max|v| at its ends.
+    ///
+    /// ```
+    /// use asmw_viz::Colormap;
+    /// let c = Colormap::Diverging.map_signed(&[-2.0, 0.0, 1.0]);
+    /// assert_eq!(c[1], [245, 245, 245]);
+    /// assert_eq!(c[0], Colormap::Diverging.map(0.0));
+    /// ```
+    pub fn map_signed(self, values: &[f64]) -> Vec<Rgb> {
+        let m = values
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |a, v| a.max(v.abs()))
+            .max(f64::MIN_POSITIVE);
+        values
+            .iter()
+            .map(|&v| self.map(0.5 + 0.5 * v / m))
+            .collect()
     }
 
     /// Colours for values scaled to [0, 1] by their range, saturating at the `saturate` quantile

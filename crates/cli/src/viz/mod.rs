@@ -13,6 +13,9 @@ use serde_json::json;
 use crate::options::{load_and_describe, DescriptorOpts};
 use crate::{Ctx, Failure};
 
+mod curves;
+mod wavelet;
+
 #[derive(clap::Subcommand, Debug)]
 pub enum VizCommand {
     /// Descriptor distance from a reference vertex (the paper's Figure 4): cold near, hot far,
@@ -28,28 +31,40 @@ pub enum VizCommand {
         after_help = "Example:\n  asmw match a.off b.off --out map.txt\n  asmw viz map a.off b.off map.txt --out map.png"
     )]
     Map(MapArgs),
+    /// A wavelet Ψ_{αθ,t_j,m} (or the scaling function) centred at a vertex (the paper's Fig. 1);
+    /// --grid renders three α × three θ × three scales.
+    #[command(
+        after_help = "Examples:\n  asmw viz wavelet a.off --vertex 412 --alpha 10 --theta 0.785 --scale 2 --out w.png\n  asmw viz wavelet a.off --vertex 412 --grid --out fig1.png"
+    )]
+    Wavelet(wavelet::WaveletArgs),
+    /// Descriptor curves of points (the paper's Fig. 2): solid on the first shape of each pair,
+    /// dashed on the second.
+    #[command(
+        after_help = "Examples:\n  asmw viz curves a.off 412 b.off 398 --out curves.png\n  asmw viz curves a.off 412 b.off 398 a.off 412 b.off 1201 --out curves.svg"
+    )]
+    Curves(curves::CurvesArgs),
 }
 
 #[derive(clap::Args, Debug)]
 pub struct Picture {
     /// Output: .png (rendered) or .ply (per-vertex colours; a second shape goes to NAME.target.ply).
     #[arg(long)]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Picture width in pixels (all views together; PNG only).
     #[arg(long, default_value_t = 800)]
-    width: u32,
+    pub width: u32,
     /// Picture height in pixels (PNG only).
     #[arg(long, default_value_t = 500)]
-    height: u32,
+    pub height: u32,
     /// Views per shape, evenly around the up axis starting from the front.
     #[arg(long, default_value_t = 2)]
-    views: usize,
+    pub views: usize,
     /// The axis drawn upwards: x, y or z (or -x, -y, -z).
     #[arg(long, default_value = "y")]
-    up: String,
+    pub up: String,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
-    json: bool,
+    pub json: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -90,12 +105,12 @@ pub struct MapArgs {
 const REFERENCE: Rgb = [255, 255, 255];
 const NEAREST: Rgb = [255, 0, 255];
 
-enum Format {
+pub(crate) enum Format {
     Png,
     Ply,
 }
 
-fn format(out: &Path) -> Result<Format, Failure> {
+pub(crate) fn format(out: &Path) -> Result<Format, Failure> {
     match out
         .extension()
         .and_then(|e| e.to_str())
@@ -132,13 +147,13 @@ fn up_axis(s: &str) -> Result<[f64; 3], Failure> {
 }
 
 /// One shape's part of a picture.
-struct Panel<'a> {
-    mesh: &'a TriMesh,
-    colors: Vec<Rgb>,
-    markers: Vec<(usize, Rgb)>,
+pub(crate) struct Panel<'a> {
+    pub mesh: &'a TriMesh,
+    pub colors: Vec<Rgb>,
+    pub markers: Vec<(usize, Rgb)>,
 }
 
-fn draw(p: &Picture, panels: &[Panel]) -> Result<Canvas, Failure> {
+pub(crate) fn draw(p: &Picture, panels: &[Panel]) -> Result<Canvas, Failure> {
     let views = p.views.clamp(1, 12);
     let count = views * panels.len();
     if p.width < 16 * count as u32 || p.height < 16 || p.width > 16384 || p.height > 16384 {
@@ -179,7 +194,7 @@ fn draw(p: &Picture, panels: &[Panel]) -> Result<Canvas, Failure> {
     Ok(Canvas::hstack(&parts, [255, 255, 255]))
 }
 
-fn save(p: &Picture, panels: &[Panel]) -> Result<Vec<String>, Failure> {
+pub(crate) fn save(p: &Picture, panels: &[Panel]) -> Result<Vec<String>, Failure> {
     let err = |e: asmw_viz::VizError| Failure::input(e.to_string());
     match format(&p.out)? {
         Format::Png => {
@@ -222,6 +237,8 @@ pub fn run(cmd: &VizCommand, ctx: &Ctx) -> Result<(), Failure> {
     match cmd {
         VizCommand::Distance(a) => distance(a, ctx),
         VizCommand::Map(a) => map(a, ctx),
+        VizCommand::Wavelet(a) => wavelet::run(a, ctx),
+        VizCommand::Curves(a) => curves::run(a, ctx),
     }
 }
 

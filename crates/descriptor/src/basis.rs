@@ -1,0 +1,63 @@
+//! The eigenbases behind the descriptors: ALBO spectra of a mesh for chosen (α, θ), sharing one
+//! set of curvature frames, one operator pattern and one symbolic factorisation.
+
+use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
+use asmw_mesh::{CurvatureFrames, TriMesh};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+use asmw_wavelet::Spectrum;
+
+use crate::config::DescriptorConfig;
+use crate::error::DescriptorError;
+
+/// The `cfg.k` smallest eigenpairs of `B_αθ φ = λ A φ` for each `(α, θ)`, with the mass rule,
+/// curvature options and tolerance of `cfg` (what a descriptor of that configuration uses).
+///
+/// ```
+/// use asmw_descriptor::{albo_spectra, DescriptorConfig, DescriptorKind};
+/// let mesh = asmw_mesh::primitives::icosphere(2, 1.0)?;
+/// let cfg = DescriptorConfig { k: 10, ..DescriptorConfig::new(DescriptorKind::Asmwd) };
+/// let s = albo_spectra(&mesh, &[(0.0, 0.0), (10.0, 0.5)], &cfg)?;
+/// assert_eq!(s.len(), 2);
+/// assert!(s[0].values()[0].abs() < 1e-8); // the constant
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn albo_spectra(
+    mesh: &TriMesh,
+    operators: &[(f64, f64)],
+    cfg: &DescriptorConfig,
+) -> Result<Vec<Spectrum>, DescriptorError> {
+    if cfg.k == 0 || cfg.k > mesh.vertex_count() {
+        return Err(DescriptorError::Config(format!(
+            "k = {} eigenpairs requested of a mesh with {} vertices",
+            cfg.k,
+            mesh.vertex_count()
+        )));
+    }
+    let frames = CurvatureFrames::compute(mesh, &cfg.curvature);
+    let mass = MassMatrix::new(mesh, cfg.vertex_areas);
+    let assembler = AlboAssembler::new(mesh, &frames)?;
+    let mut out = Vec::with_capacity(operators.len());
+    let mut symbolic: Option<SymbolicShiftInvert> = None;
+    for &(alpha, theta) in operators {
+        let b = assembler.stiffness(&Albo::new(alpha, theta)?);
+        let sym = match &symbolic {
+            Some(s) => s.clone(),
+            None => {
+                let s = SymbolicShiftInvert::new(b.as_faer().symbolic())?;
+                symbolic = Some(s.clone());
+                s
+            }
+        };
+        let eig = EigsConfig {
+            k: cfg.k,
+            target: Target::Smallest,
+            tol: cfg.tol,
+            threads: Threads::Sequential,
+            ..Default::default()
+        };
+        let pairs = EigenSolver::with_symbolic(eig, sym)
+            .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
+        out.push(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?);
+    }
+    Ok(out)
+}
