@@ -6,6 +6,9 @@
 //! - `eval [--dataset synthetic|DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks]
 //!   [--out DIR] …` (`--help` lists all): the CAESAR-style evaluation on the embedded synthetic
 //!   collection (default) or a BCICP-layout folder: results.json, report.md, CMC/ROC/CQC plots.
+//! - `perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] …`: matching under perturbation
+//!   (other poses, noise, spikes, holes, local and global scaling), table, plots and a Fig. 4
+//!   rendering.
 //! - `synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]`: writes
 //!   the synthetic collection alone (BCICP layout).
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
@@ -15,6 +18,7 @@
 
 mod bench_eigs;
 mod eval;
+mod perturb;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,9 +34,10 @@ fn main() -> ExitCode {
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
         Some("synthetic") => eval::synthetic(&args[1..]),
+        Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
             ExitCode::from(2)
         }
     }

@@ -126,3 +126,58 @@ fn bad_input_is_one_line_and_exit_2() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn perturbation_study_small() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let o = xtask()
+        .args([
+            "perturb",
+            "--levels",
+            "2",
+            "--shapes",
+            "1",
+            "--k",
+            "40",
+            "--landmarks",
+            "200",
+        ])
+        .args(["--kinds", "global-scale,holes,pose", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3 + 3 + 2);
+    for row in rows {
+        let errs = row["mean_geodesic_error"].as_object().unwrap();
+        assert_eq!(errs.len(), 5);
+        for (name, e) in errs {
+            let e = e.as_f64().unwrap();
+            assert!(e.is_finite() && e >= 0.0, "{row}");
+            // Every descriptor is scale-invariant (heat-trace times, area-RMS columns): a
+            // globally scaled copy matches exactly.
+            if row["perturbation"] == "global-scale" {
+                assert!(e < 1e-3, "{name} under global scaling: {e}");
+            }
+        }
+    }
+    for f in [
+        "report.md",
+        "fig4.png",
+        "perturb-holes.png",
+        "perturb-holes.svg",
+        "perturb-pose.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let o = xtask()
+        .args(["perturb", "--kinds", "melt"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

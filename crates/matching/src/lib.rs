@@ -7,6 +7,7 @@ pub mod error;
 pub mod geodesic;
 pub mod metrics;
 pub mod nearest;
+pub mod perturb;
 pub mod synthetic;
 
 pub use dataset::{Collection, Pair};
