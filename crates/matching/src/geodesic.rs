@@ -102,10 +102,20 @@ impl HeatGeodesics {
                 u[(s, c)] = 1.0 / self.time;
             }
             self.heat.solve_in_place(u.as_mut(), Par::Seq);
-            let mut div = Mat::<f64>::zeros(self.n, q);
+            // Row-major copies (vertex-major, the chunk's columns contiguous), so the face loop
+            // reads and writes three short contiguous rows per face.
+            let mut ur = vec![0.0; self.n * q];
+            for c in 0..q {
+                for (i, &x) in u.col(c).iter().enumerate() {
+                    ur[i * q + c] = x;
+                }
+            }
+            let mut dr = vec![0.0; self.n * q];
             for f in &self.faces {
+                let [a, b, cc] = f.corners;
                 for c in 0..q {
-                    let g: Vector3<f64> = (0..3).map(|k| u[(f.corners[k], c)] * f.grad[k]).sum();
+                    let vals = [ur[a * q + c], ur[b * q + c], ur[cc * q + c]];
+                    let g: Vector3<f64> = (0..3).map(|k| vals[k] * f.grad[k]).sum();
                     let len = g.norm();
                     if len.is_nan() || len <= 0.0 {
                         continue;
@@ -116,10 +126,11 @@ impl HeatGeodesics {
                         let [e1, e2] = f.edge_from[k];
                         let d = 0.5
                             * (f.cot[(k + 2) % 3] * e1.dot(&x) + f.cot[(k + 1) % 3] * e2.dot(&x));
-                        div[(f.corners[k], c)] -= d;
+                        dr[f.corners[k] * q + c] -= d;
                     }
                 }
             }
+            let mut div = Mat::<f64>::from_fn(self.n, q, |i, c| dr[i * q + c]);
             self.poisson.solve_in_place(div.as_mut(), Par::Seq);
             for (c, &s) in chunk.iter().enumerate() {
                 let base = div[(s, c)];
