@@ -69,3 +69,39 @@ proptest! {
         exercise(&bytes, [Format::Off, Format::Obj, Format::Ply][f]);
     }
 }
+
+/// The fuzzers' corpus (fixtures/fuzz/<target>/, see fuzz/README.md), replayed on every test
+/// run exactly as the fuzz targets run it.
+#[test]
+fn fuzz_corpus_replays_without_panics() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/fuzz");
+    let mut replayed = 0;
+    for (target, format) in [
+        ("off", Some(Format::Off)),
+        ("obj", Some(Format::Obj)),
+        ("ply", Some(Format::Ply)),
+        ("repair", None),
+    ] {
+        let Ok(entries) = std::fs::read_dir(root.join(target)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let bytes = std::fs::read(e.path()).unwrap();
+            match format {
+                Some(f) => {
+                    let _ = io::parse(&bytes, f);
+                }
+                None => {
+                    if let Some((&first, rest)) = bytes.split_first() {
+                        exercise(
+                            rest,
+                            [Format::Off, Format::Obj, Format::Ply][first as usize % 3],
+                        );
+                    }
+                }
+            }
+            replayed += 1;
+        }
+    }
+    assert!(replayed >= 10, "only {replayed} corpus files");
+}

@@ -156,9 +156,9 @@ pub(crate) struct Panel<'a> {
 pub(crate) fn draw(p: &Picture, panels: &[Panel]) -> Result<Canvas, Failure> {
     let views = p.views.clamp(1, 12);
     let count = views * panels.len();
-    if p.width < 16 * count as u32 || p.height < 16 || p.width > 16384 || p.height > 16384 {
+    if p.width < 16 * count as u32 || p.height < 16 || p.width > 8192 || p.height > 8192 {
         return Err(Failure::input(format!(
-            "--width {} --height {}: {count} views need at least {}×16 pixels (at most 16384 a side)",
+            "--width {} --height {}: {count} views need at least {}×16 pixels (at most 8192 a side)",
             p.width,
             p.height,
             16 * count

@@ -139,7 +139,7 @@ pub fn run(a: &WaveletArgs, ctx: &Ctx) -> Result<(), Failure> {
             a.picture.width / cols as u32,
             a.picture.height / alphas.len() as u32,
         );
-        if pw < 32 || ph < 32 || a.picture.width > 16384 || a.picture.height > 16384 {
+        if pw < 32 || ph < 32 || a.picture.width > 8192 || a.picture.height > 8192 {
             return Err(Failure::input(format!(
                 "--width {} --height {}: the grid needs at least {}×{} pixels",
                 a.picture.width,
