@@ -24,8 +24,8 @@ use serde_json::json;
 #[derive(Parser, Debug)]
 #[command(name = "cargo xtask perturb")]
 pub struct Args {
-    /// `synthetic` (default; adds the other poses as near-isometric copies) or a folder of meshes
-    /// (.off/.obj/.ply).
+    /// `synthetic` (default; the other poses are the near-isometric copies), a BCICP collection
+    /// (the shapes' test_pairs.txt partners are) or a plain folder of meshes (.off/.obj/.ply).
     #[arg(long, default_value = "synthetic")]
     dataset: String,
     /// Shapes to perturb (the first ones; synthetic: one per subject, pose 1).
@@ -84,8 +84,9 @@ fn ladder(kind: &str) -> Option<Vec<Perturbation>> {
 struct Original {
     name: String,
     mesh: TriMesh,
-    /// Other poses of the same subject (synthetic only): same connectivity, identity map.
-    poses: Vec<TriMesh>,
+    /// Near-isometric copies: the subject's other poses (synthetic: identity map) or the
+    /// shape's partners in a BCICP collection's test_pairs.txt (map from the landmarks).
+    poses: Vec<Perturbed>,
 }
 
 /// One copy's result.
@@ -94,6 +95,51 @@ struct Row {
     kind: String,
     strength: f64,
     errors: Vec<f64>,
+}
+
+/// The first shapes of a BCICP collection's pairs, each with up to two partners as its
+/// near-isometric copies (the correspondence known at the landmarks only).
+fn bcicp_originals(a: &Args, dir: &std::path::Path) -> Result<Vec<Original>, Failure> {
+    let c = asmw_match::Collection::open(dir).map_err(|e| (2, e.to_string()))?;
+    let load = |name: &str| {
+        io::read_mesh(c.mesh_path(name), &RepairOptions::default()).map_err(|e| (2, e.to_string()))
+    };
+    let mut out: Vec<Original> = Vec::new();
+    for p in &c.pairs {
+        let known = out.iter().any(|o| o.name == p.source);
+        if !known {
+            if out.len() >= a.shapes {
+                continue;
+            }
+            out.push(Original {
+                name: p.source.clone(),
+                mesh: load(&p.source)?.mesh,
+                poses: vec![],
+            });
+        }
+        let Some(o) = out.iter_mut().find(|o| o.name == p.source) else {
+            continue;
+        };
+        if o.poses.len() >= 2 {
+            continue;
+        }
+        let src = load(&p.source)?;
+        let tgt = load(&p.target)?;
+        let (sm, tm) = (src.report.file_to_mesh(), tgt.report.file_to_mesh());
+        let la = c.landmarks(&p.source).map_err(|e| (2, e.to_string()))?;
+        let lb = c.landmarks(&p.target).map_err(|e| (2, e.to_string()))?;
+        let mut map = vec![None; o.mesh.vertex_count()];
+        for (&s, &t) in la.iter().zip(&lb) {
+            if let (Some(Some(s)), Some(Some(t))) = (sm.get(s), tm.get(t)) {
+                map[*s as usize] = Some(*t as usize);
+            }
+        }
+        o.poses.push(Perturbed {
+            mesh: tgt.mesh,
+            map,
+        });
+    }
+    Ok(out)
 }
 
 fn originals(a: &Args) -> Result<Vec<Original>, Failure> {
@@ -109,14 +155,20 @@ fn originals(a: &Args) -> Result<Vec<Original>, Failure> {
             .map(|s| Original {
                 name: c.shapes[s * 4 + 1].name.clone(),
                 mesh: c.shapes[s * 4 + 1].mesh.clone(),
-                poses: vec![
-                    c.shapes[s * 4 + 2].mesh.clone(),
-                    c.shapes[s * 4 + 3].mesh.clone(),
-                ],
+                poses: [2, 3]
+                    .iter()
+                    .map(|&p| Perturbed {
+                        mesh: c.shapes[s * 4 + p].mesh.clone(),
+                        map: (0..c.symmetry.len()).map(Some).collect(),
+                    })
+                    .collect(),
             })
             .collect())
     } else {
         let dir = PathBuf::from(&a.dataset);
+        if dir.join("test_pairs.txt").is_file() {
+            return bcicp_originals(a, &dir);
+        }
         let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
             .map_err(|e| (2, format!("{}: {e}", dir.display())))?
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -244,15 +296,7 @@ fn study(a: &Args) -> Result<(), Failure> {
         for kind in &a.kinds {
             if kind == "pose" {
                 for (pi, m) in s.poses.iter().enumerate() {
-                    copies.push((
-                        "pose".into(),
-                        (pi + 1) as f64,
-                        pi,
-                        Perturbed {
-                            mesh: m.clone(),
-                            map: (0..n).map(Some).collect(),
-                        },
-                    ));
+                    copies.push(("pose".into(), (pi + 1) as f64, pi, m.clone()));
                 }
                 continue;
             }
