@@ -26,6 +26,32 @@ use std::time::Instant;
 
 use asmw_mesh::{io, CurvatureFrames, CurvatureOptions, RepairOptions};
 
+/// A task's failure: its exit code (2 bad input, 3 numerical, 1 other) and one line.
+pub(crate) type Failure = (u8, String);
+
+/// Runs a clap-parsed task: help and usage errors exit 0 / 2, a failure prints one line.
+pub(crate) fn task<T: clap::Parser>(
+    name: &str,
+    args: &[String],
+    body: impl FnOnce(&T) -> Result<(), Failure>,
+) -> ExitCode {
+    let parsed = T::try_parse_from(std::iter::once(name.to_string()).chain(args.iter().cloned()));
+    let a = match parsed {
+        Ok(a) => a,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    match body(&a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((code, msg)) => {
+            eprintln!("{name}: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {

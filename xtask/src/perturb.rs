@@ -55,7 +55,7 @@ pub struct Args {
     kinds: Vec<String>,
 }
 
-type Failure = (u8, String);
+use crate::Failure;
 
 /// The perturbations of one kind, weakest first.
 fn ladder(kind: &str) -> Option<Vec<Perturbation>> {
@@ -236,22 +236,7 @@ fn errors(
 }
 
 pub fn run(args: &[String]) -> ExitCode {
-    let a = match Args::try_parse_from(
-        std::iter::once("perturb".to_string()).chain(args.iter().cloned()),
-    ) {
-        Ok(a) => a,
-        Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
-        }
-    };
-    match study(&a) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err((code, msg)) => {
-            eprintln!("perturb: {msg}");
-            ExitCode::from(code)
-        }
-    }
+    crate::task::<Args>("perturb", args, study)
 }
 
 fn study(a: &Args) -> Result<(), Failure> {

@@ -115,22 +115,9 @@ pub struct SyntheticCommand {
 
 /// `cargo xtask synthetic`: the collection alone, for the CLI examples and other tools.
 pub fn synthetic(args: &[String]) -> ExitCode {
-    let a = match SyntheticCommand::try_parse_from(
-        std::iter::once("synthetic".to_string()).chain(args.iter().cloned()),
-    ) {
-        Ok(a) => a,
-        Err(e) => {
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
-        }
-    };
-    match write_synthetic(&a.synthetic, &a.out) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err((code, msg)) => {
-            eprintln!("synthetic: {msg}");
-            ExitCode::from(code)
-        }
-    }
+    crate::task::<SyntheticCommand>("synthetic", args, |a| {
+        write_synthetic(&a.synthetic, &a.out).map(|_| ())
+    })
 }
 
 fn write_synthetic(a: &SyntheticArgs, dir: &std::path::Path) -> Result<Collection, Failure> {
@@ -197,25 +184,10 @@ struct Pending {
 }
 
 pub fn run(args: &[String]) -> ExitCode {
-    let a =
-        match Args::try_parse_from(std::iter::once("eval".to_string()).chain(args.iter().cloned()))
-        {
-            Ok(a) => a,
-            Err(e) => {
-                let _ = e.print();
-                return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
-            }
-        };
-    match evaluate_all(&a) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err((code, msg)) => {
-            eprintln!("eval: {msg}");
-            ExitCode::from(code)
-        }
-    }
+    crate::task::<Args>("eval", args, evaluate_all)
 }
 
-type Failure = (u8, String);
+use crate::Failure;
 
 fn bad_input(e: impl std::fmt::Display) -> Failure {
     (2, e.to_string())
