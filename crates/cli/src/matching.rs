@@ -25,6 +25,9 @@ pub struct MatchArgs {
     /// Write 1-based vertex numbers (MATLAB, the BCICP maps) instead of 0-based.
     #[arg(long)]
     one_based: bool,
+    /// Keep only mutual nearest neighbours (the others are written as NaN).
+    #[arg(long)]
+    mutual: bool,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
@@ -32,12 +35,15 @@ pub struct MatchArgs {
 
 /// The map in file numbering: for each source file vertex, the target file vertex (None where
 /// repair removed the source vertex).
-pub fn file_map(src: &Described, tgt: &Described, nearest: &[usize]) -> Vec<Option<usize>> {
+pub fn file_map(src: &Described, tgt: &Described, nearest: &[Option<usize>]) -> Vec<Option<usize>> {
     src.loaded
         .report
         .file_to_mesh()
         .iter()
-        .map(|m| m.map(|m| tgt.file_vertex(nearest[m as usize])))
+        .map(|m| {
+            m.and_then(|m| nearest[m as usize])
+                .map(|t| tgt.file_vertex(t))
+        })
         .collect()
 }
 
@@ -61,20 +67,26 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     let src = load_and_describe(&args.source, &cfg)?;
     let tgt = load_and_describe(&args.target, &cfg)?;
     let t_match = Instant::now();
-    let nearest = asmw_match::nearest_neighbours(
+    let (s_desc, t_desc) = (
         src.descriptor.values.as_ref(),
         tgt.descriptor.values.as_ref(),
-    )
+    );
+    let nearest: Vec<Option<usize>> = if args.mutual {
+        asmw_match::mutual_nearest(s_desc, t_desc)
+    } else {
+        asmw_match::nearest_neighbours(s_desc, t_desc).map(|v| v.into_iter().map(Some).collect())
+    }
     .map_err(|e| Failure::input(e.to_string()))?;
     let matching = t_match.elapsed();
     let map = file_map(&src, &tgt, &nearest);
     write_map(&args.out, &map, args.one_based)?;
     let mut hit = vec![false; tgt.loaded.mesh.vertex_count()];
-    for &t in &nearest {
+    for &t in nearest.iter().flatten() {
         hit[t] = true;
     }
     let coverage = hit.iter().filter(|&&h| h).count() as f64 / hit.len() as f64;
     let removed = map.iter().filter(|m| m.is_none()).count();
+    let filtered = nearest.iter().filter(|m| m.is_none()).count();
     if args.json {
         println!(
             "{}",
@@ -103,7 +115,15 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             cfg.kind.name(),
             tgt.loaded.report.file_vertex_count,
             100.0 * coverage,
-            if removed > 0 { format!(", {removed} removed by repair written as NaN") } else { String::new() },
+            if removed > 0 {
+                format!(
+                    ", {} written as NaN ({filtered} not mutual, {} removed by repair)",
+                    removed,
+                    removed - filtered
+                )
+            } else {
+                String::new()
+            },
             args.out.display(),
             if args.one_based { 1 } else { 0 }
         );

@@ -487,3 +487,41 @@ fn viz_curves_png_and_svg() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
     }
 }
+
+#[test]
+fn mutual_filter_writes_nan_for_one_sided_matches() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let map = dir.path().join("m.txt");
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(FAST)
+        .args(["--mutual", "--json", "--out"])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let l = lines(&map);
+    let nan = l.iter().filter(|x| *x == "NaN").count();
+    assert!(nan > 0 && nan < l.len(), "{nan} of {}", l.len());
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["unmatched_source_vertices"], nan);
+    // A shape matched to itself: every match is mutual.
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&a)
+        .args(FAST)
+        .args(["--mutual", "--out"])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(lines(&map).iter().all(|x| x != "NaN"));
+}

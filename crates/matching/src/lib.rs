@@ -14,5 +14,5 @@ pub use dataset::{Collection, Pair};
 pub use error::MatchError;
 pub use geodesic::HeatGeodesics;
 pub use metrics::{evaluate, Evaluation, PairErrors};
-pub use nearest::{nearest_and_true_ranks, nearest_neighbours, true_ranks};
+pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
 pub use synthetic::{SyntheticCollection, SyntheticOptions};

@@ -155,6 +155,62 @@ pub fn nearest_and_true_ranks(
     Ok(both.into_iter().unzip())
 }
 
+/// For every source row, its `r` nearest target rows, nearest first (ties to the lower index).
+///
+/// ```
+/// use faer::Mat;
+/// let s = Mat::<f64>::from_fn(1, 1, |_, _| 0.0);
+/// let t = Mat::<f64>::from_fn(4, 1, |i, _| [3.0, -1.0, 0.5, 2.0][i]);
+/// assert_eq!(asmw_match::top_r(s.as_ref(), t.as_ref(), 3).unwrap(), vec![vec![2, 1, 3]]);
+/// ```
+pub fn top_r(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    r: usize,
+) -> Result<Vec<Vec<usize>>, MatchError> {
+    let r = r.min(target.nrows());
+    for_each_row(source, target, |_, d| {
+        let mut idx: Vec<usize> = (0..d.len()).collect();
+        let key = |&j: &usize| (if d[j].is_nan() { f64::INFINITY } else { d[j] }, j);
+        if r < idx.len() {
+            idx.select_nth_unstable_by(r, |a, b| {
+                key(a)
+                    .partial_cmp(&key(b))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+            idx.truncate(r);
+        }
+        idx.sort_by(|a, b| {
+            key(a)
+                .partial_cmp(&key(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        idx
+    })
+}
+
+/// Nearest neighbours kept only where they are mutual: `Some(t)` when `t` is the nearest target
+/// row of source row `s` and `s` the nearest source row of `t`, else `None`.
+///
+/// ```
+/// use faer::Mat;
+/// let s = Mat::<f64>::from_fn(3, 1, |i, _| [0.0, 0.1, 5.0][i]);
+/// let t = Mat::<f64>::from_fn(2, 1, |i, _| [0.0, 4.0][i]);
+/// assert_eq!(asmw_match::mutual_nearest(s.as_ref(), t.as_ref()).unwrap(), vec![Some(0), None, Some(1)]);
+/// ```
+pub fn mutual_nearest(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+) -> Result<Vec<Option<usize>>, MatchError> {
+    let forward = nearest_neighbours(source, target)?;
+    let backward = nearest_neighbours(target, source)?;
+    Ok(forward
+        .iter()
+        .enumerate()
+        .map(|(s, &t)| (backward[t] == s).then_some(t))
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,6 +234,13 @@ mod tests {
         assert_eq!(ranks, true_ranks(s.as_ref(), t.as_ref(), &truth).unwrap());
         assert!(nearest_and_true_ranks(s.as_ref(), t.as_ref(), &[(600, 0)]).is_err());
         assert!(true_ranks(s.as_ref(), t.as_ref(), &[(0, 700)]).is_err());
+        // top_r agrees with the ranks: the true target is in the top r exactly when its rank ≤ r.
+        let rows5 = Mat::<f64>::from_fn(truth.len(), 5, |i, c| s[(truth[i].0, c)]);
+        let top = top_r(rows5.as_ref(), t.as_ref(), 10).unwrap();
+        for (k, &(_, j)) in truth.iter().enumerate() {
+            assert_eq!(top[k][0], nearest[k]);
+            assert_eq!(top[k].contains(&j), ranks[k] <= 10);
+        }
         // Against a direct computation.
         let d = |i: usize, j: usize| (0..5).map(|c| (s[(i, c)] - t[(j, c)]).powi(2)).sum::<f64>();
         for (k, &(i, j)) in truth.iter().enumerate().step_by(17) {
