@@ -140,3 +140,52 @@ impl HeatGeodesics {
         Ok(out)
     }
 }
+
+/// Shortest paths along the mesh's edges (Dijkstra) from each source: an upper bound of the
+/// geodesic distance, independent of the heat method, used to check it on real meshes.
+///
+/// ```
+/// let m = asmw_mesh::primitives::grid(10, 10, 1.0, 1.0).unwrap();
+/// let d = asmw_match::geodesic::edge_distances(&m, &[0]).unwrap();
+/// assert!(d[0][0] == 0.0 && d[0].iter().all(|x| x.is_finite()));
+/// ```
+pub fn edge_distances(mesh: &TriMesh, sources: &[usize]) -> Result<Vec<Vec<f64>>, MatchError> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = mesh.vertex_count();
+    if let Some(&s) = sources.iter().find(|&&s| s >= n) {
+        return Err(MatchError::Dimension(format!("source vertex {s} of {n}")));
+    }
+    let (start, adj) = mesh.vertex_adjacency();
+    let p = mesh.positions();
+    let len = |a: usize, b: usize| {
+        (0..3)
+            .map(|k| (p[a][k] - p[b][k]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    Ok(sources
+        .iter()
+        .map(|&s| {
+            let mut d = vec![f64::INFINITY; n];
+            d[s] = 0.0;
+            // Distances are non-negative, so their bit patterns order like the values.
+            let mut heap = BinaryHeap::from([Reverse((0u64, s))]);
+            while let Some(Reverse((bits, v))) = heap.pop() {
+                let dv = f64::from_bits(bits);
+                if dv > d[v] {
+                    continue;
+                }
+                for &u in &adj[start[v]..start[v + 1]] {
+                    let u = u as usize;
+                    let du = dv + len(v, u);
+                    if du < d[u] {
+                        d[u] = du;
+                        heap.push(Reverse((du.to_bits(), u)));
+                    }
+                }
+            }
+            d
+        })
+        .collect())
+}

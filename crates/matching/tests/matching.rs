@@ -171,3 +171,46 @@ fn peer_maps_are_read_from_the_archives() {
     assert!(map.iter().all(|v| v.is_some_and(|t| t < n_target)));
     assert!(c.peer_map("WKSini_symm", "nope", "none").unwrap().is_none());
 }
+
+#[test]
+fn heat_geodesics_agree_with_an_independent_edge_path_bound() {
+    use asmw_match::geodesic::edge_distances;
+    // Edge paths are never shorter than geodesics and, on decent triangles, not much longer:
+    // the heat distances must sit at or below them, and not far below, on a sphere and a scan.
+    let shapes: Vec<TriMesh> = {
+        let mut v = vec![primitives::icosphere(4, 1.0).unwrap()];
+        match faust_dir() {
+            Some(dir) => v.push(
+                asmw_mesh::io::read_mesh(dir.join("tr_reg_000.off"), &Default::default())
+                    .unwrap()
+                    .mesh,
+            ),
+            None => eprintln!("FAUST_r part skipped: no ../shared/datasets/FAUST_r"),
+        }
+        v
+    };
+    for mesh in &shapes {
+        let g = HeatGeodesics::new(mesh, 1.0).unwrap();
+        let h = mesh.mean_edge_length();
+        for s in [0, mesh.vertex_count() / 2] {
+            let heat = &g.distances(&[s]).unwrap()[0];
+            let edge = &edge_distances(mesh, &[s]).unwrap()[0];
+            let far: Vec<usize> = (0..heat.len()).filter(|&v| edge[v] > 10.0 * h).collect();
+            let ratio: f64 = far.iter().map(|&v| heat[v] / edge[v]).sum::<f64>() / far.len() as f64;
+            let above = far.iter().filter(|&&v| heat[v] > 1.02 * edge[v]).count();
+            eprintln!(
+                "{} vertices, source {s}: mean heat / edge path {ratio:.3}",
+                heat.len()
+            );
+            assert!(
+                (0.85..=1.0).contains(&ratio),
+                "mean heat / edge path {ratio}"
+            );
+            assert!(
+                above * 100 <= far.len(),
+                "{above} of {} above the edge-path bound",
+                far.len()
+            );
+        }
+    }
+}
