@@ -1,4 +1,6 @@
-//! The BCICP dataset layout of ../shared/datasets (FAUST_r, TOSCA_r): `test_pairs.txt`,
+//! Same-connectivity collections (a folder of meshes sharing one vertex numbering, identity
+//! ground truth, optional `symmetry.vts`) and the BCICP dataset layout of ../shared/datasets
+//! (FAUST_r, TOSCA_r): `test_pairs.txt`,
 //! `<shape>.off`, `corres/<shape>.vts` and `corres/<shape>.sym.vts` (1-based landmark ids), and
 //! peers' maps in `maps/<METHOD>.zip` (`<METHOD>/<A>_<B>.map`: line v is the vertex of B matched
 //! to vertex v of A; 1-based except BIM, which is 0-based; `NaN` where a method gives none).
@@ -7,6 +9,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::error::MatchError;
+
+const MESH_EXTENSIONS: [&str; 3] = ["off", "obj", "ply"];
 
 /// A pair of shapes to match, source first.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,10 +40,15 @@ fn bad(path: &Path, message: String) -> MatchError {
 }
 
 impl Collection {
-    /// Reads `dir/test_pairs.txt` (two names a line, tab or space separated).
+    /// Reads `dir/test_pairs.txt` (two names a line, tab or space separated). A folder without
+    /// one is a same-connectivity collection: every pair of its meshes (.off, .obj, .ply) in
+    /// name order, each vertex its own ground truth (see [`Collection::landmarks`]).
     pub fn open(dir: impl AsRef<Path>) -> Result<Self, MatchError> {
         let dir = dir.as_ref().to_path_buf();
         let path = dir.join("test_pairs.txt");
+        if !path.is_file() {
+            return Self::same_connectivity(dir);
+        }
         let text = std::fs::read_to_string(&path).map_err(|e| bad(&path, e.to_string()))?;
         let mut pairs = Vec::new();
         for (i, line) in text.lines().enumerate() {
@@ -65,9 +74,48 @@ impl Collection {
         Ok(Collection { dir, name, pairs })
     }
 
-    /// Path of a shape's mesh.
+    fn same_connectivity(dir: PathBuf) -> Result<Self, MatchError> {
+        let entries = std::fs::read_dir(&dir).map_err(|e| bad(&dir, e.to_string()))?;
+        let mut shapes: Vec<String> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| MESH_EXTENSIONS.contains(&e))
+            })
+            .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().to_string()))
+            .collect();
+        shapes.sort();
+        shapes.dedup();
+        if shapes.len() < 2 {
+            return Err(bad(
+                &dir,
+                "no test_pairs.txt and fewer than two meshes: not a collection".into(),
+            ));
+        }
+        let mut pairs = Vec::new();
+        for (i, a) in shapes.iter().enumerate() {
+            for b in &shapes[i + 1..] {
+                pairs.push(Pair {
+                    source: a.clone(),
+                    target: b.clone(),
+                });
+            }
+        }
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        Ok(Collection { dir, name, pairs })
+    }
+
+    /// Path of a shape's mesh: `<shape>.off`, or `.obj` / `.ply` where only that exists.
     pub fn mesh_path(&self, shape: &str) -> PathBuf {
-        self.dir.join(format!("{shape}.off"))
+        MESH_EXTENSIONS
+            .iter()
+            .map(|e| self.dir.join(format!("{shape}.{e}")))
+            .find(|p| p.is_file())
+            .unwrap_or_else(|| self.dir.join(format!("{shape}.off")))
     }
 
     fn read_ids(&self, path: &Path) -> Result<Vec<usize>, MatchError> {
@@ -86,19 +134,48 @@ impl Collection {
             .collect()
     }
 
-    /// The landmark vertices of a shape, 0-based.
+    /// The landmark vertices of a shape, 0-based: `corres/<shape>.vts`, or — in a
+    /// same-connectivity collection without one — every vertex of the mesh file.
     pub fn landmarks(&self, shape: &str) -> Result<Vec<usize>, MatchError> {
-        self.read_ids(&self.dir.join("corres").join(format!("{shape}.vts")))
+        let p = self.dir.join("corres").join(format!("{shape}.vts"));
+        if p.is_file() {
+            return self.read_ids(&p);
+        }
+        let mesh = self.mesh_path(shape);
+        let (_, raw) = asmw_mesh::io::read_raw(&mesh).map_err(|e| bad(&mesh, e.to_string()))?;
+        Ok((0..raw.positions.len()).collect())
     }
 
-    /// The symmetric counterparts of the landmarks, 0-based, if the collection has them.
+    /// The symmetric counterparts of the landmarks, 0-based, if the collection has them:
+    /// `corres/<shape>.sym.vts`, or a collection-wide `symmetry.vts` (line v: the mirror vertex
+    /// of vertex v, 1-based) with the every-vertex landmarks of a same-connectivity collection.
     pub fn symmetric_landmarks(&self, shape: &str) -> Result<Option<Vec<usize>>, MatchError> {
         let p = self.dir.join("corres").join(format!("{shape}.sym.vts"));
         if p.is_file() {
-            self.read_ids(&p).map(Some)
-        } else {
-            Ok(None)
+            return self.read_ids(&p).map(Some);
         }
+        let all = self.dir.join("symmetry.vts");
+        if all.is_file()
+            && !self
+                .dir
+                .join("corres")
+                .join(format!("{shape}.vts"))
+                .is_file()
+        {
+            let sym = self.read_ids(&all)?;
+            let n = self.landmarks(shape)?.len();
+            if sym.len() != n || sym.iter().any(|&v| v >= n) {
+                return Err(bad(
+                    &all,
+                    format!(
+                        "{} entries (or one out of range) for {shape}'s {n} vertices",
+                        sym.len()
+                    ),
+                ));
+            }
+            return Ok(Some(sym));
+        }
+        Ok(None)
     }
 }
 

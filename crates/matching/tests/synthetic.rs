@@ -221,3 +221,39 @@ fn bcicp_layout_round_trips_through_collection() {
     let sym = col.symmetric_landmarks(name).unwrap().unwrap();
     assert!(marks.iter().zip(&sym).all(|(&m, &s)| c.symmetry[m] == s));
 }
+
+#[test]
+fn same_connectivity_folder_is_a_collection_with_identity_truth() {
+    let c = SyntheticCollection::generate(&SyntheticOptions {
+        subjects: 1,
+        poses: 3,
+        levels: 1,
+        ..Default::default()
+    })
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for s in &c.shapes {
+        asmw_mesh::io::write_mesh(dir.path().join(format!("{}.ply", s.name)), &s.mesh, None)
+            .unwrap();
+    }
+    let col = asmw_match::Collection::open(dir.path()).unwrap();
+    assert_eq!(col.pairs.len(), 3);
+    assert_eq!(col.pairs[0].source, "s00_p00");
+    assert!(col.mesh_path("s00_p01").ends_with("s00_p01.ply"));
+    let n = c.symmetry.len();
+    assert_eq!(
+        col.landmarks("s00_p02").unwrap(),
+        (0..n).collect::<Vec<_>>()
+    );
+    assert_eq!(col.symmetric_landmarks("s00_p02").unwrap(), None);
+    let sym: String = c.symmetry.iter().map(|s| format!("{}\n", s + 1)).collect();
+    std::fs::write(dir.path().join("symmetry.vts"), sym).unwrap();
+    assert_eq!(
+        col.symmetric_landmarks("s00_p02").unwrap().unwrap(),
+        c.symmetry
+    );
+    std::fs::write(dir.path().join("symmetry.vts"), "1\n2\n").unwrap();
+    assert!(col.symmetric_landmarks("s00_p02").is_err());
+    let lonely = tempfile::tempdir().unwrap();
+    assert!(asmw_match::Collection::open(lonely.path()).is_err());
+}
