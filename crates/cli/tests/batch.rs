@@ -35,7 +35,7 @@ fn batch_describes_every_mesh_and_skips_finished_ones() {
     let dir = folder();
     let out = dir.path().join("out");
     let o = batch(dir.path(), &out, &["--jobs", "2", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::assert_ok(&o);
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(s["described"], 4);
     for i in 0..4 {
@@ -57,7 +57,7 @@ fn shards_partition_the_folder() {
     for shard in ["0/3", "1/3", "2/3"] {
         let out = dir.path().join(format!("out{}", &shard[..1]));
         let o = batch(dir.path(), &out, &["--shard", shard, "--format", "csv"]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        common::assert_ok(&o);
         let mut names: Vec<String> = std::fs::read_dir(&out)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().to_string())

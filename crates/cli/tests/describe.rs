@@ -29,11 +29,7 @@ fn npy_and_csv_in_file_numbering() {
         .arg(&npy)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
         err.contains("ASMWD") && err.contains("8 operators") && err.contains("NaN rows"),

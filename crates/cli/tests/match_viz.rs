@@ -37,11 +37,7 @@ fn match_writes_one_line_per_source_vertex_in_file_numbering() {
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["source_vertices"], n);
     assert_eq!(summary["descriptor"], "ASMWD");
@@ -152,11 +148,7 @@ fn distance_png(
         .arg(&png)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     common::decode_png(&png)
 }
 
@@ -201,11 +193,7 @@ fn viz_distance_png_has_the_size_and_depends_on_the_vertex() {
         .arg(&ply)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let head = std::fs::read(&ply).unwrap();
     assert!(String::from_utf8_lossy(&head[..300]).contains("property uchar red"));
     assert!(dir.path().join("d.target.ply").is_file());
@@ -295,11 +283,7 @@ fn viz_map_colours_the_target_through_the_map() {
         .arg(&png)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(summary["mapped_source_vertices"].as_u64().unwrap() > 1000);
     let (w, h, pixels) = common::decode_png(&png);
@@ -340,11 +324,7 @@ fn config_file_options_and_flags_that_win_and_quiet() {
             .unwrap()
     };
     let out = run(&[]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["descriptor"], "HKS");
     let out = run(&["--descriptor", "wks"]);
@@ -381,11 +361,7 @@ fn viz_wavelet_single_and_grid() {
         .arg(&one)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let (w, h, px) = common::decode_png(&one);
     assert_eq!((w, h), (300, 200));
     // Signed colours: both red (positive) and blue (negative) lobes appear.
@@ -407,11 +383,7 @@ fn viz_wavelet_single_and_grid() {
         .arg(&grid)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     assert_eq!(common::decode_png(&grid).0, 900);
     for (args, needle) in [
         (
@@ -451,11 +423,7 @@ fn viz_curves_png_and_svg() {
         .arg(&svg)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let doc = std::fs::read_to_string(&svg).unwrap();
     assert!(doc.starts_with("<svg") && doc.contains("stroke-dasharray") && doc.contains("a:900"));
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -502,11 +470,7 @@ fn mutual_filter_writes_nan_for_one_sided_matches() {
         .arg(&map)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let l = lines(&map);
     let nan = l.iter().filter(|x| *x == "NaN").count();
     assert!(nan > 0 && nan < l.len(), "{nan} of {}", l.len());

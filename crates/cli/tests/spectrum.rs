@@ -53,11 +53,7 @@ fn values_vectors_and_timings() {
         .arg(&vectors)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_ok(&out);
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
         err.contains("eigensolver") && err.contains("largest relative residual"),
