@@ -70,7 +70,8 @@ enum Command {
         after_help = "Examples:\n  asmw match a.off b.off --out map.txt\n  asmw match a.off b.off --out map.txt --descriptor hks --one-based --json"
     )]
     Match(matching::MatchArgs),
-    /// Pictures: descriptor distance (the paper's Figure 4) and maps by colour transfer.
+    /// Pictures: descriptor distance (Fig. 4), maps by colour transfer, wavelets (Fig. 1) and
+    /// descriptor curves (Fig. 2), as PNG, PLY or SVG.
     #[command(subcommand)]
     Viz(viz::VizCommand),
 }
