@@ -244,7 +244,11 @@ fn load_shapes(
         let path = collection.mesh_path(name);
         let bytes =
             std::fs::read(&path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-        let loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(bad_input)?;
+        // One read: the bytes key the cache and are parsed here.
+        let format = io::Format::from_path(&path).map_err(bad_input)?;
+        let loaded = io::parse(&bytes, format)
+            .and_then(|raw| raw.repair(&RepairOptions::default()))
+            .map_err(|e| bad_input(e.in_file(&path)))?;
         let n = loaded.mesh.vertex_count();
         let keys: Vec<String> = cfgs.iter().map(|c| cache::key(&bytes, c)).collect();
         let mut got: Vec<Option<cache::Entry>> = keys.iter().map(|k| cache.get(k, n)).collect();
