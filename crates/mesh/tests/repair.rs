@@ -234,3 +234,52 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn unwelded_seams_warn_and_a_single_triangle_is_a_mesh() {
+    use asmw_mesh::{RawMesh, RepairOptions, Warning};
+    // Two triangles of a square exported without welding: vertices 3 and 4 repeat 0 and 2.
+    let raw = RawMesh::new(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        vec![[0, 1, 2], [3, 4, 5]],
+    )
+    .unwrap();
+    let r = raw.repair(&RepairOptions::default()).unwrap();
+    let w: Vec<&Warning> = r
+        .report
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, Warning::CoincidentVertices { .. }))
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", r.report.warnings);
+    assert_eq!(
+        *w[0],
+        Warning::CoincidentVertices {
+            count: 2,
+            first: [0, 3]
+        }
+    );
+    assert_eq!(
+        r.mesh.topology().components,
+        2,
+        "not welded: two components"
+    );
+    // One triangle: a valid open mesh with one boundary loop.
+    let one = RawMesh::new(
+        vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        vec![[0, 1, 2]],
+    )
+    .unwrap()
+    .repair(&RepairOptions::default())
+    .unwrap();
+    assert_eq!((one.mesh.vertex_count(), one.mesh.face_count()), (3, 1));
+    assert_eq!(one.mesh.topology().boundary_loops, 1);
+    assert!(one.report.repairs.is_empty() && one.report.warnings.is_empty());
+}
