@@ -83,13 +83,7 @@ fn several_components_and_tiny_islands_give_finite_descriptors() {
         .unwrap();
     let mesh = repaired.mesh;
     assert_eq!(mesh.topology().components, 3);
-    for kind in [
-        DescriptorKind::Asmwd,
-        DescriptorKind::Hks,
-        DescriptorKind::Wks,
-        DescriptorKind::Sgws,
-        DescriptorKind::Ahks,
-    ] {
+    for kind in DescriptorKind::ALL {
         let d = describe(&mesh, &small(kind)).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
         assert!(all_finite(&d.values), "{kind:?}");
     }

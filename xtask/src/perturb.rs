@@ -383,13 +383,6 @@ fn write(
             "mean_geodesic_error": names.iter().zip(&e).map(|(n, x)| (n.to_string(), json!(x))).collect::<serde_json::Map<_, _>>()}));
     }
     md.push_str("\nStrengths: pose = other poses of the subject; noise = σ per coordinate in mean edge lengths; spikes = fraction of vertices pushed 3 mean edge lengths along the normal; holes = number of holes of radius 3 mean edge lengths; local-scale = factor at the centre of a ball of 10% of the bounding-box diagonal; global-scale = factor.\n\n");
-    let colors = [
-        [215, 25, 28],
-        [40, 90, 200],
-        [30, 150, 60],
-        [130, 60, 170],
-        [240, 130, 0],
-    ];
     let mut kinds: Vec<&str> = Vec::new();
     for (k, _) in &keys {
         if !kinds.contains(&k.as_str()) {
@@ -405,8 +398,8 @@ fn write(
             .map(|(d, c)| Series {
                 name: c.kind.name().into(),
                 points: strengths.iter().map(|&s| (s, mean(k, s, d))).collect(),
-                color: colors[d % colors.len()],
-                dashed: !matches!(c.kind, DescriptorKind::Asmwd | DescriptorKind::Ahks),
+                color: crate::eval::report::color(c.kind.name(), d),
+                dashed: !c.kind.is_anisotropic(),
             })
             .collect::<Vec<_>>();
         let ymax = series

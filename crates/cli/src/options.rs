@@ -8,7 +8,7 @@ use asmw_descriptor::{
     describe, AngleRange, Descriptor, DescriptorConfig, DescriptorError, DescriptorKind,
 };
 use asmw_mesh::io::{read_mesh, LoadedMesh};
-use asmw_mesh::RepairOptions;
+use asmw_mesh::{RepairOptions, RepairReport};
 
 use crate::Failure;
 
@@ -94,24 +94,30 @@ pub struct Described {
 impl Described {
     /// The mesh vertex of file vertex `v`, or a bad-input failure naming the file.
     pub fn mesh_vertex(&self, path: &Path, v: usize) -> Result<usize, Failure> {
-        let map = self.loaded.report.file_to_mesh();
-        match map.get(v) {
-            Some(Some(m)) => Ok(*m as usize),
-            Some(None) => Err(Failure::input(format!(
-                "{}: vertex {v} was removed by repair (see asmw info)",
-                path.display()
-            ))),
-            None => Err(Failure::input(format!(
-                "{}: vertex {v} out of range: the file has {} vertices (0-based)",
-                path.display(),
-                map.len()
-            ))),
-        }
+        mesh_vertex(&self.loaded.report, path, v)
     }
 
     /// The file vertex of mesh vertex `m`.
     pub fn file_vertex(&self, m: usize) -> usize {
         self.loaded.report.original_vertex[m] as usize
+    }
+}
+
+/// The mesh vertex of file vertex `v` of a loaded file, or a bad-input failure naming the file
+/// (removed by repair, or out of range).
+pub fn mesh_vertex(report: &RepairReport, path: &Path, v: usize) -> Result<usize, Failure> {
+    let map = report.file_to_mesh();
+    match map.get(v) {
+        Some(Some(m)) => Ok(*m as usize),
+        Some(None) => Err(Failure::input(format!(
+            "{}: vertex {v} was removed by repair (see asmw info)",
+            path.display()
+        ))),
+        None => Err(Failure::input(format!(
+            "{}: vertex {v} out of range: the file has {} vertices (0-based)",
+            path.display(),
+            map.len()
+        ))),
     }
 }
 

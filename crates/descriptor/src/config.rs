@@ -23,6 +23,26 @@ pub enum DescriptorKind {
 }
 
 impl DescriptorKind {
+    /// Every kind, ASMWD first (the order of the evaluation's tables).
+    pub const ALL: [DescriptorKind; 5] = [
+        DescriptorKind::Asmwd,
+        DescriptorKind::Hks,
+        DescriptorKind::Wks,
+        DescriptorKind::Sgws,
+        DescriptorKind::Ahks,
+    ];
+
+    /// Whether the descriptor is built on the anisotropic (ALBO) bases: ASMWD and AHKS.
+    ///
+    /// ```
+    /// use asmw_descriptor::DescriptorKind;
+    /// let aniso: Vec<_> = DescriptorKind::ALL.into_iter().filter(|k| k.is_anisotropic()).collect();
+    /// assert_eq!(aniso, [DescriptorKind::Asmwd, DescriptorKind::Ahks]);
+    /// ```
+    pub fn is_anisotropic(self) -> bool {
+        matches!(self, DescriptorKind::Asmwd | DescriptorKind::Ahks)
+    }
+
     /// Upper-case name (`"ASMWD"`, `"HKS"`, …).
     pub fn name(self) -> &'static str {
         match self {

@@ -45,13 +45,7 @@ fn dimensions_labels_and_column_scaling() {
     let mesh = generic_shape();
     let a = primitives::icosphere(1, 1.0).unwrap();
     let _ = a;
-    for kind in [
-        DescriptorKind::Asmwd,
-        DescriptorKind::Hks,
-        DescriptorKind::Wks,
-        DescriptorKind::Sgws,
-        DescriptorKind::Ahks,
-    ] {
+    for kind in DescriptorKind::ALL {
         let d = describe(&mesh, &cfg(kind)).unwrap();
         assert_eq!(
             (d.values.nrows(), d.values.ncols()),
@@ -122,13 +116,7 @@ fn rigid_motion_and_uniform_scaling_leave_descriptors_unchanged() {
             [q.x, q.y, q.z]
         })
         .unwrap();
-    for kind in [
-        DescriptorKind::Asmwd,
-        DescriptorKind::Hks,
-        DescriptorKind::Wks,
-        DescriptorKind::Sgws,
-        DescriptorKind::Ahks,
-    ] {
+    for kind in DescriptorKind::ALL {
         let a = describe(&mesh, &cfg(kind)).unwrap();
         let b = describe(&moved, &cfg(kind)).unwrap();
         let mut worst: f64 = 0.0;

@@ -4,7 +4,7 @@
 
 mod cache;
 mod progress;
-mod report;
+pub(crate) mod report;
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -572,7 +572,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         .enumerate()
         .map(|(ki, c)| report::DescriptorResult {
             name: c.kind.name().to_string(),
-            anisotropic: matches!(c.kind, DescriptorKind::Asmwd | DescriptorKind::Ahks),
+            anisotropic: c.kind.is_anisotropic(),
             eval: evaluate(&per_kind[ki]),
             seconds_per_shape: names.iter().map(|n| shapes[n].seconds[ki]).sum::<f64>()
                 / names.len() as f64,

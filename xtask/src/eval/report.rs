@@ -31,7 +31,9 @@ fn cqc_at(e: &Evaluation, eps: f64) -> f64 {
         .map_or(0.0, |x| x.1)
 }
 
-fn color(name: &str, i: usize) -> Rgb {
+/// The colour of a descriptor's curve in every chart the evaluation and the perturbation study
+/// draw (the i-th unknown name gets a spare colour).
+pub(crate) fn color(name: &str, i: usize) -> Rgb {
     match name {
         "ASMWD" => [215, 25, 28],
         "AHKS" => [240, 130, 0],

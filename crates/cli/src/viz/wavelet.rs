@@ -11,7 +11,7 @@ use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet};
 use serde_json::json;
 
 use super::{format, up_axis, Format, Picture};
-use crate::options::describe_failure;
+use crate::options::{describe_failure, mesh_vertex};
 use crate::{Ctx, Failure};
 
 #[derive(clap::Args, Debug)]
@@ -60,25 +60,7 @@ pub fn run(a: &WaveletArgs, ctx: &Ctx) -> Result<(), Failure> {
         )));
     }
     let loaded = read_mesh(&a.mesh, &RepairOptions::default()).map_err(Failure::input)?;
-    let map = loaded.report.file_to_mesh();
-    let v = match map.get(a.vertex) {
-        Some(Some(m)) => *m as usize,
-        Some(None) => {
-            return Err(Failure::input(format!(
-                "{}: vertex {} was removed by repair",
-                a.mesh.display(),
-                a.vertex
-            )))
-        }
-        None => {
-            return Err(Failure::input(format!(
-                "{}: vertex {} out of range: the file has {} vertices (0-based)",
-                a.mesh.display(),
-                a.vertex,
-                map.len()
-            )))
-        }
-    };
+    let v = mesh_vertex(&loaded.report, &a.mesh, a.vertex)?;
     let cfg = DescriptorConfig {
         k: a.k,
         ..DescriptorConfig::new(DescriptorKind::Asmwd)
