@@ -86,12 +86,11 @@ fn orthogonality(pairs: &EigenPairs, mass: &[f64]) -> f64 {
     worst
 }
 
-fn ours(p: &Problem, k: usize, threads: Threads) -> Result<(f64, EigenPairs), String> {
+fn ours(p: &Problem, tuning: &EigsConfig, threads: Threads) -> Result<(f64, EigenPairs), String> {
     let cfg = EigsConfig {
-        k,
         target: Target::Smallest,
         threads,
-        ..Default::default()
+        ..tuning.clone()
     };
     let t = Instant::now();
     let pairs = EigenSolver::new(cfg)
@@ -155,13 +154,13 @@ fn scipy_available() -> Result<(), String> {
 }
 
 /// Peak resident memory (VmHWM) of a child that loads the exported problem and solves it.
-/// (peak bytes, peak before solving, factor bytes) of the child.
-fn child_peak_memory(dir: &Path, k: usize) -> Option<(u64, u64, u64)> {
+/// (peak bytes, resident bytes before the measured solve, factor bytes) of the child.
+fn child_peak_memory(dir: &Path, tuning: &EigsConfig) -> Option<(u64, u64, u64)> {
     let exe = std::env::current_exe().ok()?;
     let out = Command::new(exe)
         .arg("bench-eigs-child")
         .arg(dir)
-        .arg(k.to_string())
+        .args(tuning_args(tuning))
         .output()
         .ok()?;
     if !out.status.success() {
@@ -177,17 +176,51 @@ fn child_peak_memory(dir: &Path, k: usize) -> Option<(u64, u64, u64)> {
 
 /// This process's peak resident set size in bytes (Linux `VmHWM`).
 fn own_peak_memory() -> Option<u64> {
+    status_bytes("VmHWM:")
+}
+
+/// This process's resident set size in bytes (Linux `VmRSS`).
+fn own_resident_memory() -> Option<u64> {
+    status_bytes("VmRSS:")
+}
+
+fn status_bytes(key: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
 }
 
 /// The child: loads the exported matrices and solves (for the memory measurement).
+/// The solver options as the child's arguments: K TOL BLOCK BASIS SLICES (0: default).
+fn tuning_args(t: &EigsConfig) -> Vec<String> {
+    vec![
+        t.k.to_string(),
+        t.tol.to_string(),
+        t.block_size.to_string(),
+        t.basis_size.unwrap_or(0).to_string(),
+        t.slices.unwrap_or(0).to_string(),
+    ]
+}
+
+fn parse_tuning(args: &[String]) -> Option<EigsConfig> {
+    let num = |i: usize| args.get(i).and_then(|x| x.parse::<usize>().ok());
+    let some = |x: usize| (x > 0).then_some(x);
+    Some(EigsConfig {
+        k: num(0)?,
+        tol: args.get(1)?.parse().ok()?,
+        block_size: num(2)?,
+        basis_size: some(num(3)?),
+        slices: some(num(4)?),
+        ..Default::default()
+    })
+}
+
 pub fn child(args: &[String]) -> ExitCode {
-    let (Some(dir), Some(k)) = (args.first(), args.get(1).and_then(|k| k.parse().ok())) else {
+    let (Some(dir), Some(cfg)) = (args.first(), parse_tuning(args.get(1..).unwrap_or(&[]))) else {
         return ExitCode::from(2);
     };
+    let k = cfg.k;
     let dir = PathBuf::from(dir);
     let load = || -> std::io::Result<(SparseColMat<usize, f64>, Vec<f64>)> {
         let cp: Vec<usize> = read_le(&dir.join("indptr.bin"))?
@@ -213,11 +246,16 @@ pub fn child(args: &[String]) -> ExitCode {
     let Ok((b, mass)) = load() else {
         return ExitCode::from(2);
     };
-    let cfg = EigsConfig {
-        k,
-        ..Default::default()
+    // A small warm-up solve faults in the code and faer's per-thread GEMM scratch (a fixed
+    // cost, not the solver's working set); then the high-water mark is reset to the current
+    // resident size (Linux: `5` into /proc/self/clear_refs).
+    let warm = EigsConfig {
+        k: k.min(20),
+        ..cfg.clone()
     };
-    let before = own_peak_memory().unwrap_or(0);
+    let _ = EigenSolver::new(warm).solve(b.as_ref(), Mass::Diagonal(&mass));
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let before = own_resident_memory().unwrap_or(0);
     let mut solver = EigenSolver::new(cfg);
     match solver.solve(b.as_ref(), Mass::Diagonal(&mass)) {
         Ok(_) => {
@@ -230,13 +268,42 @@ pub fn child(args: &[String]) -> ExitCode {
 }
 
 pub fn run(args: &[String]) -> ExitCode {
-    let mut k = 200;
+    let mut tuning = EigsConfig::default();
     let mut sizes = vec!["5k".to_string(), "20k".into(), "80k".into()];
     let mut peer = true;
     let mut it = args.iter();
     while let Some(a) = it.next() {
+        let mut value = |name: &str| -> Result<String, ExitCode> {
+            it.next().cloned().ok_or_else(|| {
+                eprintln!("bench-eigs: {name} needs a value");
+                ExitCode::from(2)
+            })
+        };
+        let parsed = match a.as_str() {
+            "--k" | "--tol" | "--block" | "--basis" | "--slices" => match value(a) {
+                Ok(v) => Some(v),
+                Err(code) => return code,
+            },
+            _ => None,
+        };
+        let bad = |a: &str, v: &str| {
+            eprintln!("bench-eigs: {a} {v}: not a valid value");
+            ExitCode::from(2)
+        };
+        if let Some(v) = parsed {
+            let ok = match a.as_str() {
+                "--k" => v.parse().map(|x| tuning.k = x).is_ok(),
+                "--tol" => v.parse().map(|x| tuning.tol = x).is_ok(),
+                "--block" => v.parse().map(|x| tuning.block_size = x).is_ok(),
+                "--basis" => v.parse().map(|x| tuning.basis_size = Some(x)).is_ok(),
+                _ => v.parse().map(|x| tuning.slices = Some(x)).is_ok(),
+            };
+            if !ok {
+                return bad(a, &v);
+            }
+            continue;
+        }
         match a.as_str() {
-            "--k" => k = it.next().and_then(|v| v.parse().ok()).unwrap_or(k),
             "--sizes" => {
                 sizes = it
                     .next()
@@ -276,6 +343,7 @@ pub fn run(args: &[String]) -> ExitCode {
         let label = format!("{} subdivided x{l}", meshes[0].1);
         meshes.push((sub, label));
     }
+    let k = tuning.k;
     println!(
         "asmw-eigs vs scipy eigsh, K = {k}, cotangent Laplacian + Voronoi mass; times in seconds"
     );
@@ -311,8 +379,8 @@ pub fn run(args: &[String]) -> ExitCode {
             eprintln!("cannot write {}", dir.display());
             return ExitCode::FAILURE;
         }
-        let one = ours(&p, k, Threads::Sequential);
-        let two = ours(&p, k, Threads::Rayon(2));
+        let one = ours(&p, &tuning, Threads::Sequential);
+        let two = ours(&p, &tuning, Threads::Rayon(2));
         let (Ok((t1, pairs)), Ok((t2, _))) = (&one, &two) else {
             eprintln!(
                 "{}: our solver failed: {:?} {:?}",
@@ -327,7 +395,7 @@ pub fn run(args: &[String]) -> ExitCode {
         } else {
             (Err("skipped".into()), Err("skipped".into()))
         };
-        let peak = child_peak_memory(&dir, k);
+        let peak = child_peak_memory(&dir, &tuning);
         let fmt_t = |r: &Result<Peer, String>| {
             r.as_ref()
                 .map(|x| format!("{:.3}", x.seconds))
@@ -359,12 +427,12 @@ pub fn run(args: &[String]) -> ExitCode {
         let (solve_mb, factor_mb) = peak
             .map(|(b, before, f)| {
                 (
-                    format!("{:.0}", (b - before.min(b)) as f64 / 1e6),
+                    format!("{:.1}", (b - before.min(b)) as f64 / 1e6),
                     format!("{:.1}", f as f64 / 1e6),
                 )
             })
             .unwrap_or_else(|| ("-".into(), "-".into()));
-        println!("         ({}; {} solves, {} restarts; solver peak above the loaded input {} MB, budget 1.5·N·2K·8 = {:.0} MB + factor {} MB; scipy orth {})",
+        println!("         ({}; {} solves, {} restarts; solver peak above the loaded input after a warm-up solve {} MB, budget 1.5·N·2K·8 = {:.1} MB + factor {} MB; scipy orth {})",
             p.label, pairs.operator_applications, pairs.restarts, solve_mb, budget / 1e6, factor_mb,
             s1.as_ref().map(|x| format!("{:.1e}", x.orthogonality)).unwrap_or_else(|_| "-".into()));
         if let Err(e) = &s1 {

@@ -13,7 +13,7 @@
 //!   the synthetic collection alone (BCICP layout).
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
 //!   default shape of the README's main command).
-//! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]`: our eigensolver against scipy's
+//! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--tol T] [--block P] [--basis M] [--slices S]`: our eigensolver against scipy's
 //!   `eigsh` on the same matrices, one thread and two, with ratios, residuals and peak memory.
 
 mod bench_eigs;
@@ -63,7 +63,7 @@ fn main() -> ExitCode {
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--tol T] [--block P] [--basis M] [--slices S]");
             ExitCode::from(2)
         }
     }

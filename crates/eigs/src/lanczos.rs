@@ -1,21 +1,26 @@
 //! Block thick-restart Lanczos in the M-inner product, for the eigenvalues of largest magnitude
 //! of an M-self-adjoint operator `Op` (in shift-invert, `Op = (B − σM)⁻¹ M`).
 //!
-//! The basis `V` (n × m, M-orthonormal) grows by blocks of p vectors: `W = Op V_last`, then two
-//! passes of block classical Gram–Schmidt against all of `V` (GEMMs: BLAS-3, one sweep over `V`
-//! per block rather than per vector), then an M-orthonormal QR of `W` (with random
-//! replacement of deflated columns). The projected matrix `H = Vᵀ M Op V` is kept dense. When m
-//! columns are expanded, the Rayleigh–Ritz step diagonalises `H`; the Ritz residual of pair i
-//! is `‖H[m.., ..m] yᵢ‖`. If the k wanted pairs have not converged, the basis restarts thickly
-//! from the best `k + (m − k)/2` Ritz vectors plus the residual block (Wu & Simon 2000; block
-//! form as in Zhou & Saad 2008).
+//! The basis `V` (n × m, M-orthonormal) grows by blocks of p vectors: `W = Op V_last`, then
+//! block classical Gram–Schmidt against the last two blocks and one sweep against all of `V`
+//! (repeated when it removed a large part: DGKS), with the skinny kernels of
+//! [`crate::gram_schmidt`], then an M-orthonormal QR of `W` (with random replacement of
+//! deflated columns). The projected matrix `H = Vᵀ M Op V` is kept dense. When m columns are
+//! expanded, the Rayleigh–Ritz step diagonalises the active part of `H`; the Ritz residual of
+//! pair i is `‖H[m.., ..m] yᵢ‖`. If the k wanted pairs have not converged, the basis restarts
+//! thickly from the best `k + (m − k)/2` Ritz vectors plus the residual block (Wu & Simon 2000;
+//! block form as in Zhou & Saad 2008). Converged wanted pairs are locked at a restart: they stay
+//! in the leading columns of `V` (every new block is still orthogonalised against them), but
+//! leave the Rayleigh–Ritz problem and the rotations, which then shrink to the active window.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
+use crate::gram_schmidt;
 use crate::operator::Mass;
+
 use crate::random::Normal;
 
 /// Tuning of the iteration.
@@ -51,7 +56,7 @@ fn view_mut(v: &mut [f64], n: usize, c0: usize, c1: usize) -> MatMut<'_, f64> {
 /// no second n × c matrix is needed.
 fn rotate_in_place(v: &mut [f64], n: usize, e: usize, y: MatRef<'_, f64>, par: Par) {
     let c = y.ncols();
-    let chunk = 1024;
+    let chunk = 256;
     let mut tmp = Mat::<f64>::zeros(chunk.min(n), c);
     let mut r0 = 0;
     while r0 < n {
@@ -154,15 +159,20 @@ fn block_orthogonalise_once(
         return coef;
     }
     mass.apply(w.as_ref(), mw.as_mut(), par);
-    matmul(
-        coef.as_mut(),
-        Accum::Replace,
-        basis.transpose(),
-        mw.as_ref(),
-        1.0,
-        par,
-    );
-    matmul(w.as_mut(), Accum::Add, basis, coef.as_ref(), -1.0, par);
+    if par == Par::Seq {
+        gram_schmidt::project(basis, mw.as_ref(), coef.as_mut());
+        gram_schmidt::subtract_combination(basis, coef.as_ref(), w.as_mut());
+    } else {
+        matmul(
+            coef.as_mut(),
+            Accum::Replace,
+            basis.transpose(),
+            mw.as_ref(),
+            1.0,
+            par,
+        );
+        matmul(w.as_mut(), Accum::Add, basis, coef.as_ref(), -1.0, par);
+    }
     coef
 }
 
@@ -175,14 +185,7 @@ fn cholesky_qr2(w: &mut Mat<f64>, mass: &Mass<'_>, par: Par) -> Option<Mat<f64>>
     let mut gram = Mat::<f64>::zeros(q, q);
     for _ in 0..2 {
         mass.apply(w.as_ref(), mw.as_mut(), par);
-        matmul(
-            gram.as_mut(),
-            Accum::Replace,
-            w.as_ref().transpose(),
-            mw.as_ref(),
-            1.0,
-            par,
-        );
+        gram_schmidt::project(w.as_ref(), mw.as_ref(), gram.as_mut());
         let sym = Mat::<f64>::from_fn(q, q, |i, j| 0.5 * (gram[(i, j)] + gram[(j, i)]));
         let llt = sym.llt(faer::Side::Lower).ok()?;
         let l = llt.L();
@@ -314,6 +317,9 @@ pub(crate) fn thick_restart_lanczos(
     let mut restarts = 0usize;
     let mut applications = 0usize;
     let mut w = Mat::<f64>::zeros(n, p);
+    // Leading columns of V that hold converged Ritz vectors, frozen, with their values.
+    let mut locked = 0usize;
+    let mut locked_mu: Vec<f64> = Vec::new();
     loop {
         while e < m {
             apply(view(&v, n, e, e + p), w.as_mut());
@@ -330,19 +336,21 @@ pub(crate) fn thick_restart_lanczos(
             e += p;
         }
 
-        // Rayleigh–Ritz on the lower triangle of H[..e, ..e].
-        let mut hs = Mat::<f64>::zeros(e, e);
-        for j in 0..e {
-            for i in j..e {
-                hs[(i, j)] = h[(i, j)];
-                hs[(j, i)] = h[(i, j)];
+        // Rayleigh–Ritz on the active part: the lower triangle of H[locked..e, locked..e].
+        let a = e - locked;
+        let mut hs = Mat::<f64>::zeros(a, a);
+        for j in 0..a {
+            for i in j..a {
+                let x = h[(locked + i, locked + j)];
+                hs[(i, j)] = x;
+                hs[(j, i)] = x;
             }
         }
-        let mut s = faer::diag::Diag::<f64>::zeros(e);
-        let mut u = Mat::<f64>::zeros(e, e);
+        let mut s = faer::diag::Diag::<f64>::zeros(a);
+        let mut u = Mat::<f64>::zeros(a, a);
         {
             let req = self_adjoint_evd_scratch::<f64>(
-                e,
+                a,
                 ComputeEigenvectors::Yes,
                 par,
                 Default::default(),
@@ -368,12 +376,11 @@ pub(crate) fn thick_restart_lanczos(
                 };
             }
         }
-        let sv: Vec<f64> = (0..e).map(|i| s[i]).collect();
-        let mut order: Vec<usize> = (0..e).collect();
-        order.sort_by(|&a, &b| sv[b].abs().total_cmp(&sv[a].abs()));
-        // Ritz residuals: ‖H[e..e+p, ..e] u_i‖.
-        let coupling = h.as_ref().submatrix(e, 0, p, e).to_owned();
-        let mut cu = Mat::<f64>::zeros(p, e);
+        drop(hs);
+        let sv: Vec<f64> = (0..a).map(|i| s[i]).collect();
+        // Ritz residuals of the active pairs: ‖H[e..e+p, locked..e] u_i‖.
+        let coupling = h.as_ref().submatrix(e, locked, p, a).to_owned();
+        let mut cu = Mat::<f64>::zeros(p, a);
         matmul(
             cu.as_mut(),
             Accum::Replace,
@@ -382,26 +389,65 @@ pub(crate) fn thick_restart_lanczos(
             1.0,
             par,
         );
-        let resid: Vec<f64> = (0..e)
-            .map(|i| (0..p).map(|r| cu[(r, i)] * cu[(r, i)]).sum::<f64>().sqrt())
+        let est: Vec<f64> = (0..a)
+            .map(|i| {
+                let r = (0..p).map(|r| cu[(r, i)] * cu[(r, i)]).sum::<f64>().sqrt();
+                r / sv[i].abs().max(f64::MIN_POSITIVE)
+            })
             .collect();
-        let est: Vec<f64> = order
-            .iter()
-            .map(|&i| resid[i] / sv[i].abs().max(f64::MIN_POSITIVE))
+        // Every candidate, locked or active, largest |μ| first.
+        let mut order: Vec<Candidate> = (0..locked)
+            .map(Candidate::Locked)
+            .chain((0..a).map(Candidate::Active))
             .collect();
-        let converged = est.iter().take(k).take_while(|&&x| x <= opts.tol).count();
+        let magnitude = |c: &Candidate| match *c {
+            Candidate::Locked(i) => locked_mu[i].abs(),
+            Candidate::Active(i) => sv[i].abs(),
+        };
+        let is_converged = |c: &Candidate| match *c {
+            Candidate::Locked(_) => true,
+            Candidate::Active(i) => est[i] <= opts.tol,
+        };
+        order.sort_by(|x, y| magnitude(y).total_cmp(&magnitude(x)));
+        let converged = order.iter().take(k).take_while(|c| is_converged(c)).count();
         let done = converged >= k || restarts >= opts.max_restarts;
         if done {
             let count = if converged >= k { k } else { converged };
-            let sel: Vec<usize> = order[..count].to_vec();
-            if count > 0 {
-                let y = Mat::<f64>::from_fn(e, count, |i, j| u[(i, sel[j])]);
-                rotate_in_place(&mut v, n, e, y.as_ref(), par);
+            let chosen = &order[..count];
+            let active_sel: Vec<usize> = chosen
+                .iter()
+                .filter_map(|c| match *c {
+                    Candidate::Active(i) => Some(i),
+                    Candidate::Locked(_) => None,
+                })
+                .collect();
+            if !active_sel.is_empty() {
+                let y = Mat::<f64>::from_fn(a, active_sel.len(), |i, j| u[(i, active_sel[j])]);
+                rotate_in_place(&mut v[n * locked..], n, a, y.as_ref(), par);
+            }
+            // Columns: locked at 0..locked, chosen active at locked..; keep the chosen ones in
+            // order of position (moves only go left).
+            let mut columns: Vec<(usize, f64)> = Vec::with_capacity(count);
+            let mut next_active = locked;
+            for c in chosen {
+                match *c {
+                    Candidate::Locked(i) => columns.push((i, locked_mu[i])),
+                    Candidate::Active(i) => {
+                        columns.push((next_active, sv[i]));
+                        next_active += 1;
+                    }
+                }
+            }
+            columns.sort_by_key(|&(col, _)| col);
+            for (dst, &(src, _)) in columns.iter().enumerate() {
+                if dst != src {
+                    v.copy_within(n * src..n * (src + 1), n * dst);
+                }
             }
             v.truncate(n * count);
             v.shrink_to_fit();
             return Ritz {
-                mu: sel.iter().map(|&i| sv[i]).collect(),
+                mu: columns.iter().map(|&(_, mu)| mu).collect(),
                 vectors: v,
                 converged,
                 restarts,
@@ -409,16 +455,35 @@ pub(crate) fn thick_restart_lanczos(
             };
         }
 
-        // Thick restart.
+        // Thick restart: lock the converged wanted pairs, keep the best of the rest.
         restarts += 1;
         let keep = (k + (m - k) / 2).min(e - p).max(k);
-        let sel: Vec<usize> = order[..keep].to_vec();
-        let y = Mat::<f64>::from_fn(e, keep, |i, j| u[(i, sel[j])]);
-        rotate_in_place(&mut v, n, e, y.as_ref(), par);
+        let mut newly: Vec<usize> = Vec::new();
+        let mut rest: Vec<usize> = Vec::new();
+        for (rank, c) in order.iter().enumerate() {
+            if let Candidate::Active(i) = *c {
+                if rank < k && est[i] <= opts.tol {
+                    newly.push(i);
+                } else {
+                    rest.push(i);
+                }
+            }
+        }
+        let keep_active = (keep - locked).max(newly.len()).min(a);
+        let sel: Vec<usize> = newly
+            .iter()
+            .chain(rest.iter())
+            .copied()
+            .take(keep_active)
+            .collect();
+        let keep = locked + sel.len();
+        let y = Mat::<f64>::from_fn(a, sel.len(), |i, j| u[(i, sel[j])]);
+        drop(u);
+        rotate_in_place(&mut v[n * locked..], n, a, y.as_ref(), par);
         // Move the residual block from [e, e + p) to [keep, keep + p) (disjoint: keep ≤ e − p).
         let (head, tail) = v.split_at_mut(n * e);
         head[n * keep..n * (keep + p)].copy_from_slice(&tail[..n * p]);
-        let mut sblock = Mat::<f64>::zeros(p, keep);
+        let mut sblock = Mat::<f64>::zeros(p, sel.len());
         matmul(
             sblock.as_mut(),
             Accum::Replace,
@@ -427,13 +492,25 @@ pub(crate) fn thick_restart_lanczos(
             1.0,
             par,
         );
+        locked_mu.extend(newly.iter().map(|&i| sv[i]));
+        let new_locked = locked + newly.len();
         h.fill(0.0);
         for (j, &i) in sel.iter().enumerate() {
-            h[(j, j)] = sv[i];
+            h[(locked + j, locked + j)] = sv[i];
         }
+        // The locked pairs' couplings (≤ tol·|μ|) are dropped: they leave the Krylov relation.
+        let free = keep - new_locked;
         h.as_mut()
-            .submatrix_mut(keep, 0, p, keep)
-            .copy_from(sblock.as_ref());
+            .submatrix_mut(keep, new_locked, p, free)
+            .copy_from(sblock.as_ref().subcols(newly.len(), free));
+        locked = new_locked;
         e = keep;
     }
+}
+
+/// A Ritz pair in the ranking: locked (converged, frozen) or still in the active window.
+#[derive(Debug, Clone, Copy)]
+enum Candidate {
+    Locked(usize),
+    Active(usize),
 }

@@ -15,6 +15,7 @@
 mod dense;
 pub mod error;
 pub mod factor;
+mod gram_schmidt;
 mod lanczos;
 pub mod operator;
 mod random;

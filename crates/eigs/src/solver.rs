@@ -53,7 +53,8 @@ pub struct EigsConfig {
     pub max_restarts: usize,
     /// Vectors per Lanczos block (solves per block; GEMM width of the reorthogonalisation).
     pub block_size: usize,
-    /// Krylov basis size; `None`: `max(2k, k + 4·block)`.
+    /// Krylov basis size; `None`: `max(3k/2, k + 4·block)` (measured at K = 200: 300 columns are
+    /// as fast as 400 at 5K–80K vertices, with locking keeping the extra restarts cheap).
     pub basis_size: Option<usize>,
     /// Seed of the random start block.
     pub seed: u64,
@@ -74,7 +75,7 @@ impl Default for EigsConfig {
         EigsConfig {
             k: 200,
             target: Target::Smallest,
-            tol: 1e-10,
+            tol: 1e-12,
             max_restarts: 200,
             block_size: 6,
             basis_size: None,
@@ -407,7 +408,7 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
         });
     }
     let p = cfg.block_size.max(1).min(k);
-    let m = cfg.basis_size.unwrap_or((2 * k).max(k + 4 * p));
+    let m = cfg.basis_size.unwrap_or((3 * k / 2).max(k + 4 * p));
     if m + 2 * p > n {
         return Err(EigsError::InvalidOption(format!(
             "the Krylov basis ({m} + 2·{p}) does not fit in dimension {n}: lower k or basis_size"
@@ -513,7 +514,7 @@ impl EigenSolver {
         let par = cfg.threads.par();
         let b_norm = one_norm(b);
         let p = cfg.block_size.min(k.max(1));
-        let m = cfg.basis_size.unwrap_or((2 * k).max(k + 4 * p));
+        let m = cfg.basis_size.unwrap_or((3 * k / 2).max(k + 4 * p));
         if n <= cfg.dense_below || m + 2 * p > n {
             return self.solve_dense(b, &mass, b_norm, par);
         }

@@ -127,6 +127,62 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// A basis barely larger than k forces many thick restarts, so most pairs are found by
+    /// locking: the values, vectors and contracts must not change.
+    #[test]
+    fn many_restarts_with_locking_match_the_dense_solver(seed in any::<u64>(), n in 200usize..400, k in 10usize..40, p in 1usize..5) {
+        let b = random_spd(n, seed);
+        let mut r = Lcg(seed ^ 11);
+        let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
+        let mass = Mass::Diagonal(&m);
+        let cfg = EigsConfig { block_size: p, basis_size: Some(k + 4 * p + 6), ..krylov(k, Target::Smallest) };
+        let pairs = solve(b.as_ref(), mass, &cfg).unwrap();
+        prop_assert!(pairs.restarts >= 2, "only {} restarts", pairs.restarts);
+        let (all, _) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
+        for i in 0..k {
+            prop_assert!((pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs(), "{}: {} vs {}", i, pairs.values[i], all[i]);
+        }
+        let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+        prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
+    }
+}
+
+/// Locking with multiple eigenvalues: a tight basis on the icosphere locks some vectors of a
+/// group while its other vectors are still active; every group must still be found whole.
+#[test]
+fn locking_keeps_every_vector_of_multiple_eigenvalues() {
+    let mesh = primitives::icosphere(3, 1.0).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let mass = Mass::Diagonal(a.diagonal());
+    let k = 49;
+    let cfg = EigsConfig {
+        block_size: 3,
+        basis_size: Some(61),
+        ..krylov(k, Target::Smallest)
+    };
+    let pairs = solve(b.as_faer(), mass, &cfg).unwrap();
+    assert!(pairs.restarts >= 2, "only {} restarts", pairs.restarts);
+    let sizes: Vec<usize> = clusters(&pairs.values, 0.05)
+        .iter()
+        .map(|g| g.len())
+        .collect();
+    assert_eq!(sizes, vec![1, 3, 5, 7, 9, 11, 13], "{:?}", pairs.values);
+    let (all, _) = dense_generalized(b.as_faer(), &mass, Par::Seq).unwrap();
+    for i in 0..k {
+        assert!(
+            (pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs().max(1.0),
+            "{i}: {} vs {}",
+            pairs.values[i],
+            all[i]
+        );
+    }
+    let (orth, rel) = contracts(b.as_faer(), &mass, &pairs);
+    assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+}
+
 #[test]
 fn nearest_sigma_and_sparse_mass() {
     let n = 400;

@@ -11,13 +11,16 @@ use nalgebra::Vector3;
 use crate::error::MatchError;
 
 /// Per face: corner indices, `N × e_k / (2A)` for the edge opposite each corner (the gradient
-/// of its hat function), and each corner's cotangent.
+/// of its hat function), and each corner's divergence weight `½ (cot θ₂ e₁ + cot θ₁ e₂)` over
+/// its two edges, so that corner k receives `−w_k · X` from the face's unit field X.
 struct FaceTerms {
     corners: [usize; 3],
-    grad: [Vector3<f64>; 3],
-    cot: [f64; 3],
-    edge_from: [[Vector3<f64>; 2]; 3],
+    grad: [[f64; 3]; 3],
+    div: [[f64; 3]; 3],
 }
+
+/// Sources per batch (measured: 16 beats 8 and 32 at 5K vertices).
+const BATCH: usize = 16;
 
 /// Prefactored heat-method distances on one mesh.
 pub struct HeatGeodesics {
@@ -67,13 +70,18 @@ impl HeatGeodesics {
                 let grad = std::array::from_fn(|k| {
                     nrm.cross(&(p[(k + 2) % 3] - p[(k + 1) % 3])) / twice_area
                 });
-                let edge_from =
-                    std::array::from_fn(|k| [p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]]);
+                let cot = cots[f];
+                let div = std::array::from_fn(|k| {
+                    // Corner k: edges to k+1 (opposite k+2) and to k+2 (opposite k+1).
+                    let e1: Vector3<f64> = p[(k + 1) % 3] - p[k];
+                    let e2: Vector3<f64> = p[(k + 2) % 3] - p[k];
+                    let w = 0.5 * (cot[(k + 2) % 3] * e1 + cot[(k + 1) % 3] * e2);
+                    [w.x, w.y, w.z]
+                });
                 FaceTerms {
                     corners: mesh.triangles()[f].map(|v| v as usize),
-                    grad,
-                    cot: cots[f],
-                    edge_from,
+                    grad: grad.map(|g: Vector3<f64>| [g.x, g.y, g.z]),
+                    div,
                 }
             })
             .collect();
@@ -95,7 +103,7 @@ impl HeatGeodesics {
             )));
         }
         let mut out = Vec::with_capacity(sources.len());
-        for chunk in sources.chunks(32) {
+        for chunk in sources.chunks(BATCH) {
             let q = chunk.len();
             let mut u = Mat::<f64>::zeros(self.n, q);
             for (c, &s) in chunk.iter().enumerate() {
@@ -103,7 +111,7 @@ impl HeatGeodesics {
             }
             self.heat.solve_in_place(u.as_mut(), Par::Seq);
             // Row-major copies (vertex-major, the chunk's columns contiguous), so the face loop
-            // reads and writes three short contiguous rows per face.
+            // reads and writes three short contiguous rows per face, a column per SIMD lane.
             let mut ur = vec![0.0; self.n * q];
             for c in 0..q {
                 for (i, &x) in u.col(c).iter().enumerate() {
@@ -111,25 +119,12 @@ impl HeatGeodesics {
                 }
             }
             let mut dr = vec![0.0; self.n * q];
-            for f in &self.faces {
-                let [a, b, cc] = f.corners;
-                for c in 0..q {
-                    let vals = [ur[a * q + c], ur[b * q + c], ur[cc * q + c]];
-                    let g: Vector3<f64> = (0..3).map(|k| vals[k] * f.grad[k]).sum();
-                    let len = g.norm();
-                    if len.is_nan() || len <= 0.0 {
-                        continue;
-                    }
-                    let x = -g / len;
-                    for k in 0..3 {
-                        // Corner k: edges to k+1 (opposite k+2) and to k+2 (opposite k+1).
-                        let [e1, e2] = f.edge_from[k];
-                        let d = 0.5
-                            * (f.cot[(k + 2) % 3] * e1.dot(&x) + f.cot[(k + 1) % 3] * e2.dot(&x));
-                        dr[f.corners[k] * q + c] -= d;
-                    }
-                }
-            }
+            pulp::Arch::new().dispatch(Divergence {
+                faces: &self.faces,
+                ur: &ur,
+                dr: &mut dr,
+                q,
+            });
             let mut div = Mat::<f64>::from_fn(self.n, q, |i, c| dr[i * q + c]);
             self.poisson.solve_in_place(div.as_mut(), Par::Seq);
             for (c, &s) in chunk.iter().enumerate() {
@@ -138,6 +133,55 @@ impl HeatGeodesics {
             }
         }
         Ok(out)
+    }
+}
+
+/// `dr[v] += Σ_faces w_k · ∇u / |∇u|` for every corner v = corners[k] and every column: the
+/// (negated) integrated divergence of the normalised heat gradient. A face whose gradient
+/// vanishes (or is not finite) contributes nothing. Dispatched to the CPU's widest SIMD, the
+/// columns vectorised.
+struct Divergence<'a> {
+    faces: &'a [FaceTerms],
+    ur: &'a [f64],
+    dr: &'a mut [f64],
+    q: usize,
+}
+
+impl pulp::WithSimd for Divergence<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        divergence_of_unit_gradients(self.faces, self.ur, self.dr, self.q);
+    }
+}
+
+#[inline(always)]
+fn divergence_of_unit_gradients(faces: &[FaceTerms], ur: &[f64], dr: &mut [f64], q: usize) {
+    let mut contrib = [[0.0f64; BATCH]; 3];
+    for f in faces {
+        let rows = f.corners.map(|v| &ur[v * q..v * q + q]);
+        let [g0, g1, g2] = f.grad;
+        for c in 0..q {
+            let (x0, x1, x2) = (rows[0][c], rows[1][c], rows[2][c]);
+            let gx = x0 * g0[0] + x1 * g1[0] + x2 * g2[0];
+            let gy = x0 * g0[1] + x1 * g1[1] + x2 * g2[1];
+            let gz = x0 * g0[2] + x1 * g1[2] + x2 * g2[2];
+            let len2 = gx * gx + gy * gy + gz * gz;
+            let inv = if len2 > 0.0 && len2.is_finite() {
+                1.0 / len2.sqrt()
+            } else {
+                0.0
+            };
+            for (out, w) in contrib.iter_mut().zip(&f.div) {
+                out[c] = (w[0] * gx + w[1] * gy + w[2] * gz) * inv;
+            }
+        }
+        for (&v, add) in f.corners.iter().zip(&contrib) {
+            for (d, &x) in dr[v * q..v * q + q].iter_mut().zip(&add[..q]) {
+                *d += x;
+            }
+        }
     }
 }
 
