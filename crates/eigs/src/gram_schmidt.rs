@@ -15,8 +15,12 @@ use pulp::{Simd, WithSimd};
 const CHUNK: usize = 1024;
 /// Block columns handled together (accumulators in registers).
 const GROUP: usize = 6;
-/// Block columns per step of the update (its register budget: four basis columns × two).
+/// Block columns per step of the update (its register budget: four basis columns × three).
 const UPDATE_GROUP: usize = 3;
+/// Rows per chunk of the update: every block column's chunk (2 KiB each) stays in L1.
+const UPDATE_CHUNK: usize = 256;
+/// Basis columns applied to every group before moving on (256 rows × 32 columns: 64 KiB, L2).
+const SLAB: usize = 32;
 
 fn contiguous_column(m: MatRef<'_, f64>, j: usize) -> Option<&[f64]> {
     m.col(j).try_as_col_major().map(|c| c.as_slice())
@@ -157,30 +161,39 @@ impl WithSimd for Subtract<'_> {
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
         let Subtract { v, c, mut w } = self;
-        let (n, p) = (v.nrows(), w.ncols());
-        let mut buf = [[0.0f64; CHUNK]; UPDATE_GROUP];
+        let (n, p, e) = (v.nrows(), w.ncols(), v.ncols());
+        // The chunk of every block column stays in L1 while a slab of basis columns (in L2)
+        // is applied to each group in turn: the basis is read from memory once.
+        let mut buf = vec![[0.0f64; UPDATE_CHUNK]; p];
         let mut r0 = 0;
         while r0 < n {
-            let r1 = (r0 + CHUNK).min(n);
-            let mut col = 0;
-            while col < p {
-                let g = UPDATE_GROUP.min(p - col);
-                for (k, b) in buf.iter_mut().enumerate().take(g) {
-                    for (i, slot) in b[..r1 - r0].iter_mut().enumerate() {
-                        *slot = w[(r0 + i, col + k)];
+            let r1 = (r0 + UPDATE_CHUNK).min(n);
+            for (k, b) in buf.iter_mut().enumerate() {
+                for (i, slot) in b[..r1 - r0].iter_mut().enumerate() {
+                    *slot = w[(r0 + i, k)];
+                }
+            }
+            let mut j0 = 0;
+            while j0 < e {
+                let jb = SLAB.min(e - j0);
+                let (vs, cs) = (v.subcols(j0, jb), c.subrows(j0, jb));
+                let mut col = 0;
+                while col < p {
+                    let g = UPDATE_GROUP.min(p - col);
+                    let bufs = &mut buf[col..col + g];
+                    match g {
+                        3 => subtract_group::<S, 3, 4>(simd, vs, cs, bufs, r0, r1, col),
+                        2 => subtract_group::<S, 2, 4>(simd, vs, cs, bufs, r0, r1, col),
+                        _ => subtract_group::<S, 1, 4>(simd, vs, cs, bufs, r0, r1, col),
                     }
+                    col += g;
                 }
-                match g {
-                    3 => subtract_group::<S, 3, 4>(simd, v, c, &mut buf, r0, r1, col),
-                    2 => subtract_group::<S, 2, 4>(simd, v, c, &mut buf, r0, r1, col),
-                    _ => subtract_group::<S, 1, 4>(simd, v, c, &mut buf, r0, r1, col),
+                j0 += jb;
+            }
+            for (k, b) in buf.iter().enumerate() {
+                for (i, &x) in b[..r1 - r0].iter().enumerate() {
+                    w[(r0 + i, k)] = x;
                 }
-                for (k, b) in buf.iter().enumerate().take(g) {
-                    for (i, &x) in b[..r1 - r0].iter().enumerate() {
-                        w[(r0 + i, col + k)] = x;
-                    }
-                }
-                col += g;
             }
             r0 = r1;
         }
@@ -194,7 +207,7 @@ fn subtract_group<S: Simd, const G: usize, const J: usize>(
     simd: S,
     v: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
-    buf: &mut [[f64; CHUNK]; UPDATE_GROUP],
+    buf: &mut [[f64; UPDATE_CHUNK]],
     r0: usize,
     r1: usize,
     col: usize,

@@ -135,14 +135,30 @@ fn lanczos_orthogonalise(
     total
 }
 
+/// `‖W‖_M = (Σ_j w_jᵀ M w_j)^½`, without a temporary for identity and diagonal `M`.
 fn frobenius_m(w: &Mat<f64>, mass: &Mass<'_>, par: Par) -> f64 {
-    let mut mw = Mat::<f64>::zeros(w.nrows(), w.ncols());
-    mass.apply(w.as_ref(), mw.as_mut(), par);
-    (0..w.ncols())
-        .map(|j| dot(w.col_as_slice(j), mw.col_as_slice(j)))
-        .sum::<f64>()
-        .max(0.0)
-        .sqrt()
+    let total: f64 = match mass {
+        Mass::Identity => (0..w.ncols())
+            .map(|j| dot(w.col_as_slice(j), w.col_as_slice(j)))
+            .sum(),
+        Mass::Diagonal(d) => (0..w.ncols())
+            .map(|j| {
+                w.col_as_slice(j)
+                    .iter()
+                    .zip(d.iter())
+                    .map(|(x, m)| m * x * x)
+                    .sum::<f64>()
+            })
+            .sum(),
+        Mass::Sparse(_) => {
+            let mut mw = Mat::<f64>::zeros(w.nrows(), w.ncols());
+            mass.apply(w.as_ref(), mw.as_mut(), par);
+            (0..w.ncols())
+                .map(|j| dot(w.col_as_slice(j), mw.col_as_slice(j)))
+                .sum()
+        }
+    };
+    total.max(0.0).sqrt()
 }
 
 /// One classical Gram–Schmidt sweep of `w` against the M-orthonormal `basis`.
@@ -195,10 +211,22 @@ fn cholesky_qr2(w: &mut Mat<f64>, mass: &Mass<'_>, par: Par) -> Option<Mat<f64>>
         if dmin.is_nan() || dmin <= 1e-7 * dmax {
             return None;
         }
-        // R = Lᵀ; W ← W R⁻¹ = W L⁻ᵀ: solve L Xᵀ = Wᵀ.
-        let mut wt = w.as_ref().transpose().to_owned();
-        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, wt.as_mut(), par);
-        w.as_mut().copy_from(wt.as_ref().transpose());
+        // R = Lᵀ; W ← W R⁻¹ = W L⁻ᵀ, column j = Σ_{i ≤ j} (L⁻¹)[j, i] W[:, i]: in place from
+        // the last column down (columns left of j are still the originals).
+        let mut linv = Mat::<f64>::identity(q, q);
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, linv.as_mut(), Par::Seq);
+        for j in (0..q).rev() {
+            let (left, right) = w.as_mut().split_at_col_mut(j);
+            let col = right.col_mut(0).try_as_col_major_mut()?;
+            let out = col.as_slice_mut();
+            let diag = linv[(j, j)];
+            out.iter_mut().for_each(|x| *x *= diag);
+            for i in 0..j {
+                let c = linv[(j, i)];
+                let src = left.as_ref().col(i).try_as_col_major()?;
+                axpy(c, src.as_slice(), out);
+            }
+        }
         let r = l.transpose().to_owned();
         let mut next = Mat::<f64>::zeros(q, q);
         matmul(

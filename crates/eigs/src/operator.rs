@@ -40,8 +40,22 @@ impl Mass<'_> {
             Mass::Identity => y.copy_from(x),
             Mass::Diagonal(d) => {
                 for j in 0..x.ncols() {
-                    for (i, &di) in d.iter().enumerate() {
-                        y[(i, j)] = di * x[(i, j)];
+                    if let (Some(xs), Some(ys)) = (
+                        x.col(j).try_as_col_major(),
+                        y.as_mut().col_mut(j).try_as_col_major_mut(),
+                    ) {
+                        for ((yi, &xi), &di) in ys
+                            .as_slice_mut()
+                            .iter_mut()
+                            .zip(xs.as_slice())
+                            .zip(d.iter())
+                        {
+                            *yi = di * xi;
+                        }
+                    } else {
+                        for (i, &di) in d.iter().enumerate() {
+                            y[(i, j)] = di * x[(i, j)];
+                        }
                     }
                 }
             }

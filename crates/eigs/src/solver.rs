@@ -248,26 +248,44 @@ fn trace_ratio(b: SparseColMatRef<'_, usize, f64>, mass: &Mass<'_>) -> f64 {
     }
 }
 
-/// `φᵀBφ / φᵀMφ` of each column: second-order accurate eigenvalues from the vectors, free of
-/// the error the shift-inverted operator carries near a nearly singular `B − σM`.
-fn rayleigh_quotients(
+/// `φᵀBφ / φᵀMφ` of each column — second-order accurate eigenvalues from the vectors, free of
+/// the error the shift-inverted operator carries near a nearly singular `B − σM` — and the
+/// residual `‖Bφ − λMφ‖₂` at that value, from one product with B.
+fn rayleigh_pairs(
     b: SparseColMatRef<'_, usize, f64>,
     mass: &Mass<'_>,
     phi: MatRef<'_, f64>,
     par: Par,
-) -> Vec<f64> {
-    let mut out = Vec::with_capacity(phi.ncols());
+) -> (Vec<f64>, Vec<f64>) {
+    let mut values = Vec::with_capacity(phi.ncols());
+    let mut res = Vec::with_capacity(phi.ncols());
     for_column_blocks(b, mass, phi, par, |x, bx, mx, _| {
         for j in 0..x.ncols() {
+            let (xs, bs, ms) = (column(x, j), column(bx, j), column(mx, j));
             let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..x.nrows() {
-                num += x[(i, j)] * bx[(i, j)];
-                den += x[(i, j)] * mx[(i, j)];
+            for ((&xi, &bi), &mi) in xs.iter().zip(bs.iter()).zip(ms.iter()) {
+                num += xi * bi;
+                den += xi * mi;
             }
-            out.push(num / den);
+            let lam = num / den;
+            let r2: f64 = bs
+                .iter()
+                .zip(ms.iter())
+                .map(|(&bi, &mi)| (bi - lam * mi).powi(2))
+                .sum();
+            values.push(lam);
+            res.push(r2.sqrt());
         }
     });
-    out
+    (values, res)
+}
+
+/// Column j as a slice (borrowed when contiguous).
+fn column<'a>(m: MatRef<'a, f64>, j: usize) -> std::borrow::Cow<'a, [f64]> {
+    match m.col(j).try_as_col_major() {
+        Some(c) => std::borrow::Cow::Borrowed(c.as_slice()),
+        None => std::borrow::Cow::Owned(m.col(j).iter().copied().collect()),
+    }
 }
 
 /// Calls `f(x, Bx, Mx, first column)` for blocks of 16 columns of `phi` (small temporaries).
@@ -314,18 +332,22 @@ fn residuals(
     out
 }
 
-fn sorted(values: Vec<f64>, vectors: Mat<f64>) -> (Vec<f64>, Mat<f64>) {
+/// Values ascending, with their vectors and residuals in the same order.
+fn sorted(values: Vec<f64>, vectors: Mat<f64>, res: Vec<f64>) -> (Vec<f64>, Mat<f64>, Vec<f64>) {
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
     let v = order.iter().map(|&i| values[i]).collect();
     let x = Mat::<f64>::from_fn(vectors.nrows(), order.len(), |r, c| vectors[(r, order[c])]);
-    (v, x)
+    let r = order.iter().map(|&i| res[i]).collect();
+    (v, x, r)
 }
 
 /// A finished Krylov run.
 struct Run {
     values: Vec<f64>,
     vectors: Mat<f64>,
+    /// `‖Bφ − λMφ‖₂` of each pair.
+    residuals: Vec<f64>,
     restarts: usize,
     applications: usize,
     sigma: f64,
@@ -571,11 +593,10 @@ impl EigenSolver {
                 });
             }
         };
-        let res = residuals(b, &mass, &run.values, run.vectors.as_ref(), par);
         Ok(EigenPairs {
             values: run.values,
             vectors: run.vectors,
-            residuals: res,
+            residuals: run.residuals,
             restarts: run.restarts,
             operator_applications: run.applications,
             sigma: run.sigma,
@@ -658,11 +679,12 @@ impl EigenSolver {
         let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
         let count = ritz.mu.len();
         let basis = MatRef::from_column_major_slice(&ritz.vectors, n, count);
-        let values = rayleigh_quotients(b, mass, basis, par);
+        let (values, res) = rayleigh_pairs(b, mass, basis, par);
         let mut order: Vec<usize> = (0..count).collect();
         order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
         let vectors = Mat::<f64>::from_fn(n, count, |i, j| ritz.vectors[order[j] * n + i]);
         let values: Vec<f64> = order.iter().map(|&i| values[i]).collect();
+        let residuals: Vec<f64> = order.iter().map(|&i| res[i]).collect();
         drop(ritz.vectors);
         if ritz.converged < q || values.iter().any(|v| !v.is_finite()) {
             return Err(Box::new(Partial {
@@ -677,6 +699,7 @@ impl EigenSolver {
         Ok(Run {
             values,
             vectors,
+            residuals,
             restarts: ritz.restarts,
             applications: ritz.applications,
             sigma,
@@ -805,11 +828,12 @@ impl EigenSolver {
             );
             phi = t.transpose().to_owned();
         }
-        let values = rayleigh_quotients(b, mass, phi.as_ref(), par);
-        let (values, vectors) = sorted(values, phi);
+        let (values, res) = rayleigh_pairs(b, mass, phi.as_ref(), par);
+        let (values, vectors, residuals) = sorted(values, phi, res);
         Ok(Run {
             values,
             vectors,
+            residuals,
             restarts,
             applications,
             sigma: sigma0,
@@ -836,8 +860,8 @@ impl EigenSolver {
         idx.truncate(k);
         let values: Vec<f64> = idx.iter().map(|&i| all[i]).collect();
         let vectors = Mat::<f64>::from_fn(phi.nrows(), k, |r, c| phi[(r, idx[c])]);
-        let (values, vectors) = sorted(values, vectors);
         let res = residuals(b, mass, &values, vectors.as_ref(), par);
+        let (values, vectors, res) = sorted(values, vectors, res);
         Ok(EigenPairs {
             values,
             vectors,
