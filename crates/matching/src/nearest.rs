@@ -33,13 +33,20 @@ fn for_each_row<R: Send>(
     }
     let tn = squared_norms(target);
     let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
+    // One GEMM output per worker, reused block after block (no zeroing per block).
+    let scratch = || {
+        (
+            Mat::<f64>::zeros(target.nrows(), BLOCK),
+            vec![0.0; target.nrows()],
+        )
+    };
     let parts: Vec<Vec<R>> = starts
         .par_iter()
-        .map(|&r0| {
+        .map_init(scratch, |(buf, d), &r0| {
             let rows = BLOCK.min(source.nrows() - r0);
             let s = source.subrows(r0, rows);
             let sn = squared_norms(s);
-            let mut g = Mat::<f64>::zeros(target.nrows(), rows);
+            let mut g = buf.as_mut().subcols_mut(0, rows);
             matmul(
                 g.as_mut(),
                 Accum::Replace,
@@ -48,14 +55,13 @@ fn for_each_row<R: Send>(
                 -2.0,
                 Par::Seq,
             );
-            let mut d = vec![0.0; target.nrows()];
             (0..rows)
                 .map(|c| {
-                    let col = g.col(c);
+                    let col = g.as_ref().col(c);
                     for (j, x) in d.iter_mut().enumerate() {
                         *x = col[j] + sn[c] + tn[j];
                     }
-                    f(r0 + c, &d)
+                    f(r0 + c, d)
                 })
                 .collect()
         })
@@ -81,14 +87,51 @@ fn check_truth(
     }
 }
 
-fn argmin(d: &[f64]) -> usize {
-    let mut best = (f64::INFINITY, 0usize);
-    for (j, &x) in d.iter().enumerate() {
-        if x < best.0 {
-            best = (x, j);
+/// `(min, #{x < threshold})` of a row, branch-free and vectorised (NaN never the minimum and
+/// never counted); the argmin is then the first position of the minimum.
+struct RowStats<'a> {
+    d: &'a [f64],
+    threshold: f64,
+}
+
+impl pulp::WithSimd for RowStats<'_> {
+    type Output = (f64, usize);
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> (f64, usize) {
+        const LANES: usize = 8;
+        let (mut m, mut c) = ([f64::INFINITY; LANES], [0u64; LANES]);
+        let mut chunks = self.d.chunks_exact(LANES);
+        for ch in &mut chunks {
+            for l in 0..LANES {
+                m[l] = m[l].min(ch[l]);
+                c[l] += u64::from(ch[l] < self.threshold);
+            }
         }
+        let (mut best, mut count) = (f64::INFINITY, 0u64);
+        for &x in chunks.remainder() {
+            best = best.min(x);
+            count += u64::from(x < self.threshold);
+        }
+        for l in 0..LANES {
+            best = best.min(m[l]);
+            count += c[l];
+        }
+        (best, count as usize)
     }
-    best.1
+}
+
+fn row_stats(arch: pulp::Arch, d: &[f64], threshold: f64) -> (f64, usize) {
+    arch.dispatch(RowStats { d, threshold })
+}
+
+/// Index of the smallest entry (ties to the lower index; NaN never wins; 0 if all are NaN).
+fn argmin_given(d: &[f64], min: f64) -> usize {
+    d.iter().position(|&x| x == min).unwrap_or(0)
+}
+
+fn argmin(arch: pulp::Arch, d: &[f64]) -> usize {
+    argmin_given(d, row_stats(arch, d, f64::NEG_INFINITY).0)
 }
 
 /// For every source row, the index of the nearest target row (Euclidean; ties to the lower
@@ -104,7 +147,8 @@ pub fn nearest_neighbours(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, MatchError> {
-    for_each_row(source, target, |_, d| argmin(d))
+    let arch = pulp::Arch::new();
+    for_each_row(source, target, |_, d| argmin(arch, d))
 }
 
 /// For each `(source row, true target row)`, the rank (1-based) of the true target among all
@@ -116,9 +160,9 @@ pub fn true_ranks(
 ) -> Result<Vec<usize>, MatchError> {
     check_truth(source, target, truth)?;
     let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    let arch = pulp::Arch::new();
     for_each_row(sub.as_ref(), target, |i, d| {
-        let dt = d[truth[i].1];
-        1 + d.iter().filter(|&&x| x < dt).count()
+        1 + row_stats(arch, d, d[truth[i].1]).1
     })
 }
 
@@ -141,16 +185,10 @@ pub fn nearest_and_true_ranks(
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
     check_truth(source, target, truth)?;
     let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    let arch = pulp::Arch::new();
     let both = for_each_row(sub.as_ref(), target, |i, d| {
-        let dt = d[truth[i].1];
-        let (mut best, mut arg, mut closer) = (f64::INFINITY, 0usize, 0usize);
-        for (j, &x) in d.iter().enumerate() {
-            if x < best {
-                (best, arg) = (x, j);
-            }
-            closer += usize::from(x < dt);
-        }
-        (arg, 1 + closer)
+        let (min, closer) = row_stats(arch, d, d[truth[i].1]);
+        (argmin_given(d, min), 1 + closer)
     })?;
     Ok(both.into_iter().unzip())
 }
