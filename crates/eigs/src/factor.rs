@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky,
+    factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
 };
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
 use faer::{Conj, MatMut, Par, Side};
@@ -200,6 +200,74 @@ impl ShiftInvert {
         self.sigma
     }
 
+    /// `x ← (B − σM)⁻¹ x` for q right-hand sides stored row-major (`x[i·q + c]` is row i of
+    /// column c): each step of the triangular solves then updates one contiguous q-vector,
+    /// where a column-major block scatters across q columns (measured on a 5K-vertex mesh: a
+    /// heat-method distance field, two such solves per batch of sources, went from 0.34 to
+    /// 0.22 ms). Simplicial LLᵀ factors only; others (supernodal, LDLᵀ) go through faer on a
+    /// transposed copy.
+    ///
+    /// ```
+    /// use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};
+    /// use faer::sparse::{SparseColMat, Triplet};
+    /// let t = [Triplet::new(0, 0, 2.0), Triplet::new(1, 1, 3.0), Triplet::new(0, 1, -1.0),
+    ///          Triplet::new(1, 0, -1.0)];
+    /// let b = SparseColMat::<usize, f64>::try_new_from_triplets(2, 2, &t).unwrap();
+    /// let a = shifted(b.as_ref(), &Mass::Identity, 0.0).unwrap();
+    /// let sym = SymbolicShiftInvert::new(a.symbolic()).unwrap();
+    /// let f = ShiftInvert::new(&sym, a.as_ref(), 0.0, true, faer::Par::Seq).unwrap();
+    /// let mut x = vec![1.0, 0.0, 0.0, 1.0]; // rows of [e₀ e₁]: the inverse, row-major
+    /// f.solve_rows_in_place(&mut x, 2);
+    /// let want = [0.6, 0.2, 0.2, 0.4];
+    /// assert!(x.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12));
+    /// ```
+    pub fn solve_rows_in_place(&self, x: &mut [f64], q: usize) {
+        let n = self.symbolic.inner.nrows();
+        assert_eq!(x.len(), n * q, "row-major right-hand sides: n·q values");
+        if q == 0 {
+            return;
+        }
+        let simplicial = match (self.kind, self.symbolic.inner.raw()) {
+            (Kind::Llt, SymbolicCholeskyRaw::Simplicial(s)) => Some(s.factor()),
+            _ => None,
+        };
+        let Some(l) = simplicial else {
+            let mut m = faer::Mat::<f64>::from_fn(n, q, |i, c| x[i * q + c]);
+            self.solve_in_place(m.as_mut(), Par::Seq);
+            for i in 0..n {
+                for c in 0..q {
+                    x[i * q + c] = m[(i, c)];
+                }
+            }
+            return;
+        };
+        let mut y = vec![0.0; n * q];
+        let perm = self.symbolic.inner.perm();
+        match perm {
+            Some(p) => {
+                for (i, &f) in p.arrays().0.iter().enumerate() {
+                    y[i * q..(i + 1) * q].copy_from_slice(&x[f * q..(f + 1) * q]);
+                }
+            }
+            None => y.copy_from_slice(x),
+        }
+        pulp::Arch::new().dispatch(RowSolve {
+            col_ptr: l.col_ptr(),
+            row_idx: l.row_idx(),
+            values: &self.values,
+            y: &mut y,
+            q,
+        });
+        match perm {
+            Some(p) => {
+                for (i, &v) in p.arrays().1.iter().enumerate() {
+                    x[i * q..(i + 1) * q].copy_from_slice(&y[v * q..(v + 1) * q]);
+                }
+            }
+            None => x.copy_from_slice(&y),
+        }
+    }
+
     /// `rhs ← (B − σM)⁻¹ rhs`.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>, par: Par) {
         let inner = &self.symbolic.inner;
@@ -216,6 +284,63 @@ impl ShiftInvert {
                 par,
                 stack,
             ),
+        }
+    }
+}
+
+/// `L Lᵀ y = y` on row-major right-hand sides: L simplicial, column-stored, its diagonal the
+/// first entry of each column.
+struct RowSolve<'a> {
+    col_ptr: &'a [usize],
+    row_idx: &'a [usize],
+    values: &'a [f64],
+    y: &'a mut [f64],
+    q: usize,
+}
+
+impl pulp::WithSimd for RowSolve<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let RowSolve {
+            col_ptr,
+            row_idx,
+            values,
+            y,
+            q,
+        } = self;
+        let n = col_ptr.len() - 1;
+        let mut yj = vec![0.0; q];
+        // Forward: L z = y, column by column.
+        for j in 0..n {
+            let (start, end) = (col_ptr[j], col_ptr[j + 1]);
+            let inv = 1.0 / values[start];
+            for (t, v) in yj.iter_mut().zip(&mut y[j * q..(j + 1) * q]) {
+                *v *= inv;
+                *t = *v;
+            }
+            for p in start + 1..end {
+                let (i, l) = (row_idx[p], values[p]);
+                for (v, &t) in y[i * q..(i + 1) * q].iter_mut().zip(&yj) {
+                    *v -= l * t;
+                }
+            }
+        }
+        // Backward: Lᵀ x = z, row j gathering its column's entries.
+        for j in (0..n).rev() {
+            let (start, end) = (col_ptr[j], col_ptr[j + 1]);
+            yj.copy_from_slice(&y[j * q..(j + 1) * q]);
+            for p in start + 1..end {
+                let (i, l) = (row_idx[p], values[p]);
+                for (t, &v) in yj.iter_mut().zip(&y[i * q..(i + 1) * q]) {
+                    *t -= l * v;
+                }
+            }
+            let inv = 1.0 / values[start];
+            for (v, &t) in y[j * q..(j + 1) * q].iter_mut().zip(&yj) {
+                *v = t * inv;
+            }
         }
     }
 }

@@ -4,7 +4,8 @@
 use std::f64::consts::PI;
 
 use asmw_eigs::{
-    dense_generalized, solve, EigenPairs, EigenSolver, EigsConfig, EigsError, Mass, Target,
+    dense_generalized, shifted, solve, EigenPairs, EigenSolver, EigsConfig, EigsError, Mass,
+    ShiftInvert, SymbolicShiftInvert, Target,
 };
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -181,6 +182,35 @@ fn locking_keeps_every_vector_of_multiple_eigenvalues() {
     }
     let (orth, rel) = contracts(b.as_faer(), &mass, &pairs);
     assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+}
+
+/// The row-major solve equals faer's column-major one, for the Cholesky (simplicial at these
+/// sizes) and the LDLᵀ (fallback) factors.
+#[test]
+fn row_major_solves_match_column_major_ones() {
+    for (n, q, definite) in [(400usize, 16usize, true), (300, 3, true), (250, 5, false)] {
+        let b = random_spd(n, n as u64);
+        let sigma = if definite { -0.1 } else { 0.37 };
+        let a = shifted(b.as_ref(), &Mass::Identity, sigma).unwrap();
+        let sym = SymbolicShiftInvert::new(a.symbolic()).unwrap();
+        let f = ShiftInvert::new(&sym, a.as_ref(), sigma, definite, Par::Seq).unwrap();
+        let mut r = Lcg(q as u64);
+        let mut cols = Mat::<f64>::from_fn(n, q, |_, _| r.next() - 0.5);
+        let mut rows: Vec<f64> = (0..n * q).map(|k| cols[(k / q, k % q)]).collect();
+        f.solve_in_place(cols.as_mut(), Par::Seq);
+        f.solve_rows_in_place(&mut rows, q);
+        let scale = cols.norm_max();
+        for i in 0..n {
+            for c in 0..q {
+                assert!(
+                    (rows[i * q + c] - cols[(i, c)]).abs() <= 1e-12 * scale,
+                    "n {n} q {q}: ({i}, {c}) {} vs {}",
+                    rows[i * q + c],
+                    cols[(i, c)]
+                );
+            }
+        }
+    }
 }
 
 #[test]

@@ -5,7 +5,7 @@
 use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};
 use asmw_mesh::{TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
-use faer::{Mat, Par};
+use faer::Par;
 use nalgebra::Vector3;
 
 use crate::error::MatchError;
@@ -19,8 +19,9 @@ struct FaceTerms {
     div: [[f64; 3]; 3],
 }
 
-/// Sources per batch (measured: 16 beats 8 and 32 at 5K vertices).
-const BATCH: usize = 16;
+/// Sources per batch (measured at 5K vertices: 0.39, 0.25, 0.22 and 0.22 ms per field for
+/// batches of 8, 16, 32 and 64).
+const BATCH: usize = 32;
 
 /// Prefactored heat-method distances on one mesh.
 pub struct HeatGeodesics {
@@ -105,19 +106,13 @@ impl HeatGeodesics {
         let mut out = Vec::with_capacity(sources.len());
         for chunk in sources.chunks(BATCH) {
             let q = chunk.len();
-            let mut u = Mat::<f64>::zeros(self.n, q);
-            for (c, &s) in chunk.iter().enumerate() {
-                u[(s, c)] = 1.0 / self.time;
-            }
-            self.heat.solve_in_place(u.as_mut(), Par::Seq);
-            // Row-major copies (vertex-major, the chunk's columns contiguous), so the face loop
-            // reads and writes three short contiguous rows per face, a column per SIMD lane.
+            // Vertex-major storage (a vertex's q columns contiguous) throughout: the row-major
+            // triangular solves and the face loop both update short contiguous rows.
             let mut ur = vec![0.0; self.n * q];
-            for c in 0..q {
-                for (i, &x) in u.col(c).iter().enumerate() {
-                    ur[i * q + c] = x;
-                }
+            for (c, &s) in chunk.iter().enumerate() {
+                ur[s * q + c] = 1.0 / self.time;
             }
+            self.heat.solve_rows_in_place(&mut ur, q);
             let mut dr = vec![0.0; self.n * q];
             pulp::Arch::new().dispatch(Divergence {
                 faces: &self.faces,
@@ -125,11 +120,14 @@ impl HeatGeodesics {
                 dr: &mut dr,
                 q,
             });
-            let mut div = Mat::<f64>::from_fn(self.n, q, |i, c| dr[i * q + c]);
-            self.poisson.solve_in_place(div.as_mut(), Par::Seq);
+            self.poisson.solve_rows_in_place(&mut dr, q);
             for (c, &s) in chunk.iter().enumerate() {
-                let base = div[(s, c)];
-                out.push((0..self.n).map(|i| (div[(i, c)] - base).max(0.0)).collect());
+                let base = dr[s * q + c];
+                out.push(
+                    (0..self.n)
+                        .map(|i| (dr[i * q + c] - base).max(0.0))
+                        .collect(),
+                );
             }
         }
         Ok(out)
