@@ -268,16 +268,20 @@ fn rayleigh_pairs(
                 den += xi * mi;
             }
             let lam = num / den;
-            let r2: f64 = bs
-                .iter()
-                .zip(ms.iter())
-                .map(|(&bi, &mi)| (bi - lam * mi).powi(2))
-                .sum();
             values.push(lam);
-            res.push(r2.sqrt());
+            res.push(residual_norm(&bs, &ms, lam));
         }
     });
     (values, res)
+}
+
+/// `‖Bφ − λMφ‖₂` from the columns `Bφ` and `Mφ`.
+fn residual_norm(bphi: &[f64], mphi: &[f64], lam: f64) -> f64 {
+    bphi.iter()
+        .zip(mphi)
+        .map(|(&b, &m)| (b - lam * m).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Column j as a slice (borrowed when contiguous).
@@ -322,11 +326,11 @@ fn residuals(
     let mut out = Vec::with_capacity(vectors.ncols());
     for_column_blocks(b, mass, vectors, par, |x, bx, mx, c0| {
         for j in 0..x.ncols() {
-            let lam = values[c0 + j];
-            let r2: f64 = (0..x.nrows())
-                .map(|i| (bx[(i, j)] - lam * mx[(i, j)]).powi(2))
-                .sum();
-            out.push(r2.sqrt());
+            out.push(residual_norm(
+                &column(bx, j),
+                &column(mx, j),
+                values[c0 + j],
+            ));
         }
     });
     out
