@@ -43,7 +43,7 @@ pub fn albo_spectra(
         let sym = match &symbolic {
             Some(s) => s.clone(),
             None => {
-                let s = SymbolicShiftInvert::new(b.as_faer().symbolic())?;
+                let s = SymbolicShiftInvert::for_eigensolver(b.as_faer().symbolic())?;
                 symbolic = Some(s.clone());
                 s
             }

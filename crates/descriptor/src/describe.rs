@@ -165,7 +165,7 @@ pub fn describe_all(
     let t_operators = t.elapsed();
 
     let t = Instant::now();
-    let symbolic = SymbolicShiftInvert::new(stiffness[0].as_faer().symbolic())?;
+    let symbolic = SymbolicShiftInvert::for_eigensolver(stiffness[0].as_faer().symbolic())?;
     let eig_cfg = EigsConfig {
         k: first.k,
         target: Target::Smallest,

@@ -22,16 +22,70 @@ pub struct SymbolicShiftInvert {
     row_idx: Arc<Vec<usize>>,
 }
 
+/// How the Cholesky factor is stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FactorLayout {
+    /// faer's choice from the flop count (simplicial for small or very sparse factors).
+    #[default]
+    Auto,
+    /// Column by column.
+    Simplicial,
+    /// Dense blocks of columns with the same structure.
+    Supernodal,
+}
+
 impl SymbolicShiftInvert {
     /// Analyses the pattern of `B − σM` (see [`shifted`]).
     pub fn new(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Self, EigsError> {
-        let inner = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            Default::default(),
-            Default::default(),
-        )
-        .map_err(|e| EigsError::Factorization {
+        Self::with_layout(pattern, FactorLayout::Auto)
+    }
+
+    /// The analysis [`crate::EigenSolver`] makes for itself: a supernodal factor, whose
+    /// row-major block solve ([`ShiftInvert::solve_block_in_place`]) is the fastest on the
+    /// Lanczos blocks (measured, 6 columns: 0.60 ms against 0.70 ms for faer's simplicial
+    /// solve at 5K vertices; 22 ms against 38 ms at 80K). Pass it to
+    /// [`crate::EigenSolver::with_symbolic`] when sharing one analysis across solves.
+    pub fn for_eigensolver(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Self, EigsError> {
+        Self::with_layout(pattern, FactorLayout::Supernodal)
+    }
+
+    /// [`SymbolicShiftInvert::new`] with the factor's storage chosen by the caller (a request
+    /// faer may overrule on trivial patterns: a diagonal stays simplicial).
+    ///
+    /// ```
+    /// use asmw_eigs::{FactorLayout, SymbolicShiftInvert};
+    /// use faer::sparse::{SparseColMat, Triplet};
+    /// let mut t = vec![];
+    /// for i in 0..50 {
+    ///     t.push(Triplet::new(i, i, 4.0));
+    ///     for j in [(i + 1) % 50, (i + 7) % 50] {
+    ///         t.push(Triplet::new(i, j, -1.0));
+    ///         t.push(Triplet::new(j, i, -1.0));
+    ///     }
+    /// }
+    /// let a = SparseColMat::<usize, f64>::try_new_from_triplets(50, 50, &t).unwrap();
+    /// let s = SymbolicShiftInvert::with_layout(a.symbolic(), FactorLayout::Supernodal).unwrap();
+    /// assert_eq!(s.layout(), FactorLayout::Supernodal);
+    /// let s = SymbolicShiftInvert::with_layout(a.symbolic(), FactorLayout::Simplicial).unwrap();
+    /// assert_eq!(s.layout(), FactorLayout::Simplicial);
+    /// ```
+    pub fn with_layout(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        layout: FactorLayout,
+    ) -> Result<Self, EigsError> {
+        use faer::sparse::linalg::cholesky::CholeskySymbolicParams;
+        use faer::sparse::linalg::SupernodalThreshold;
+        let threshold = match layout {
+            FactorLayout::Auto => SupernodalThreshold::AUTO,
+            FactorLayout::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
+            FactorLayout::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
+        };
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: threshold,
+            ..Default::default()
+        };
+        let inner = factorize_symbolic_cholesky(pattern, Side::Lower, Default::default(), params)
+            .map_err(|e| EigsError::Factorization {
             sigma: f64::NAN,
             reason: format!("symbolic analysis failed: {e:?}"),
         })?;
@@ -55,6 +109,14 @@ impl SymbolicShiftInvert {
     /// Number of stored entries of the factor.
     pub fn factor_len(&self) -> usize {
         self.inner.len_val()
+    }
+
+    /// How the factor is stored (never [`FactorLayout::Auto`]).
+    pub fn layout(&self) -> FactorLayout {
+        match self.inner.raw() {
+            SymbolicCholeskyRaw::Simplicial(_) => FactorLayout::Simplicial,
+            SymbolicCholeskyRaw::Supernodal(_) => FactorLayout::Supernodal,
+        }
     }
 }
 
@@ -204,7 +266,7 @@ impl ShiftInvert {
     /// column c): each step of the triangular solves then updates one contiguous q-vector,
     /// where a column-major block scatters across q columns (measured on a 5K-vertex mesh: a
     /// heat-method distance field, two such solves per batch of sources, went from 0.34 to
-    /// 0.22 ms). Simplicial LLᵀ factors only; others (supernodal, LDLᵀ) go through faer on a
+    /// 0.22 ms). LLᵀ factors, simplicial or supernodal; an LDLᵀ goes through faer on a
     /// transposed copy.
     ///
     /// ```
@@ -227,7 +289,14 @@ impl ShiftInvert {
         if q == 0 {
             return;
         }
-        let simplicial = match (self.kind, self.symbolic.inner.raw()) {
+        let raw = self.symbolic.inner.raw();
+        if let (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) = (self.kind, raw) {
+            let mut y = self.permuted_rows(x, q);
+            supernodal_row_solve(sn, &self.values, &mut y, q);
+            self.unpermute_rows(&y, x, q);
+            return;
+        }
+        let simplicial = match (self.kind, raw) {
             (Kind::Llt, SymbolicCholeskyRaw::Simplicial(s)) => Some(s.factor()),
             _ => None,
         };
@@ -241,16 +310,7 @@ impl ShiftInvert {
             }
             return;
         };
-        let mut y = vec![0.0; n * q];
-        let perm = self.symbolic.inner.perm();
-        match perm {
-            Some(p) => {
-                for (i, &f) in p.arrays().0.iter().enumerate() {
-                    y[i * q..(i + 1) * q].copy_from_slice(&x[f * q..(f + 1) * q]);
-                }
-            }
-            None => y.copy_from_slice(x),
-        }
+        let mut y = self.permuted_rows(x, q);
         pulp::Arch::new().dispatch(RowSolve {
             col_ptr: l.col_ptr(),
             row_idx: l.row_idx(),
@@ -258,13 +318,64 @@ impl ShiftInvert {
             y: &mut y,
             q,
         });
-        match perm {
+        self.unpermute_rows(&y, x, q);
+    }
+
+    /// The rows of `x` (row-major, q per row) in the factor's elimination order.
+    fn permuted_rows(&self, x: &[f64], q: usize) -> Vec<f64> {
+        match self.symbolic.inner.perm() {
+            Some(p) => {
+                let mut y = vec![0.0; x.len()];
+                for (i, &f) in p.arrays().0.iter().enumerate() {
+                    y[i * q..(i + 1) * q].copy_from_slice(&x[f * q..(f + 1) * q]);
+                }
+                y
+            }
+            None => x.to_vec(),
+        }
+    }
+
+    /// `x ← y` back in the original row order.
+    fn unpermute_rows(&self, y: &[f64], x: &mut [f64], q: usize) {
+        match self.symbolic.inner.perm() {
             Some(p) => {
                 for (i, &v) in p.arrays().1.iter().enumerate() {
                     x[i * q..(i + 1) * q].copy_from_slice(&y[v * q..(v + 1) * q]);
                 }
             }
-            None => x.copy_from_slice(&y),
+            None => x.copy_from_slice(y),
+        }
+    }
+
+    /// `rhs ← (B − σM)⁻¹ rhs` for a block of a few columns, the way the Lanczos iteration
+    /// calls it: a supernodal LLᵀ goes through the row-major solve (gathered into `work` in
+    /// elimination order), which at 80K vertices and 6 columns takes 22 ms against 38 ms for
+    /// faer's column-major one; everything else through [`ShiftInvert::solve_in_place`]
+    /// (faer's simplicial solve is the faster of the two on column-major blocks).
+    pub fn solve_block_in_place(&self, mut rhs: MatMut<'_, f64>, work: &mut Vec<f64>) {
+        let sn = match (self.kind, self.symbolic.inner.raw()) {
+            (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) => sn,
+            _ => return self.solve_in_place(rhs, Par::Seq),
+        };
+        let (n, q) = (rhs.nrows(), rhs.ncols());
+        work.clear();
+        work.resize(n * q, 0.0);
+        let fwd: Vec<usize> = match self.symbolic.inner.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        for c in 0..q {
+            let col = rhs.as_ref().col(c);
+            for (i, &f) in fwd.iter().enumerate() {
+                work[i * q + c] = col[f];
+            }
+        }
+        supernodal_row_solve(sn, &self.values, work, q);
+        for c in 0..q {
+            let mut col = rhs.as_mut().col_mut(c);
+            for (i, &f) in fwd.iter().enumerate() {
+                col[f] = work[i * q + c];
+            }
         }
     }
 
@@ -343,4 +454,241 @@ impl pulp::WithSimd for RowSolve<'_> {
             }
         }
     }
+}
+
+/// `L Lᵀ y = y` on row-major right-hand sides (q per row) for a supernodal L: each supernode
+/// is a dense column-major block, its first `w` rows the diagonal block, the rest the rows of
+/// its pattern. Plain loops over the supernodes: faer's solve calls a triangular solve and a
+/// GEMM per supernode, whose dispatch dominates on the small supernodes of a surface mesh
+/// (measured at 80K vertices, 6 right-hand sides: see `solve_block_in_place`).
+fn supernodal_row_solve(
+    sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
+    values: &[f64],
+    y: &mut [f64],
+    q: usize,
+) {
+    macro_rules! fixed {
+        ($($q:literal)*) => {
+            match q {
+                $($q => return supernodal_row_solve_fixed::<$q>(sn, values, y, q, 0),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8);
+    // Wider: groups of 8 columns, then the rest one by one.
+    let mut c0 = 0;
+    while c0 + 8 <= q {
+        supernodal_row_solve_fixed::<8>(sn, values, y, q, c0);
+        c0 += 8;
+    }
+    while c0 < q {
+        supernodal_row_solve_fixed::<1>(sn, values, y, q, c0);
+        c0 += 1;
+    }
+}
+
+/// [`supernodal_row_solve`] on the Q columns `c0..c0 + Q` of rows of stride `ld`.
+fn supernodal_row_solve_fixed<const Q: usize>(
+    sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
+    values: &[f64],
+    y: &mut [f64],
+    ld: usize,
+    c0: usize,
+) {
+    let ns = sn.n_supernodes();
+    let (begin, end, val_ptr) = (
+        sn.supernode_begin(),
+        sn.supernode_end(),
+        sn.col_ptr_for_val(),
+    );
+    let widest = (0..ns).map(|s| end[s] - begin[s]).max().unwrap_or(0);
+    let mut top = vec![[0.0f64; Q]; widest];
+    let mut tmp = faer::Mat::<f64>::zeros(0, 0);
+    let row = |y: &[f64], i: usize| -> [f64; Q] {
+        let mut r = [0.0; Q];
+        r.copy_from_slice(&y[i * ld + c0..i * ld + c0 + Q]);
+        r
+    };
+    // Forward: L z = y.
+    for s in 0..ns {
+        let (start, w) = (begin[s], end[s] - begin[s]);
+        let pattern = sn.supernode(s).pattern();
+        let nr = w + pattern.len();
+        let l = &values[val_ptr[s]..val_ptr[s + 1]];
+        if w >= DENSE_SUPERNODE {
+            dense_supernode_forward(l, start, w, pattern, y, ld, c0, Q, &mut tmp);
+            continue;
+        }
+        let top = &mut top[..w];
+        for (j, t) in top.iter_mut().enumerate() {
+            *t = row(y, start + j);
+        }
+        for j in 0..w {
+            let col = &l[j * nr..(j + 1) * nr];
+            let inv = 1.0 / col[j];
+            let tj = top[j].map(|v| v * inv);
+            top[j] = tj;
+            for i in j + 1..w {
+                let c = col[i];
+                for (t, v) in top[i].iter_mut().zip(tj) {
+                    *t -= c * v;
+                }
+            }
+        }
+        for (j, t) in top.iter().enumerate() {
+            y[(start + j) * ld + c0..(start + j) * ld + c0 + Q].copy_from_slice(t);
+        }
+        for (idx, &i) in pattern.iter().enumerate() {
+            let mut acc = [0.0f64; Q];
+            for (j, t) in top.iter().enumerate() {
+                let c = l[j * nr + w + idx];
+                for (a, v) in acc.iter_mut().zip(t) {
+                    *a += c * v;
+                }
+            }
+            for (v, a) in y[i * ld + c0..i * ld + c0 + Q].iter_mut().zip(acc) {
+                *v -= a;
+            }
+        }
+    }
+    // Backward: Lᵀ x = z.
+    for s in (0..ns).rev() {
+        let (start, w) = (begin[s], end[s] - begin[s]);
+        let pattern = sn.supernode(s).pattern();
+        let nr = w + pattern.len();
+        let l = &values[val_ptr[s]..val_ptr[s + 1]];
+        if w >= DENSE_SUPERNODE {
+            dense_supernode_backward(l, start, w, pattern, y, ld, c0, Q, &mut tmp);
+            continue;
+        }
+        let top = &mut top[..w];
+        for (j, t) in top.iter_mut().enumerate() {
+            *t = row(y, start + j);
+        }
+        for (idx, &i) in pattern.iter().enumerate() {
+            let g = row(y, i);
+            for (j, t) in top.iter_mut().enumerate() {
+                let c = l[j * nr + w + idx];
+                for (a, v) in t.iter_mut().zip(g) {
+                    *a -= c * v;
+                }
+            }
+        }
+        for j in (0..w).rev() {
+            let col = &l[j * nr..(j + 1) * nr];
+            let mut tj = top[j];
+            for i in j + 1..w {
+                let c = col[i];
+                for (a, v) in tj.iter_mut().zip(top[i]) {
+                    *a -= c * v;
+                }
+            }
+            let inv = 1.0 / col[j];
+            top[j] = tj.map(|v| v * inv);
+        }
+        for (j, t) in top.iter().enumerate() {
+            y[(start + j) * ld + c0..(start + j) * ld + c0 + Q].copy_from_slice(t);
+        }
+    }
+}
+
+/// Supernodes at least this wide go through faer's dense triangular solve and GEMM; below it
+/// plain loops are faster (the call overhead dominates).
+const DENSE_SUPERNODE: usize = 16;
+
+/// The rows `start..start + w`, columns `c0..c0 + q`, of row-major `y` (row stride `ld`).
+fn rows_view(
+    y: &mut [f64],
+    start: usize,
+    w: usize,
+    ld: usize,
+    c0: usize,
+    q: usize,
+) -> MatMut<'_, f64> {
+    let from = start * ld + c0;
+    let len = (w - 1) * ld + q;
+    // Built as the transpose of a column-major view: faer 0.24.4's
+    // `from_row_major_slice_with_stride_mut` swaps the two strides.
+    MatMut::from_column_major_slice_with_stride_mut(&mut y[from..from + len], q, w, ld)
+        .transpose_mut()
+}
+
+/// One supernode of the forward solve, dense: `y_top ← L_top⁻¹ y_top`, `y_P −= L_bot y_top`.
+#[allow(clippy::too_many_arguments)]
+fn dense_supernode_forward(
+    l: &[f64],
+    start: usize,
+    w: usize,
+    pattern: &[usize],
+    y: &mut [f64],
+    ld: usize,
+    c0: usize,
+    q: usize,
+    tmp: &mut faer::Mat<f64>,
+) {
+    let nr = w + pattern.len();
+    let ls = faer::MatRef::from_column_major_slice(l, nr, w);
+    let (l_top, l_bot) = ls.split_at_row(w);
+    let mut top = rows_view(y, start, w, ld, c0, q);
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l_top, top.as_mut(), Par::Seq);
+    if pattern.is_empty() {
+        return;
+    }
+    tmp.resize_with(pattern.len(), q, |_, _| 0.0);
+    faer::linalg::matmul::matmul(
+        tmp.as_mut(),
+        faer::Accum::Replace,
+        l_bot,
+        top.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    for (idx, &i) in pattern.iter().enumerate() {
+        for c in 0..q {
+            y[i * ld + c0 + c] -= tmp[(idx, c)];
+        }
+    }
+}
+
+/// One supernode of the backward solve, dense: `y_top −= L_botᵀ y_P`, `y_top ← L_top⁻ᵀ y_top`.
+#[allow(clippy::too_many_arguments)]
+fn dense_supernode_backward(
+    l: &[f64],
+    start: usize,
+    w: usize,
+    pattern: &[usize],
+    y: &mut [f64],
+    ld: usize,
+    c0: usize,
+    q: usize,
+    tmp: &mut faer::Mat<f64>,
+) {
+    let nr = w + pattern.len();
+    let ls = faer::MatRef::from_column_major_slice(l, nr, w);
+    let (l_top, l_bot) = ls.split_at_row(w);
+    if !pattern.is_empty() {
+        tmp.resize_with(pattern.len(), q, |_, _| 0.0);
+        for (idx, &i) in pattern.iter().enumerate() {
+            for c in 0..q {
+                tmp[(idx, c)] = y[i * ld + c0 + c];
+            }
+        }
+    }
+    let mut top = rows_view(y, start, w, ld, c0, q);
+    if !pattern.is_empty() {
+        faer::linalg::matmul::matmul(
+            top.as_mut(),
+            faer::Accum::Add,
+            l_bot.transpose(),
+            tmp.as_ref(),
+            -1.0,
+            Par::Seq,
+        );
+    }
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l_top.transpose(),
+        top.as_mut(),
+        Par::Seq,
+    );
 }

@@ -23,6 +23,6 @@ mod solver;
 
 pub use dense::dense_generalized;
 pub use error::EigsError;
-pub use factor::{shifted, ShiftInvert, SymbolicShiftInvert};
+pub use factor::{shifted, FactorLayout, ShiftInvert, SymbolicShiftInvert};
 pub use operator::{LinearOperator, Mass};
 pub use solver::{solve, solve_operator, EigenPairs, EigenSolver, EigsConfig, Target, Threads};

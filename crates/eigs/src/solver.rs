@@ -639,7 +639,7 @@ impl EigenSolver {
             .as_ref()
             .is_some_and(|s| s.matches(a.symbolic()));
         if !reuse {
-            self.symbolic = Some(SymbolicShiftInvert::new(a.symbolic()).map_err(fail)?);
+            self.symbolic = Some(SymbolicShiftInvert::for_eigensolver(a.symbolic()).map_err(fail)?);
         }
         let symbolic = match self.symbolic.as_ref() {
             Some(s) => s,
@@ -670,6 +670,7 @@ impl EigenSolver {
             par,
         };
         let mut mx = Mat::<f64>::zeros(n, p);
+        let mut work = Vec::new();
         let mut apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
             if mx.ncols() != x.ncols() {
                 mx = Mat::zeros(n, x.ncols());
@@ -678,7 +679,7 @@ impl EigenSolver {
             y.copy_from(mx.as_ref());
             // The supernodal triangular solves on a few right-hand sides run slower in parallel
             // (measured 2× slower with two threads at 80K): always sequential.
-            factor.solve_in_place(y.as_mut(), Par::Seq);
+            factor.solve_block_in_place(y.as_mut(), &mut work);
         };
         let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
         let count = ritz.mu.len();

@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 
 use asmw_eigs::{
-    dense_generalized, shifted, solve, EigenPairs, EigenSolver, EigsConfig, EigsError, Mass,
-    ShiftInvert, SymbolicShiftInvert, Target,
+    dense_generalized, shifted, solve, EigenPairs, EigenSolver, EigsConfig, EigsError,
+    FactorLayout, Mass, ShiftInvert, SymbolicShiftInvert, Target,
 };
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -207,6 +207,67 @@ fn row_major_solves_match_column_major_ones() {
                     "n {n} q {q}: ({i}, {c}) {} vs {}",
                     rows[i * q + c],
                     cols[(i, c)]
+                );
+            }
+        }
+    }
+}
+
+/// The row-major and block solves against faer's column-major one, for every factor layout:
+/// random sparse matrices (wide supernodes at the top, through the dense path) and a torus
+/// Laplacian (mostly narrow ones), block widths that hit each fixed-width kernel and the
+/// wider-than-8 split.
+#[test]
+fn supernodal_row_solves_match_faer() {
+    let (torus_b, torus_m) = laplacian(&primitives::torus(2.0, 0.6, 40, 20).unwrap());
+    let torus_mass = Mass::Diagonal(torus_m.diagonal());
+    let (r400, r90) = (random_spd(400, 5), random_spd(90, 6));
+    let cases = [
+        (r400.as_ref(), Mass::Identity, -0.1),
+        (r90.as_ref(), Mass::Identity, -0.5),
+        (torus_b.as_faer(), torus_mass, -1.0),
+    ];
+    for (b, mass, sigma) in &cases {
+        let n = b.nrows();
+        let a = shifted(*b, mass, *sigma).unwrap();
+        for layout in [
+            FactorLayout::Auto,
+            FactorLayout::Simplicial,
+            FactorLayout::Supernodal,
+        ] {
+            let sym = SymbolicShiftInvert::with_layout(a.symbolic(), layout).unwrap();
+            if layout != FactorLayout::Auto {
+                assert_eq!(sym.layout(), layout);
+            }
+            let f = ShiftInvert::new(&sym, a.as_ref(), *sigma, true, Par::Seq).unwrap();
+            for q in [1usize, 2, 3, 4, 5, 6, 7, 8, 11, 17] {
+                let mut r = Lcg(q as u64 + n as u64);
+                let x = Mat::<f64>::from_fn(n, q, |_, _| r.next() - 0.5);
+                let mut want = x.clone();
+                f.solve_in_place(want.as_mut(), Par::Seq);
+                let mut rows: Vec<f64> = (0..n * q).map(|k| x[(k / q, k % q)]).collect();
+                f.solve_rows_in_place(&mut rows, q);
+                let mut block = x.clone();
+                f.solve_block_in_place(block.as_mut(), &mut Vec::new());
+                let scale = want.norm_max();
+                for i in 0..n {
+                    for c in 0..q {
+                        let w = want[(i, c)];
+                        assert!(
+                            (rows[i * q + c] - w).abs() <= 1e-12 * scale
+                                && (block[(i, c)] - w).abs() <= 1e-12 * scale,
+                            "{layout:?} n {n} q {q} ({i}, {c}): rows {} block {} faer {w}",
+                            rows[i * q + c],
+                            block[(i, c)],
+                        );
+                    }
+                }
+                // And the solve is a solve: (B − σM) x = rhs.
+                let back = a.as_ref() * block.as_ref();
+                let err = (&back - &x).norm_max();
+                assert!(
+                    err <= 1e-9 * x.norm_max(),
+                    "{layout:?} n {n} q {q}: residual {err}"
                 );
             }
         }
