@@ -12,13 +12,13 @@ use asmw_mesh::{
 use asmw_operator::{Albo, AlboAssembler, MassMatrix, Stiffness};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-struct Problem {
-    label: String,
-    b: Stiffness,
-    mass: MassMatrix,
+pub(crate) struct Problem {
+    pub(crate) label: String,
+    pub(crate) b: Stiffness,
+    pub(crate) mass: MassMatrix,
 }
 
-fn base_mesh() -> (TriMesh, String) {
+pub(crate) fn base_mesh() -> (TriMesh, String) {
     let faust = crate::default_datasets().join("FAUST_r/tr_reg_000.off");
     if let Ok(m) = io::read_mesh(&faust, &RepairOptions::default()) {
         return (m.mesh, "FAUST_r tr_reg_000".into());
@@ -49,7 +49,7 @@ fn write_le<T: Copy>(path: &Path, data: &[T], bytes: impl Fn(T) -> [u8; 8]) -> s
     std::fs::write(path, out)
 }
 
-fn export(p: &Problem, dir: &Path) -> std::io::Result<()> {
+pub(crate) fn export(p: &Problem, dir: &Path) -> std::io::Result<()> {
     let m = p.b.as_faer();
     let s = m.symbolic();
     write_le(&dir.join("indptr.bin"), s.col_ptr(), |x: usize| {
@@ -140,7 +140,7 @@ fn scipy(dir: &Path, k: usize, threads: usize) -> Result<Peer, String> {
     })
 }
 
-fn scipy_available() -> Result<(), String> {
+pub(crate) fn scipy_available() -> Result<(), String> {
     let ok = Command::new("python3")
         .args(["-c", "import scipy, numpy"])
         .output()

@@ -13,9 +13,12 @@
 //!   the synthetic collection alone (BCICP layout).
 //! - `fixtures`: regenerates the generated fixture `fixtures/bumpy_torus.off` (the embedded
 //!   default shape of the README's main command).
+//! - `bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]`: the default ASMWD end to end
+//!   (`asmw describe`, file to .npy) against scipy's eigsh on the same eigenproblems.
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--tol T] [--block P] [--basis M] [--slices S]`: our eigensolver against scipy's
 //!   `eigsh` on the same matrices, one thread and two, with ratios, residuals and peak memory.
 
+mod bench_describe;
 mod bench_eigs;
 mod eval;
 mod perturb;
@@ -57,13 +60,14 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
+        Some("bench-describe") => bench_describe::run(&args[1..]),
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
         Some("synthetic") => eval::synthetic(&args[1..]),
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--tol T] [--block P] [--basis M] [--slices S]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--tol T] [--block P] [--basis M] [--slices S]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]");
             ExitCode::from(2)
         }
     }

@@ -108,6 +108,21 @@ pub struct DescriptorConfig {
 
 impl DescriptorConfig {
     /// The defaults for `kind`.
+    /// The distinct ALBO operators `(α, θ)` this configuration solves, in solving order (θ and
+    /// θ + π are one operator; HKS, WKS and SGWS use the isotropic one).
+    ///
+    /// ```
+    /// use asmw_descriptor::{AngleRange, DescriptorConfig, DescriptorKind};
+    /// let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
+    /// assert_eq!(cfg.operators().len(), 8);
+    /// let paper = DescriptorConfig { angle_range: AngleRange::Full, ..cfg };
+    /// assert_eq!(paper.operators().len(), 4);
+    /// assert_eq!(DescriptorConfig::new(DescriptorKind::Hks).operators(), vec![(0.0, 0.0)]);
+    /// ```
+    pub fn operators(&self) -> Vec<(f64, f64)> {
+        crate::describe::operators(self, &crate::AngleSet::new(self.angles, self.angle_range))
+    }
+
     pub fn new(kind: DescriptorKind) -> Self {
         DescriptorConfig {
             kind,

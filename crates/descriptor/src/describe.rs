@@ -47,7 +47,7 @@ pub struct Descriptor {
 }
 
 /// The operators a configuration needs: (α, θ).
-fn operators(cfg: &DescriptorConfig, angles: &AngleSet) -> Vec<(f64, f64)> {
+pub(crate) fn operators(cfg: &DescriptorConfig, angles: &AngleSet) -> Vec<(f64, f64)> {
     match cfg.kind {
         DescriptorKind::Asmwd => cfg
             .alphas
