@@ -12,7 +12,7 @@ use asmw_descriptor::{DescriptorConfig, DescriptorKind};
 use asmw_mesh::{io, CurvatureFrames, TriMesh};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 
-use crate::bench_eigs::{base_mesh, export, scipy_available, Problem};
+use crate::bench_eigs::{base_mesh, export, peer_status, Problem};
 
 /// The exact matrices `describe` solves for `cfg`: same frames, mass rule and operators.
 fn problems(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Vec<Problem>, String> {
@@ -152,14 +152,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if levels.is_empty() {
         return usage("--sizes takes 5k, 20k and 80k");
     }
-    let peer_status = if peer {
-        scipy_available()
-    } else {
-        Err("peer disabled (--no-peer)".into())
-    };
-    if let Err(why) = &peer_status {
-        eprintln!("note: {why}");
-    }
+    let peer_status = peer_status(peer);
     let bin = match asmw_binary() {
         Ok(b) => b,
         Err(e) => {

@@ -140,7 +140,20 @@ fn scipy(dir: &Path, k: usize, threads: usize) -> Result<Peer, String> {
     })
 }
 
-pub(crate) fn scipy_available() -> Result<(), String> {
+/// Whether the scipy peer runs (`peer`: not disabled), with the reason printed when not.
+pub(crate) fn peer_status(peer: bool) -> Result<(), String> {
+    let status = if peer {
+        scipy_available()
+    } else {
+        Err("peer disabled (--no-peer)".into())
+    };
+    if let Err(why) = &status {
+        eprintln!("note: {why}");
+    }
+    status
+}
+
+fn scipy_available() -> Result<(), String> {
     let ok = Command::new("python3")
         .args(["-c", "import scipy, numpy"])
         .output()
@@ -317,14 +330,7 @@ pub fn run(args: &[String]) -> ExitCode {
             }
         }
     }
-    let peer_status = if peer {
-        scipy_available()
-    } else {
-        Err("peer disabled (--no-peer)".into())
-    };
-    if let Err(why) = &peer_status {
-        eprintln!("note: {why}");
-    }
+    let peer_status = peer_status(peer);
     let (base, name) = base_mesh();
     let mut meshes = vec![(base, name)];
     let levels = sizes

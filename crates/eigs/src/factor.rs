@@ -539,7 +539,7 @@ fn supernodal_row_solve_fixed<const Q: usize>(
         let nr = w + pattern.len();
         let l = &values[val_ptr[s]..val_ptr[s + 1]];
         if w >= DENSE_SUPERNODE {
-            dense_supernode_forward(l, start, w, pattern, y, ld, c0, Q, &mut tmp);
+            DenseSupernode::new(l, start, w, pattern).forward(y, ld, c0, Q, &mut tmp);
             continue;
         }
         let top = &mut top[..w];
@@ -581,7 +581,7 @@ fn supernodal_row_solve_fixed<const Q: usize>(
         let nr = w + pattern.len();
         let l = &values[val_ptr[s]..val_ptr[s + 1]];
         if w >= DENSE_SUPERNODE {
-            dense_supernode_backward(l, start, w, pattern, y, ld, c0, Q, &mut tmp);
+            DenseSupernode::new(l, start, w, pattern).backward(y, ld, c0, Q, &mut tmp);
             continue;
         }
         let top = &mut top[..w];
@@ -636,81 +636,81 @@ fn rows_view(
         .transpose_mut()
 }
 
-/// One supernode of the forward solve, dense: `y_top ← L_top⁻¹ y_top`, `y_P −= L_bot y_top`.
-#[allow(clippy::too_many_arguments)]
-fn dense_supernode_forward(
-    l: &[f64],
+/// A supernode wide enough for faer's dense kernels: its diagonal block and the rows below.
+struct DenseSupernode<'a> {
+    l_top: faer::MatRef<'a, f64>,
+    l_bot: faer::MatRef<'a, f64>,
+    pattern: &'a [usize],
     start: usize,
-    w: usize,
-    pattern: &[usize],
-    y: &mut [f64],
-    ld: usize,
-    c0: usize,
-    q: usize,
-    tmp: &mut faer::Mat<f64>,
-) {
-    let nr = w + pattern.len();
-    let ls = faer::MatRef::from_column_major_slice(l, nr, w);
-    let (l_top, l_bot) = ls.split_at_row(w);
-    let mut top = rows_view(y, start, w, ld, c0, q);
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l_top, top.as_mut(), Par::Seq);
-    if pattern.is_empty() {
-        return;
-    }
-    tmp.resize_with(pattern.len(), q, |_, _| 0.0);
-    faer::linalg::matmul::matmul(
-        tmp.as_mut(),
-        faer::Accum::Replace,
-        l_bot,
-        top.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    for (idx, &i) in pattern.iter().enumerate() {
-        for c in 0..q {
-            y[i * ld + c0 + c] -= tmp[(idx, c)];
-        }
-    }
 }
 
-/// One supernode of the backward solve, dense: `y_top −= L_botᵀ y_P`, `y_top ← L_top⁻ᵀ y_top`.
-#[allow(clippy::too_many_arguments)]
-fn dense_supernode_backward(
-    l: &[f64],
-    start: usize,
-    w: usize,
-    pattern: &[usize],
-    y: &mut [f64],
-    ld: usize,
-    c0: usize,
-    q: usize,
-    tmp: &mut faer::Mat<f64>,
-) {
-    let nr = w + pattern.len();
-    let ls = faer::MatRef::from_column_major_slice(l, nr, w);
-    let (l_top, l_bot) = ls.split_at_row(w);
-    if !pattern.is_empty() {
-        tmp.resize_with(pattern.len(), q, |_, _| 0.0);
-        for (idx, &i) in pattern.iter().enumerate() {
+impl<'a> DenseSupernode<'a> {
+    fn new(l: &'a [f64], start: usize, w: usize, pattern: &'a [usize]) -> Self {
+        let ls = faer::MatRef::from_column_major_slice(l, w + pattern.len(), w);
+        let (l_top, l_bot) = ls.split_at_row(w);
+        DenseSupernode {
+            l_top,
+            l_bot,
+            pattern,
+            start,
+        }
+    }
+
+    /// Forward step: `y_top ← L_top⁻¹ y_top`, `y_P −= L_bot y_top` on the columns
+    /// `c0..c0 + q` of row-major `y` (row stride `ld`).
+    fn forward(&self, y: &mut [f64], ld: usize, c0: usize, q: usize, tmp: &mut faer::Mat<f64>) {
+        let w = self.l_top.nrows();
+        let mut top = rows_view(y, self.start, w, ld, c0, q);
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            self.l_top,
+            top.as_mut(),
+            Par::Seq,
+        );
+        if self.pattern.is_empty() {
+            return;
+        }
+        tmp.resize_with(self.pattern.len(), q, |_, _| 0.0);
+        faer::linalg::matmul::matmul(
+            tmp.as_mut(),
+            faer::Accum::Replace,
+            self.l_bot,
+            top.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for (idx, &i) in self.pattern.iter().enumerate() {
             for c in 0..q {
-                tmp[(idx, c)] = y[i * ld + c0 + c];
+                y[i * ld + c0 + c] -= tmp[(idx, c)];
             }
         }
     }
-    let mut top = rows_view(y, start, w, ld, c0, q);
-    if !pattern.is_empty() {
-        faer::linalg::matmul::matmul(
+
+    /// Backward step: `y_top −= L_botᵀ y_P`, `y_top ← L_top⁻ᵀ y_top`.
+    fn backward(&self, y: &mut [f64], ld: usize, c0: usize, q: usize, tmp: &mut faer::Mat<f64>) {
+        let w = self.l_top.nrows();
+        if !self.pattern.is_empty() {
+            tmp.resize_with(self.pattern.len(), q, |_, _| 0.0);
+            for (idx, &i) in self.pattern.iter().enumerate() {
+                for c in 0..q {
+                    tmp[(idx, c)] = y[i * ld + c0 + c];
+                }
+            }
+        }
+        let mut top = rows_view(y, self.start, w, ld, c0, q);
+        if !self.pattern.is_empty() {
+            faer::linalg::matmul::matmul(
+                top.as_mut(),
+                faer::Accum::Add,
+                self.l_bot.transpose(),
+                tmp.as_ref(),
+                -1.0,
+                Par::Seq,
+            );
+        }
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            self.l_top.transpose(),
             top.as_mut(),
-            faer::Accum::Add,
-            l_bot.transpose(),
-            tmp.as_ref(),
-            -1.0,
             Par::Seq,
         );
     }
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
-        l_top.transpose(),
-        top.as_mut(),
-        Par::Seq,
-    );
 }
