@@ -351,7 +351,32 @@ impl ShiftInvert {
     /// calls it: a supernodal LLᵀ goes through the row-major solve (gathered into `work` in
     /// elimination order), which at 80K vertices and 6 columns takes 22 ms against 38 ms for
     /// faer's column-major one; everything else through [`ShiftInvert::solve_in_place`]
-    /// (faer's simplicial solve is the faster of the two on column-major blocks).
+    /// (faer's simplicial solve is the faster of the two on column-major blocks). `work` is
+    /// scratch, reused across calls.
+    ///
+    /// ```
+    /// use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};
+    /// use faer::sparse::{SparseColMat, Triplet};
+    /// // A path graph Laplacian plus the identity, factored supernodally.
+    /// let n = 40;
+    /// let mut t = vec![];
+    /// for i in 0..n {
+    ///     t.push(Triplet::new(i, i, 3.0));
+    ///     if i + 1 < n {
+    ///         t.push(Triplet::new(i, i + 1, -1.0));
+    ///         t.push(Triplet::new(i + 1, i, -1.0));
+    ///     }
+    /// }
+    /// let b = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+    /// let a = shifted(b.as_ref(), &Mass::Identity, 0.0).unwrap();
+    /// let sym = SymbolicShiftInvert::for_eigensolver(a.symbolic()).unwrap();
+    /// let f = ShiftInvert::new(&sym, a.as_ref(), 0.0, true, faer::Par::Seq).unwrap();
+    /// let rhs = faer::Mat::<f64>::from_fn(n, 6, |i, j| ((i + j) % 5) as f64);
+    /// let mut x = rhs.clone();
+    /// f.solve_block_in_place(x.as_mut(), &mut Vec::new());
+    /// let back = a.as_ref() * x.as_ref();
+    /// assert!((&back - &rhs).norm_max() < 1e-12);
+    /// ```
     pub fn solve_block_in_place(&self, mut rhs: MatMut<'_, f64>, work: &mut Vec<f64>) {
         let sn = match (self.kind, self.symbolic.inner.raw()) {
             (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) => sn,
@@ -479,8 +504,9 @@ impl pulp::WithSimd for RowSolve<'_> {
 
 /// `L Lᵀ y = y` on row-major right-hand sides (q per row) for a supernodal L: each supernode
 /// is a dense column-major block, its first `w` rows the diagonal block, the rest the rows of
-/// its pattern. Plain loops over the supernodes: faer's solve calls a triangular solve and a
-/// GEMM per supernode, whose dispatch dominates on the small supernodes of a surface mesh
+/// its pattern. Plain loops over the narrow supernodes and faer's dense kernels over those at
+/// least [`DENSE_SUPERNODE`] wide: faer's own solve calls a triangular solve and a GEMM per
+/// supernode, whose dispatch dominates on the many narrow supernodes of a surface mesh
 /// (measured at 80K vertices, 6 right-hand sides: see `solve_block_in_place`).
 fn supernodal_row_solve(
     sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
