@@ -17,8 +17,57 @@ impl LinearOperator for SparseColMatRef<'_, usize, f64> {
     fn dim(&self) -> usize {
         self.nrows()
     }
+    /// One thread and a block of columns: the block goes vertex-major, so that each stored
+    /// entry updates one contiguous row (faer's column-major product scatters every entry across
+    /// the block's columns: 0.46 s against 0.05 s for the 200 Rayleigh quotients at 80K).
     fn apply(&self, x: MatRef<'_, f64>, y: MatMut<'_, f64>, par: Par) {
-        sparse_dense_matmul(y, Accum::Replace, *self, x, 1.0, par);
+        let w = x.ncols();
+        if par != Par::Seq || !(2..=64).contains(&w) {
+            sparse_dense_matmul(y, Accum::Replace, *self, x, 1.0, par);
+            return;
+        }
+        row_major_product(*self, x, y);
+    }
+}
+
+/// `y ← A x` through vertex-major copies of `x` and `y`.
+fn row_major_product(
+    a: SparseColMatRef<'_, usize, f64>,
+    x: MatRef<'_, f64>,
+    mut y: MatMut<'_, f64>,
+) {
+    let (nr, nc, w) = (a.nrows(), a.ncols(), x.ncols());
+    // Row by row, reading the w columns side by side (one pass over each array).
+    let xcols: Vec<Vec<f64>> = (0..w).map(|c| x.col(c).iter().copied().collect()).collect();
+    let mut xr = vec![0.0; nc * w];
+    for (j, row) in xr.chunks_exact_mut(w).enumerate() {
+        for (t, col) in row.iter_mut().zip(&xcols) {
+            *t = col[j];
+        }
+    }
+    drop(xcols);
+    let mut yr = vec![0.0; nr * w];
+    let (sym, val) = (a.symbolic(), a.val());
+    let rows = sym.row_idx();
+    for j in 0..nc {
+        let xj = &xr[j * w..(j + 1) * w];
+        for p in sym.col_range(j) {
+            let (i, v) = (rows[p], val[p]);
+            for (t, &s) in yr[i * w..(i + 1) * w].iter_mut().zip(xj) {
+                *t += v * s;
+            }
+        }
+    }
+    let mut ycols: Vec<Vec<f64>> = vec![vec![0.0; nr]; w];
+    for (i, row) in yr.chunks_exact(w).enumerate() {
+        for (&t, col) in row.iter().zip(ycols.iter_mut()) {
+            col[i] = t;
+        }
+    }
+    for (c, col) in ycols.iter().enumerate() {
+        for (dst, &v) in y.as_mut().col_mut(c).iter_mut().zip(col) {
+            *dst = v;
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use asmw_eigs::{
     dense_generalized, shifted, solve, EigenPairs, EigenSolver, EigsConfig, EigsError,
-    FactorLayout, Mass, ShiftInvert, SymbolicShiftInvert, Target,
+    FactorLayout, LinearOperator, Mass, ShiftInvert, SymbolicShiftInvert, Target,
 };
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -271,6 +271,32 @@ fn supernodal_row_solves_match_faer() {
                 );
             }
         }
+    }
+}
+
+/// `LinearOperator::apply` of a sparse matrix (vertex-major on one thread for 2–64 columns)
+/// against faer's product, on a rectangular, non-symmetric matrix with empty columns.
+#[test]
+fn sparse_block_products_match_faer() {
+    let (nr, nc) = (70usize, 45usize);
+    let mut r = Lcg(3);
+    let mut t = Vec::new();
+    for j in 0..nc {
+        if j % 7 == 3 {
+            continue; // an empty column
+        }
+        for _ in 0..4 {
+            let i = (r.next() * nr as f64) as usize % nr;
+            t.push(Triplet::new(i, j, r.next() - 0.5));
+        }
+    }
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(nr, nc, &t).unwrap();
+    for w in [1usize, 2, 5, 16, 64, 65] {
+        let x = Mat::<f64>::from_fn(nc, w, |_, _| r.next() - 0.5);
+        let mut got = Mat::<f64>::from_fn(nr, w, |_, _| f64::NAN);
+        a.as_ref().apply(x.as_ref(), got.as_mut(), Par::Seq);
+        let want = a.as_ref() * x.as_ref();
+        assert!((&got - &want).norm_max() <= 1e-14, "w {w}");
     }
 }
 
