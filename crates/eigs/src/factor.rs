@@ -292,7 +292,7 @@ impl ShiftInvert {
         let raw = self.symbolic.inner.raw();
         if let (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) = (self.kind, raw) {
             let mut y = self.permuted_rows(x, q);
-            supernodal_row_solve(sn, &self.values, &mut y, q, q);
+            supernodal_row_solve(sn, &self.values, &mut y, q);
             self.unpermute_rows(&y, x, q);
             return;
         }
@@ -386,9 +386,8 @@ impl ShiftInvert {
         if q == 0 || (n > 1 && rhs.row_stride() != 1) {
             return self.solve_in_place(rhs, Par::Seq);
         }
-        let ld = q;
         work.clear();
-        work.resize(n * ld, 0.0);
+        work.resize(n * q, 0.0);
         let y = &mut work[..];
         let perm = self.symbolic.inner.perm().map(|p| p.arrays());
         {
@@ -398,14 +397,14 @@ impl ShiftInvert {
                     col.map(|c| c.as_slice()).unwrap_or(&[])
                 })
                 .collect();
-            for (i, row) in y.chunks_exact_mut(ld).enumerate() {
+            for (i, row) in y.chunks_exact_mut(q).enumerate() {
                 let f = perm.map_or(i, |(fwd, _)| fwd[i]);
                 for (slot, col) in row.iter_mut().zip(&cols) {
                     *slot = col[f];
                 }
             }
         }
-        supernodal_row_solve(sn, &self.values, y, q, ld);
+        supernodal_row_solve(sn, &self.values, y, q);
         for c in 0..q {
             let col = rhs.as_mut().col_mut(c).try_as_col_major_mut();
             let Some(col) = col else { continue };
@@ -413,12 +412,12 @@ impl ShiftInvert {
             match perm {
                 Some((fwd, _)) => {
                     for (i, &f) in fwd.iter().enumerate() {
-                        col[f] = y[i * ld + c];
+                        col[f] = y[i * q + c];
                     }
                 }
                 None => {
                     for (i, x) in col.iter_mut().enumerate() {
-                        *x = y[i * ld + c];
+                        *x = y[i * q + c];
                     }
                 }
             }
@@ -513,12 +512,11 @@ fn supernodal_row_solve(
     values: &[f64],
     y: &mut [f64],
     q: usize,
-    ld: usize,
 ) {
     macro_rules! fixed {
         ($($q:literal)*) => {
             match q {
-                $($q => return supernodal_row_solve_fixed::<$q>(sn, values, y, ld, 0),)*
+                $($q => return supernodal_row_solve_fixed::<$q>(sn, values, y, q, 0),)*
                 _ => {}
             }
         };
@@ -527,11 +525,11 @@ fn supernodal_row_solve(
     // Wider: groups of 8 columns, then the rest one by one.
     let mut c0 = 0;
     while c0 + 8 <= q {
-        supernodal_row_solve_fixed::<8>(sn, values, y, ld, c0);
+        supernodal_row_solve_fixed::<8>(sn, values, y, q, c0);
         c0 += 8;
     }
     while c0 < q {
-        supernodal_row_solve_fixed::<1>(sn, values, y, ld, c0);
+        supernodal_row_solve_fixed::<1>(sn, values, y, q, c0);
         c0 += 1;
     }
 }
