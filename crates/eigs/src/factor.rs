@@ -370,6 +370,7 @@ impl ShiftInvert {
     /// let b = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
     /// let a = shifted(b.as_ref(), &Mass::Identity, 0.0).unwrap();
     /// let sym = SymbolicShiftInvert::for_eigensolver(a.symbolic()).unwrap();
+    /// assert_eq!(sym.layout(), asmw_eigs::FactorLayout::Supernodal);
     /// let f = ShiftInvert::new(&sym, a.as_ref(), 0.0, true, faer::Par::Seq).unwrap();
     /// let rhs = faer::Mat::<f64>::from_fn(n, 6, |i, j| ((i + j) % 5) as f64);
     /// let mut x = rhs.clone();

@@ -17,12 +17,18 @@ impl LinearOperator for SparseColMatRef<'_, usize, f64> {
     fn dim(&self) -> usize {
         self.nrows()
     }
-    /// One thread and a block of columns: the block goes vertex-major, so that each stored
-    /// entry updates one contiguous row (faer's column-major product scatters every entry across
-    /// the block's columns: 0.46 s against 0.05 s for the 200 Rayleigh quotients at 80K).
+    /// One thread and a block of contiguous columns: the block goes vertex-major, so that each
+    /// stored entry updates one contiguous row (faer's column-major product scatters every
+    /// entry across the block's columns; the 200 Rayleigh quotients and residuals at 80K took
+    /// 0.46 s that way, 0.28 s this way).
     fn apply(&self, x: MatRef<'_, f64>, y: MatMut<'_, f64>, par: Par) {
         let w = x.ncols();
-        if par != Par::Seq || !(2..=64).contains(&w) {
+        let contiguous = |rows: usize, stride: isize| rows <= 1 || stride == 1;
+        if par != Par::Seq
+            || !(2..=64).contains(&w)
+            || !contiguous(x.nrows(), x.row_stride())
+            || !contiguous(y.nrows(), y.row_stride())
+        {
             sparse_dense_matmul(y, Accum::Replace, *self, x, 1.0, par);
             return;
         }
@@ -30,7 +36,7 @@ impl LinearOperator for SparseColMatRef<'_, usize, f64> {
     }
 }
 
-/// `y ← A x` through vertex-major copies of `x` and `y`.
+/// `y ← A x` through vertex-major copies of `x` and `y` (both with contiguous columns).
 fn row_major_product(
     a: SparseColMatRef<'_, usize, f64>,
     x: MatRef<'_, f64>,
@@ -38,14 +44,19 @@ fn row_major_product(
 ) {
     let (nr, nc, w) = (a.nrows(), a.ncols(), x.ncols());
     // Row by row, reading the w columns side by side (one pass over each array).
-    let xcols: Vec<Vec<f64>> = (0..w).map(|c| x.col(c).iter().copied().collect()).collect();
+    let xcols: Vec<&[f64]> = (0..w)
+        .map(|c| {
+            x.col(c)
+                .try_as_col_major()
+                .map_or(&[][..], |c| c.as_slice())
+        })
+        .collect();
     let mut xr = vec![0.0; nc * w];
     for (j, row) in xr.chunks_exact_mut(w).enumerate() {
         for (t, col) in row.iter_mut().zip(&xcols) {
             *t = col[j];
         }
     }
-    drop(xcols);
     let mut yr = vec![0.0; nr * w];
     let (sym, val) = (a.symbolic(), a.val());
     let rows = sym.row_idx();
@@ -58,15 +69,17 @@ fn row_major_product(
             }
         }
     }
-    let mut ycols: Vec<Vec<f64>> = vec![vec![0.0; nr]; w];
+    let mut ycols: Vec<&mut [f64]> = Vec::with_capacity(w);
+    let mut rest = y.as_mut();
+    for _ in 0..w {
+        let (first, tail) = rest.split_at_col_mut(1);
+        rest = tail;
+        let col = first.col_mut(0).try_as_col_major_mut();
+        ycols.push(col.map_or(&mut [][..], |c| c.as_slice_mut()));
+    }
     for (i, row) in yr.chunks_exact(w).enumerate() {
         for (&t, col) in row.iter().zip(ycols.iter_mut()) {
             col[i] = t;
-        }
-    }
-    for (c, col) in ycols.iter().enumerate() {
-        for (dst, &v) in y.as_mut().col_mut(c).iter_mut().zip(col) {
-            *dst = v;
         }
     }
 }
