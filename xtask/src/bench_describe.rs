@@ -18,6 +18,7 @@ use crate::bench_eigs::{base_mesh, export, peer_status, Problem};
 fn problems(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Vec<Problem>, String> {
     let frames = CurvatureFrames::compute(mesh, &cfg.curvature);
     let assembler = AlboAssembler::new(mesh, &frames).map_err(|e| e.to_string())?;
+    let mass = MassMatrix::new(mesh, cfg.vertex_areas);
     cfg.operators()
         .into_iter()
         .map(|(alpha, theta)| {
@@ -25,7 +26,7 @@ fn problems(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Vec<Problem>, Stri
             Ok(Problem {
                 label: format!("alpha {alpha} theta {theta:.4}"),
                 b: assembler.stiffness(&albo),
-                mass: MassMatrix::new(mesh, cfg.vertex_areas),
+                mass: mass.clone(),
             })
         })
         .collect()
