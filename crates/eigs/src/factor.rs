@@ -262,12 +262,57 @@ impl ShiftInvert {
         self.sigma
     }
 
+    /// The number of eigenvalues of `B φ = λ M φ` below σ (M positive definite): by Sylvester's
+    /// law of inertia, the number of negative pivots of `B − σM = L D Lᵀ`. 0 for a Cholesky
+    /// LLᵀ, which exists only when σ lies below the spectrum.
+    ///
+    /// ```
+    /// use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};
+    /// use faer::sparse::{SparseColMat, Triplet};
+    /// // diag(1, 2, …, 30): eight eigenvalues below 8.5.
+    /// let t: Vec<_> = (0..30).map(|i| Triplet::new(i, i, (i + 1) as f64)).collect();
+    /// let b = SparseColMat::<usize, f64>::try_new_from_triplets(30, 30, &t).unwrap();
+    /// let a = shifted(b.as_ref(), &Mass::Identity, 8.5).unwrap();
+    /// let sym = SymbolicShiftInvert::new(a.symbolic()).unwrap();
+    /// let f = ShiftInvert::new(&sym, a.as_ref(), 8.5, false, faer::Par::Seq).unwrap();
+    /// assert_eq!(f.eigenvalues_below_sigma(), 8);
+    /// ```
+    pub fn eigenvalues_below_sigma(&self) -> usize {
+        if self.kind == Kind::Llt {
+            return 0;
+        }
+        let negative = |d: f64| usize::from(d < 0.0);
+        match self.symbolic.inner.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let col_ptr = s.factor().col_ptr();
+                (0..s.nrows())
+                    .map(|j| negative(self.values[col_ptr[j]]))
+                    .sum()
+            }
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let (begin, end, val_ptr) = (
+                    sn.supernode_begin(),
+                    sn.supernode_end(),
+                    sn.col_ptr_for_val(),
+                );
+                (0..sn.n_supernodes())
+                    .map(|s| {
+                        let w = end[s] - begin[s];
+                        let nr = w + sn.supernode(s).pattern().len();
+                        let l = &self.values[val_ptr[s]..val_ptr[s + 1]];
+                        (0..w).map(|j| negative(l[j * nr + j])).sum::<usize>()
+                    })
+                    .sum()
+            }
+        }
+    }
+
     /// `x ← (B − σM)⁻¹ x` for q right-hand sides stored row-major (`x[i·q + c]` is row i of
     /// column c): each step of the triangular solves then updates one contiguous q-vector,
     /// where a column-major block scatters across q columns (measured on a 5K-vertex mesh: a
     /// heat-method distance field, two such solves per batch of sources, went from 0.34 to
-    /// 0.22 ms). LLᵀ factors, simplicial or supernodal; an LDLᵀ goes through faer on a
-    /// transposed copy.
+    /// 0.22 ms). LLᵀ factors, simplicial or supernodal, and supernodal LDLᵀ factors; a
+    /// simplicial LDLᵀ goes through faer on a transposed copy.
     ///
     /// ```
     /// use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};
@@ -290,9 +335,9 @@ impl ShiftInvert {
             return;
         }
         let raw = self.symbolic.inner.raw();
-        if let (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) = (self.kind, raw) {
+        if let SymbolicCholeskyRaw::Supernodal(sn) = raw {
             let mut y = self.permuted_rows(x, q);
-            supernodal_row_solve(sn, &self.values, &mut y, q);
+            supernodal_row_solve(sn, &self.values, self.kind == Kind::Ldlt, &mut y, q);
             self.unpermute_rows(&y, x, q);
             return;
         }
@@ -348,7 +393,7 @@ impl ShiftInvert {
     }
 
     /// `rhs ← (B − σM)⁻¹ rhs` for a block of a few columns, the way the Lanczos iteration
-    /// calls it: a supernodal LLᵀ goes through the row-major solve (gathered into `work` in
+    /// calls it: a supernodal factor (LLᵀ or LDLᵀ) goes through the row-major solve (gathered into `work` in
     /// elimination order), which at 80K vertices and 6 columns takes 22 ms against 38 ms for
     /// faer's column-major one; everything else through [`ShiftInvert::solve_in_place`]
     /// (faer's simplicial solve is the faster of the two on column-major blocks). `work` is
@@ -379,8 +424,8 @@ impl ShiftInvert {
     /// assert!((&back - &rhs).norm_max() < 1e-12);
     /// ```
     pub fn solve_block_in_place(&self, mut rhs: MatMut<'_, f64>, work: &mut Vec<f64>) {
-        let sn = match (self.kind, self.symbolic.inner.raw()) {
-            (Kind::Llt, SymbolicCholeskyRaw::Supernodal(sn)) => sn,
+        let sn = match self.symbolic.inner.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => sn,
             _ => return self.solve_in_place(rhs, Par::Seq),
         };
         let (n, q) = (rhs.nrows(), rhs.ncols());
@@ -405,7 +450,7 @@ impl ShiftInvert {
                 }
             }
         }
-        supernodal_row_solve(sn, &self.values, y, q);
+        supernodal_row_solve(sn, &self.values, self.kind == Kind::Ldlt, y, q);
         for c in 0..q {
             let col = rhs.as_mut().col_mut(c).try_as_col_major_mut();
             let Some(col) = col else { continue };
@@ -502,7 +547,8 @@ impl pulp::WithSimd for RowSolve<'_> {
     }
 }
 
-/// `L Lᵀ y = y` on row-major right-hand sides (q per row) for a supernodal L: each supernode
+/// `L Lᵀ y = y` (or `L D Lᵀ y = y`) on row-major right-hand sides (q per row) for a
+/// supernodal L: each supernode
 /// is a dense column-major block, its first `w` rows the diagonal block, the rest the rows of
 /// its pattern. Plain loops over the narrow supernodes and faer's dense kernels over those at
 /// least [`DENSE_SUPERNODE`] wide: faer's own solve calls a triangular solve and a GEMM per
@@ -511,13 +557,29 @@ impl pulp::WithSimd for RowSolve<'_> {
 fn supernodal_row_solve(
     sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
     values: &[f64],
+    ldlt: bool,
+    y: &mut [f64],
+    q: usize,
+) {
+    if ldlt {
+        supernodal_row_solve_kind::<true>(sn, values, y, q)
+    } else {
+        supernodal_row_solve_kind::<false>(sn, values, y, q)
+    }
+}
+
+/// [`supernodal_row_solve`] for an LLᵀ (`LDL = false`) or an LDLᵀ factor (`LDL = true`: L has
+/// a unit diagonal, and D sits where LLᵀ keeps L's diagonal, as faer stores it).
+fn supernodal_row_solve_kind<const LDL: bool>(
+    sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
+    values: &[f64],
     y: &mut [f64],
     q: usize,
 ) {
     macro_rules! fixed {
         ($($q:literal)*) => {
             match q {
-                $($q => return supernodal_row_solve_fixed::<$q>(sn, values, y, q, 0),)*
+                $($q => return supernodal_row_solve_fixed::<$q, LDL>(sn, values, y, q, 0),)*
                 _ => {}
             }
         };
@@ -526,17 +588,17 @@ fn supernodal_row_solve(
     // Wider: groups of 8 columns, then the rest one by one.
     let mut c0 = 0;
     while c0 + 8 <= q {
-        supernodal_row_solve_fixed::<8>(sn, values, y, q, c0);
+        supernodal_row_solve_fixed::<8, LDL>(sn, values, y, q, c0);
         c0 += 8;
     }
     while c0 < q {
-        supernodal_row_solve_fixed::<1>(sn, values, y, q, c0);
+        supernodal_row_solve_fixed::<1, LDL>(sn, values, y, q, c0);
         c0 += 1;
     }
 }
 
-/// [`supernodal_row_solve`] on the Q columns `c0..c0 + Q` of rows of stride `ld`.
-fn supernodal_row_solve_fixed<const Q: usize>(
+/// [`supernodal_row_solve_kind`] on the Q columns `c0..c0 + Q` of rows of stride `ld`.
+fn supernodal_row_solve_fixed<const Q: usize, const LDL: bool>(
     sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
     values: &[f64],
     y: &mut [f64],
@@ -564,7 +626,7 @@ fn supernodal_row_solve_fixed<const Q: usize>(
         let nr = w + pattern.len();
         let l = &values[val_ptr[s]..val_ptr[s + 1]];
         if w >= DENSE_SUPERNODE {
-            DenseSupernode::new(l, start, w, pattern).forward(y, ld, c0, Q, &mut tmp);
+            DenseSupernode::new(l, start, w, pattern).forward::<LDL>(y, ld, c0, Q, &mut tmp);
             continue;
         }
         let top = &mut top[..w];
@@ -573,8 +635,12 @@ fn supernodal_row_solve_fixed<const Q: usize>(
         }
         for j in 0..w {
             let col = &l[j * nr..(j + 1) * nr];
-            let inv = 1.0 / col[j];
-            let tj = top[j].map(|v| v * inv);
+            let tj = if LDL {
+                top[j]
+            } else {
+                let inv = 1.0 / col[j];
+                top[j].map(|v| v * inv)
+            };
             top[j] = tj;
             for i in j + 1..w {
                 let c = col[i];
@@ -605,8 +671,17 @@ fn supernodal_row_solve_fixed<const Q: usize>(
         let pattern = sn.supernode(s).pattern();
         let nr = w + pattern.len();
         let l = &values[val_ptr[s]..val_ptr[s + 1]];
+        if LDL {
+            // z ← D⁻¹ z on this supernode's rows before its backward step.
+            for j in 0..w {
+                let inv = 1.0 / l[j * nr + j];
+                for v in &mut y[(start + j) * ld + c0..(start + j) * ld + c0 + Q] {
+                    *v *= inv;
+                }
+            }
+        }
         if w >= DENSE_SUPERNODE {
-            DenseSupernode::new(l, start, w, pattern).backward(y, ld, c0, Q, &mut tmp);
+            DenseSupernode::new(l, start, w, pattern).backward::<LDL>(y, ld, c0, Q, &mut tmp);
             continue;
         }
         let top = &mut top[..w];
@@ -631,8 +706,12 @@ fn supernodal_row_solve_fixed<const Q: usize>(
                     *a -= c * v;
                 }
             }
-            let inv = 1.0 / col[j];
-            top[j] = tj.map(|v| v * inv);
+            top[j] = if LDL {
+                tj
+            } else {
+                let inv = 1.0 / col[j];
+                tj.map(|v| v * inv)
+            };
         }
         for (j, t) in top.iter().enumerate() {
             y[(start + j) * ld + c0..(start + j) * ld + c0 + Q].copy_from_slice(t);
@@ -683,14 +762,22 @@ impl<'a> DenseSupernode<'a> {
 
     /// Forward step: `y_top ← L_top⁻¹ y_top`, `y_P −= L_bot y_top` on the columns
     /// `c0..c0 + q` of row-major `y` (row stride `ld`).
-    fn forward(&self, y: &mut [f64], ld: usize, c0: usize, q: usize, tmp: &mut faer::Mat<f64>) {
+    fn forward<const UNIT: bool>(
+        &self,
+        y: &mut [f64],
+        ld: usize,
+        c0: usize,
+        q: usize,
+        tmp: &mut faer::Mat<f64>,
+    ) {
+        use faer::linalg::triangular_solve as trsm;
         let w = self.l_top.nrows();
         let mut top = rows_view(y, self.start, w, ld, c0, q);
-        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-            self.l_top,
-            top.as_mut(),
-            Par::Seq,
-        );
+        if UNIT {
+            trsm::solve_unit_lower_triangular_in_place(self.l_top, top.as_mut(), Par::Seq);
+        } else {
+            trsm::solve_lower_triangular_in_place(self.l_top, top.as_mut(), Par::Seq);
+        }
         if self.pattern.is_empty() {
             return;
         }
@@ -711,7 +798,15 @@ impl<'a> DenseSupernode<'a> {
     }
 
     /// Backward step: `y_top −= L_botᵀ y_P`, `y_top ← L_top⁻ᵀ y_top`.
-    fn backward(&self, y: &mut [f64], ld: usize, c0: usize, q: usize, tmp: &mut faer::Mat<f64>) {
+    fn backward<const UNIT: bool>(
+        &self,
+        y: &mut [f64],
+        ld: usize,
+        c0: usize,
+        q: usize,
+        tmp: &mut faer::Mat<f64>,
+    ) {
+        use faer::linalg::triangular_solve as trsm;
         let w = self.l_top.nrows();
         if !self.pattern.is_empty() {
             tmp.resize_with(self.pattern.len(), q, |_, _| 0.0);
@@ -732,10 +827,14 @@ impl<'a> DenseSupernode<'a> {
                 Par::Seq,
             );
         }
-        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
-            self.l_top.transpose(),
-            top.as_mut(),
-            Par::Seq,
-        );
+        if UNIT {
+            trsm::solve_unit_upper_triangular_in_place(
+                self.l_top.transpose(),
+                top.as_mut(),
+                Par::Seq,
+            );
+        } else {
+            trsm::solve_upper_triangular_in_place(self.l_top.transpose(), top.as_mut(), Par::Seq);
+        }
     }
 }

@@ -32,6 +32,35 @@ pub(crate) struct LanczosOptions {
     pub max_restarts: usize,
     pub seed: u64,
     pub par: Par,
+    pub order: RitzOrder,
+}
+
+/// Which Ritz values of `Op = (B − σM)⁻¹ M` are wanted first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum RitzOrder {
+    /// Largest |μ| first: the eigenvalues λ = σ + 1/μ nearest σ.
+    Magnitude,
+    /// Smallest λ = σ + 1/μ first, for a shift σ inside the spectrum: every λ < σ (μ < 0),
+    /// then the λ > σ nearest it. `floor` is `λ_lower − σ` for a known lower bound of the
+    /// spectrum: a Ritz value whose λ lies below it is spurious and ranks last.
+    Ascending { floor: f64 },
+}
+
+impl RitzOrder {
+    /// Sort key, smaller is wanted first.
+    fn key(self, mu: f64) -> f64 {
+        match self {
+            RitzOrder::Magnitude => -mu.abs(),
+            RitzOrder::Ascending { floor } => {
+                let inv = 1.0 / mu;
+                if mu == 0.0 || inv.is_nan() || inv < floor {
+                    f64::INFINITY
+                } else {
+                    inv
+                }
+            }
+        }
+    }
 }
 
 /// Ritz pairs of `Op`, largest |μ| first.
@@ -428,15 +457,15 @@ pub(crate) fn thick_restart_lanczos(
             .map(Candidate::Locked)
             .chain((0..a).map(Candidate::Active))
             .collect();
-        let magnitude = |c: &Candidate| match *c {
-            Candidate::Locked(i) => locked_mu[i].abs(),
-            Candidate::Active(i) => sv[i].abs(),
+        let rank_key = |c: &Candidate| match *c {
+            Candidate::Locked(i) => opts.order.key(locked_mu[i]),
+            Candidate::Active(i) => opts.order.key(sv[i]),
         };
         let is_converged = |c: &Candidate| match *c {
             Candidate::Locked(_) => true,
             Candidate::Active(i) => est[i] <= opts.tol,
         };
-        order.sort_by(|x, y| magnitude(y).total_cmp(&magnitude(x)));
+        order.sort_by(|x, y| rank_key(x).total_cmp(&rank_key(y)));
         let converged = order.iter().take(k).take_while(|c| is_converged(c)).count();
         let done = converged >= k || restarts >= opts.max_restarts;
         if done {

@@ -7,15 +7,18 @@ use faer::{Mat, MatMut, MatRef, Par};
 use crate::dense::dense_generalized;
 use crate::error::EigsError;
 use crate::factor::{shifted, ShiftInvert, SymbolicShiftInvert};
-use crate::lanczos::{thick_restart_lanczos, LanczosOptions};
+use crate::lanczos::{thick_restart_lanczos, LanczosOptions, RitzOrder};
 use crate::operator::{LinearOperator, Mass};
 
 /// Which eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Target {
-    /// The k smallest, for positive semi-definite `B` (Laplacians): shift-invert about a σ
-    /// below 0 scaled to the problem, `σ = −10⁻⁴ · tr B / tr M` (a far smaller |σ| makes
-    /// `B − σM` so nearly singular that rounding in the solves limits the residuals).
+    /// The k smallest, for positive semi-definite `B` (Laplacians). For k ≥ 24 (and
+    /// [`EigsConfig::interior_shift`]), shift-invert about an interior σ with about 0.55k
+    /// eigenvalues below it, an LDLᵀ whose inertia proves that none of those is missed; if no
+    /// such σ is found or a check fails, and for smaller k, about a σ below 0 scaled to the
+    /// problem, `σ = −10⁻⁴ · tr B / tr M` (a far smaller |σ| makes `B − σM` so nearly singular
+    /// that rounding in the solves limits the residuals).
     Smallest,
     /// The k nearest σ (shift-invert about σ; an LDLᵀ if σ may be inside the spectrum).
     Nearest(f64),
@@ -68,6 +71,10 @@ pub struct EigsConfig {
     /// and 20K vertices (interior slices need more solves per wanted pair than they save in
     /// reorthogonalisation), so slicing is opt-in.
     pub slices: Option<usize>,
+    /// For [`Target::Smallest`] with k ≥ 24: shift-invert about an interior σ near λ_{k/2},
+    /// found from the inertia of `B − σM` and checked against it (see
+    /// [`EigenSolver::solve`]); `false` keeps the shift below the spectrum.
+    pub interior_shift: bool,
 }
 
 impl Default for EigsConfig {
@@ -83,6 +90,7 @@ impl Default for EigsConfig {
             threads: Threads::Sequential,
             dense_below: 64,
             slices: None,
+            interior_shift: true,
         }
     }
 }
@@ -367,6 +375,24 @@ struct Partial {
     error: Option<EigsError>,
 }
 
+impl Partial {
+    /// A run that failed before it had any pairs.
+    fn failed(n: usize, sigma: f64, error: EigsError) -> Box<Partial> {
+        Box::new(Partial {
+            values: vec![],
+            vectors: Mat::zeros(n, 0),
+            restarts: 0,
+            applications: 0,
+            sigma,
+            error: Some(error),
+        })
+    }
+}
+
+/// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
+/// interior shift's inertia checks cost more factorisations than its fewer solves save.
+const INTERIOR_MIN_K: usize = 24;
+
 /// Index `c` in `from..=to` maximising `v[c + 1] − v[c]`.
 fn widest_gap(v: &[f64], from: usize, to: usize) -> usize {
     let to = to.min(v.len().saturating_sub(2));
@@ -448,6 +474,7 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
         max_restarts: cfg.max_restarts,
         seed: cfg.seed,
         par,
+        order: RitzOrder::Magnitude,
     };
     let mut apply = |x: MatRef<'_, f64>, y: MatMut<'_, f64>| op.apply(x, y, par);
     let ritz = thick_restart_lanczos(n, k, &mut apply, &Mass::Identity, &opts);
@@ -492,6 +519,9 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
 pub struct EigenSolver {
     cfg: EigsConfig,
     symbolic: Option<SymbolicShiftInvert>,
+    /// The last interior shift that passed its checks: the first guess for the next matrix
+    /// (the operators of one mesh have similar spectra).
+    sigma_hint: Option<f64>,
 }
 
 impl EigenSolver {
@@ -500,6 +530,7 @@ impl EigenSolver {
         EigenSolver {
             cfg,
             symbolic: None,
+            sigma_hint: None,
         }
     }
 
@@ -508,6 +539,7 @@ impl EigenSolver {
         EigenSolver {
             cfg,
             symbolic: Some(symbolic),
+            sigma_hint: None,
         }
     }
 
@@ -552,6 +584,12 @@ impl EigenSolver {
                     match self.sliced(b, &mass, sigma, slices, p, par) {
                         Ok(r) => Ok(r),
                         // Slicing failed (an interior factorisation was unusable): one slice.
+                        Err(_) => self.krylov(b, &mass, sigma, true, k, p, m, par),
+                    }
+                } else if cfg.interior_shift && k >= INTERIOR_MIN_K {
+                    match self.interior(b, &mass, sigma, k, p, m, par) {
+                        Ok(r) => Ok(r),
+                        // No usable interior shift, or its result failed a check.
                         Err(_) => self.krylov(b, &mass, sigma, true, k, p, m, par),
                     }
                 } else {
@@ -608,6 +646,36 @@ impl EigenSolver {
         })
     }
 
+    /// Factors `B − σM` on the cached symbolic analysis (made on first use): an LLᵀ when
+    /// `definite` (falling back to LDLᵀ if it fails), else an LDLᵀ.
+    fn factor_at(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        sigma: f64,
+        definite: bool,
+        par: Par,
+    ) -> Result<ShiftInvert, EigsError> {
+        let a = shifted(b, mass, sigma)?;
+        let reuse = self
+            .symbolic
+            .as_ref()
+            .is_some_and(|s| s.matches(a.symbolic()));
+        if !reuse {
+            self.symbolic = Some(SymbolicShiftInvert::for_eigensolver(a.symbolic())?);
+        }
+        let symbolic = match self.symbolic.as_ref() {
+            Some(s) => s,
+            None => return Err(EigsError::Dimension("no symbolic factor".into())),
+        };
+        match ShiftInvert::new(symbolic, a.as_ref(), sigma, definite, par) {
+            Ok(f) => Ok(f),
+            // Not definite after all (B indefinite): try LDLᵀ.
+            Err(_) if definite => ShiftInvert::new(symbolic, a.as_ref(), sigma, false, par),
+            Err(e) => Err(e),
+        }
+    }
+
     /// Factors `B − σM` (reusing the symbolic analysis) and runs the Lanczos iteration for the
     /// `q` eigenpairs nearest σ. Returns them ascending.
     #[allow(clippy::too_many_arguments)]
@@ -622,44 +690,137 @@ impl EigenSolver {
         m: usize,
         par: Par,
     ) -> Result<Run, Box<Partial>> {
+        let factor = self
+            .factor_at(b, mass, sigma, definite, par)
+            .map_err(|e| Partial::failed(b.nrows(), sigma, e))?;
+        self.lanczos(&factor, b, mass, q, p, m, par, RitzOrder::Magnitude)
+    }
+
+    /// The k smallest by shift-invert about an interior σ near λ_{k/2}: the wanted pairs then
+    /// sit at both ends of the spectrum of `(B − σM)⁻¹M`, where their relative gaps are about
+    /// twice those seen from a σ below the spectrum (measured at K = 200 on FAUST_r's 5K
+    /// vertices: 462 solves against 624). σ comes from a Weyl estimate (λ_j grows linearly
+    /// in j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
+    /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations). The result is checked: every one of
+    /// those eigenvalues must be among the k returned, and every residual within 10⁻⁹‖B‖;
+    /// otherwise the caller falls back to the shift below the spectrum.
+    #[allow(clippy::too_many_arguments)]
+    fn interior(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        sigma0: f64,
+        k: usize,
+        p: usize,
+        m: usize,
+        par: Par,
+    ) -> Result<Run, Box<Partial>> {
         let n = b.nrows();
-        let fail = |error: EigsError| {
-            Box::new(Partial {
-                values: vec![],
-                vectors: Mat::zeros(n, 0),
-                restarts: 0,
-                applications: 0,
-                sigma,
-                error: Some(error),
-            })
+        let kf = k as f64;
+        let (lo, hi) = ((0.45 * kf).ceil() as usize, (0.65 * kf).floor() as usize);
+        let aim = 0.55 * kf;
+        let weyl = aim * 2.0 / n as f64 * trace_ratio(b, mass);
+        // The last accepted shift, if it is of this problem's scale.
+        let mut sigma = match self.sigma_hint {
+            Some(h) if h > weyl / 16.0 && h < weyl * 16.0 => h,
+            _ => weyl,
         };
-        let a = shifted(b, mass, sigma).map_err(fail)?;
-        let reuse = self
-            .symbolic
-            .as_ref()
-            .is_some_and(|s| s.matches(a.symbolic()));
-        if !reuse {
-            self.symbolic = Some(SymbolicShiftInvert::for_eigensolver(a.symbolic()).map_err(fail)?);
-        }
-        let symbolic = match self.symbolic.as_ref() {
-            Some(s) => s,
-            None => return Err(fail(EigsError::Dimension("no symbolic factor".into()))),
-        };
-        let factor = match ShiftInvert::new(symbolic, a.as_ref(), sigma, definite, par) {
-            Ok(f) => f,
-            // Not definite after all (B indefinite): try LDLᵀ.
-            Err(_) if definite => {
-                ShiftInvert::new(symbolic, a.as_ref(), sigma, false, par).map_err(fail)?
+        let mut chosen = None;
+        // The nearest shifts tried with too few (lower) and too many (upper) below them.
+        let mut lower: Option<(f64, usize)> = None;
+        let mut upper: Option<(f64, usize)> = None;
+        for _ in 0..6 {
+            if !(sigma.is_finite() && sigma > sigma0) {
+                break;
             }
-            Err(e) => return Err(fail(e)),
+            let below = match self.factor_at(b, mass, sigma, false, par) {
+                Ok(f) => {
+                    let below = f.eigenvalues_below_sigma();
+                    if (lo..=hi).contains(&below) {
+                        chosen = Some((f, below));
+                        break;
+                    }
+                    below
+                }
+                // σ on an eigenvalue (a zero pivot): move it a little.
+                Err(_) => {
+                    sigma *= 1.0 + 1e-3;
+                    continue;
+                }
+            };
+            if below < lo {
+                lower = Some((sigma, below));
+            } else {
+                upper = Some((sigma, below));
+            }
+            sigma = match (lower, upper) {
+                // Bracketed: interpolate the count linearly, kept off the ends.
+                (Some((s0, c0)), Some((s1, c1))) => {
+                    let t = ((aim - c0 as f64) / (c1 - c0) as f64).clamp(0.1, 0.9);
+                    s0 + t * (s1 - s0)
+                }
+                // One side only: λ_j ∝ j (Weyl), at most fourfold per step.
+                _ => sigma * (aim / below.max(1) as f64).clamp(0.25, 4.0),
+            };
+        }
+        let Some((factor, below)) = chosen else {
+            return Err(Partial::failed(
+                n,
+                sigma,
+                EigsError::InvalidOption("no interior shift found".into()),
+            ));
         };
+        let order = RitzOrder::Ascending {
+            floor: sigma0 - sigma,
+        };
+        let run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
+        let found_below = run.values.iter().filter(|&&v| v < sigma).count();
+        let b_norm = one_norm(b);
+        let accurate = (0..run.values.len()).all(|j| {
+            let phi = run.vectors.col_as_slice(j);
+            let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
+            run.residuals[j] <= 1e-9 * b_norm * nrm
+        });
+        if found_below != below || !accurate {
+            return Err(Partial::failed(
+                n,
+                sigma,
+                EigsError::InvalidOption(format!(
+                    "interior shift {sigma}: {found_below} of the {below} eigenvalues below it \
+                     found (accurate: {accurate})"
+                )),
+            ));
+        }
+        self.sigma_hint = Some(sigma);
+        Ok(run)
+    }
+
+    /// The Lanczos iteration on an existing factor: the `q` wanted pairs in `order`, ascending.
+    #[allow(clippy::too_many_arguments)]
+    fn lanczos(
+        &self,
+        factor: &ShiftInvert,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        q: usize,
+        p: usize,
+        m: usize,
+        par: Par,
+        order: RitzOrder,
+    ) -> Result<Run, Box<Partial>> {
+        let n = b.nrows();
+        let sigma = factor.sigma();
         let p = p.min(q);
         let m = m.max(q + p);
         if m + 2 * p > n {
-            return Err(fail(EigsError::TooMany {
-                requested: q,
-                dim: n,
-            }));
+            return Err(Partial::failed(
+                n,
+                sigma,
+                EigsError::TooMany {
+                    requested: q,
+                    dim: n,
+                },
+            ));
         }
         let opts = LanczosOptions {
             block: p,
@@ -668,6 +829,7 @@ impl EigenSolver {
             max_restarts: self.cfg.max_restarts,
             seed: self.cfg.seed ^ sigma.to_bits(),
             par,
+            order,
         };
         let mut mx = Mat::<f64>::zeros(n, p);
         let mut work = Vec::new();
@@ -876,5 +1038,64 @@ impl EigenSolver {
             sigma,
             b_norm,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    /// The path graph's Laplacian: eigenvalues 2 − 2cos(πj/n), j = 0, …, n − 1.
+    fn path(n: usize) -> SparseColMat<usize, f64> {
+        let mut t = Vec::new();
+        for i in 0..n {
+            let deg = if i == 0 || i + 1 == n { 1.0 } else { 2.0 };
+            t.push(Triplet::new(i, i, deg));
+            if i + 1 < n {
+                t.push(Triplet::new(i, i + 1, -1.0));
+                t.push(Triplet::new(i + 1, i, -1.0));
+            }
+        }
+        SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+    }
+
+    fn good_below(run: &Run) -> usize {
+        run.values.iter().filter(|&&v| v < run.sigma).count()
+    }
+
+    /// The inertia check refuses a run that misses eigenvalues below σ: here a lower bound
+    /// placed above the three smallest makes the ranking drop them.
+    #[test]
+    fn interior_shift_rejects_a_run_that_misses_eigenvalues() {
+        let (n, k) = (400, 40);
+        let b = path(n);
+        let exact: Vec<f64> = (0..k)
+            .map(|j| 2.0 - 2.0 * (std::f64::consts::PI * j as f64 / n as f64).cos())
+            .collect();
+        let cfg = EigsConfig {
+            k,
+            ..Default::default()
+        };
+        let (p, m) = (cfg.block_size, (3 * k / 2).max(k + 4 * cfg.block_size));
+        let mut solver = EigenSolver::new(cfg);
+        let good = solver
+            .interior(b.as_ref(), &Mass::Identity, -1e-4, k, p, m, Par::Seq)
+            .unwrap_or_else(|e| panic!("{:?}", e.error));
+        assert!(good.sigma > exact[k / 4] && good.sigma < exact[3 * k / 4]);
+        for (got, want) in good.values.iter().zip(&exact) {
+            assert!((got - want).abs() <= 1e-10, "{got} vs {want}");
+        }
+        let floor = 0.5 * (exact[2] + exact[3]);
+        match solver.interior(b.as_ref(), &Mass::Identity, floor, k, p, m, Par::Seq) {
+            Ok(_) => panic!("a run missing three eigenvalues passed the check"),
+            Err(e) => match e.error {
+                Some(EigsError::InvalidOption(msg)) => {
+                    let want = format!("{} of the {}", good_below(&good) - 3, good_below(&good));
+                    assert!(msg.contains(&want), "{msg}");
+                }
+                other => panic!("failed otherwise: {other:?}"),
+            },
+        }
     }
 }

@@ -151,6 +151,39 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// k ≥ 24 takes the interior shift (σ with about k/2 eigenvalues below it): the same
+    /// values and vectors as the dense solver and as the shift below the spectrum.
+    #[test]
+    fn interior_shift_matches_the_dense_solver(seed in any::<u64>(), n in 300usize..600, k in 24usize..70) {
+        let b = random_spd(n, seed);
+        let mut r = Lcg(seed ^ 13);
+        let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
+        let mass = Mass::Diagonal(&m);
+        let pairs = solve(b.as_ref(), mass, &krylov(k, Target::Smallest)).unwrap();
+        let below = solve(b.as_ref(), mass, &EigsConfig { interior_shift: false, ..krylov(k, Target::Smallest) }).unwrap();
+        prop_assert!(pairs.sigma > pairs.values[k / 4] && pairs.sigma < pairs.values[3 * k / 4],
+            "σ {} is not interior: {} .. {}", pairs.sigma, pairs.values[0], pairs.values[k - 1]);
+        prop_assert!(below.sigma < pairs.values[0]);
+        let (all, phi) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
+        let mut mv = Mat::<f64>::zeros(n, k);
+        mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
+        for i in 0..k {
+            prop_assert!((pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs(), "{}: {} vs {}", i, pairs.values[i], all[i]);
+            prop_assert!((pairs.values[i] - below.values[i]).abs() <= 1e-9 * all[i].abs());
+            let cluster: Vec<usize> = (0..n).filter(|&j| (all[j] - all[i]).abs() <= 1e-6 * all[i].abs()).collect();
+            let proj2: f64 = cluster.iter().map(|&j| {
+                (0..n).map(|r| phi[(r, j)] * mv[(r, i)]).sum::<f64>().powi(2)
+            }).sum();
+            prop_assert!((proj2 - 1.0).abs() < 1e-8, "vector {} projects {}", i, proj2);
+        }
+        let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+        prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
+    }
+}
+
 /// Locking with multiple eigenvalues: a tight basis on the icosphere locks some vectors of a
 /// group while its other vectors are still active; every group must still be found whole.
 #[test]
@@ -222,14 +255,28 @@ fn supernodal_row_solves_match_faer() {
     let (torus_b, torus_m) = laplacian(&primitives::torus(2.0, 0.6, 40, 20).unwrap());
     let torus_mass = Mass::Diagonal(torus_m.diagonal());
     let (r400, r90) = (random_spd(400, 5), random_spd(90, 6));
+    // (B, M, σ, definite): LLᵀ below the spectrum, LDLᵀ inside it.
     let cases = [
-        (r400.as_ref(), Mass::Identity, -0.1),
-        (r90.as_ref(), Mass::Identity, -0.5),
-        (torus_b.as_faer(), torus_mass, -1.0),
+        (r400.as_ref(), Mass::Identity, -0.1, true),
+        (r90.as_ref(), Mass::Identity, -0.5, true),
+        (torus_b.as_faer(), torus_mass, -1.0, true),
+        (r400.as_ref(), Mass::Identity, 4.3, false),
+        (torus_b.as_faer(), torus_mass, 7.7, false),
     ];
-    for (b, mass, sigma) in &cases {
+    for (b, mass, sigma, definite) in &cases {
         let n = b.nrows();
         let a = shifted(*b, mass, *sigma).unwrap();
+        let below = if *definite {
+            0
+        } else {
+            let (all, _) = dense_generalized(*b, mass, Par::Seq).unwrap();
+            let below = all.iter().filter(|&&l| l < *sigma).count();
+            assert!(
+                below > 0 && below < n,
+                "σ {sigma} is not inside the spectrum"
+            );
+            below
+        };
         for layout in [
             FactorLayout::Auto,
             FactorLayout::Simplicial,
@@ -239,7 +286,12 @@ fn supernodal_row_solves_match_faer() {
             if layout != FactorLayout::Auto {
                 assert_eq!(sym.layout(), layout);
             }
-            let f = ShiftInvert::new(&sym, a.as_ref(), *sigma, true, Par::Seq).unwrap();
+            let f = ShiftInvert::new(&sym, a.as_ref(), *sigma, *definite, Par::Seq).unwrap();
+            assert_eq!(
+                f.eigenvalues_below_sigma(),
+                below,
+                "{layout:?} n {n} σ {sigma}"
+            );
             for q in [1usize, 2, 3, 4, 5, 6, 7, 8, 11, 17] {
                 let mut r = Lcg(q as u64 + n as u64);
                 let x = Mat::<f64>::from_fn(n, q, |_, _| r.next() - 0.5);
@@ -256,7 +308,7 @@ fn supernodal_row_solves_match_faer() {
                         assert!(
                             (rows[i * q + c] - w).abs() <= 1e-12 * scale
                                 && (block[(i, c)] - w).abs() <= 1e-12 * scale,
-                            "{layout:?} n {n} q {q} ({i}, {c}): rows {} block {} faer {w}",
+                            "{layout:?} n {n} σ {sigma} q {q} ({i}, {c}): rows {} block {} faer {w}",
                             rows[i * q + c],
                             block[(i, c)],
                         );
@@ -267,7 +319,7 @@ fn supernodal_row_solves_match_faer() {
                 let err = (&back - &x).norm_max();
                 assert!(
                     err <= 1e-9 * x.norm_max(),
-                    "{layout:?} n {n} q {q}: residual {err}"
+                    "{layout:?} n {n} σ {sigma} q {q}: residual {err}"
                 );
             }
         }
@@ -453,38 +505,49 @@ fn one_zero_eigenvalue_per_component() {
     assert!(pairs.values[2] > 0.1);
 }
 
+/// K = 200 at 5K vertices, every way of placing the shifts: the interior shift (the
+/// default), the shift below the spectrum and four spectrum slices agree on every value, and
+/// each keeps the contracts.
 #[test]
-fn sliced_solve_keeps_every_contract_at_k_200() {
-    // 5K vertices, k = 200: four spectrum slices.
+fn every_shift_strategy_agrees_at_k_200() {
     let mesh = primitives::torus(2.0, 0.7, 100, 50).unwrap();
     let (b, a) = laplacian(&mesh);
     let mass = Mass::Diagonal(a.diagonal());
-    let cfg = EigsConfig {
-        k: 200,
-        ..Default::default()
+    let run = |cfg: EigsConfig| {
+        let pairs = solve(b.as_faer(), mass, &EigsConfig { k: 200, ..cfg }).unwrap();
+        assert!(pairs.values.windows(2).all(|w| w[0] <= w[1]));
+        let (orth, rel) = contracts(b.as_faer(), &mass, &pairs);
+        assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+        pairs
     };
-    let pairs = solve(b.as_faer(), mass, &cfg).unwrap();
-    let one = solve(
-        b.as_faer(),
-        mass,
-        &EigsConfig {
-            k: 200,
-            slices: Some(1),
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    for i in 0..200 {
-        assert!(
-            (pairs.values[i] - one.values[i]).abs() <= 1e-9 * one.values[i].abs().max(1.0),
-            "{i}: {:?} vs {:?}",
-            &pairs.values[i.saturating_sub(4)..(i + 4).min(200)],
-            &one.values[i.saturating_sub(4)..(i + 4).min(200)]
-        );
+    let interior = run(EigsConfig::default());
+    assert!(interior.sigma > interior.values[60] && interior.sigma < interior.values[140]);
+    let below = run(EigsConfig {
+        interior_shift: false,
+        ..Default::default()
+    });
+    assert!(below.sigma < 0.0);
+    assert!(
+        interior.operator_applications < below.operator_applications,
+        "interior {} solves, below {}",
+        interior.operator_applications,
+        below.operator_applications
+    );
+    let sliced = run(EigsConfig {
+        slices: Some(4),
+        ..Default::default()
+    });
+    for other in [&below, &sliced] {
+        for i in 0..200 {
+            assert!(
+                (interior.values[i] - other.values[i]).abs()
+                    <= 1e-9 * other.values[i].abs().max(1.0),
+                "{i}: {:?} vs {:?}",
+                &interior.values[i.saturating_sub(4)..(i + 4).min(200)],
+                &other.values[i.saturating_sub(4)..(i + 4).min(200)]
+            );
+        }
     }
-    assert!(pairs.values.windows(2).all(|w| w[0] <= w[1]));
-    let (orth, rel) = contracts(b.as_faer(), &mass, &pairs);
-    assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
 }
 
 #[test]
