@@ -702,7 +702,8 @@ impl EigenSolver {
     /// vertices: 462 solves against 624). σ comes from a Weyl estimate (λ_j grows linearly
     /// in j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
     /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations). The result is checked: every one of
-    /// those eigenvalues must be among the k returned, and every residual within 10⁻⁹‖B‖;
+    /// those eigenvalues must be among the k returned, and every residual within
+    /// max(10·tol, 10⁻⁹)·‖B‖;
     /// otherwise the caller falls back to the shift below the spectrum.
     #[allow(clippy::too_many_arguments)]
     fn interior(
@@ -775,11 +776,12 @@ impl EigenSolver {
         };
         let run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
         let found_below = run.values.iter().filter(|&&v| v < sigma).count();
-        let b_norm = one_norm(b);
+        // An unstable LDLᵀ (no pivoting) shows as residuals beyond what the tolerance allows.
+        let allowed = (10.0 * self.cfg.tol).max(1e-9) * one_norm(b);
         let accurate = (0..run.values.len()).all(|j| {
             let phi = run.vectors.col_as_slice(j);
             let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
-            run.residuals[j] <= 1e-9 * b_norm * nrm
+            run.residuals[j] <= allowed * nrm
         });
         if found_below != below || !accurate {
             return Err(Partial::failed(
@@ -1085,6 +1087,17 @@ mod tests {
         assert!(good.sigma > exact[k / 4] && good.sigma < exact[3 * k / 4]);
         for (got, want) in good.values.iter().zip(&exact) {
             assert!((got - want).abs() <= 1e-10, "{got} vs {want}");
+        }
+        // A loose tolerance loosens the residual check with it (no fallback).
+        for tol in [1e-6, 1e-8, 1e-12] {
+            let pairs = EigenSolver::new(EigsConfig {
+                k,
+                tol,
+                ..Default::default()
+            })
+            .solve(b.as_ref(), Mass::Identity)
+            .unwrap();
+            assert!(pairs.sigma > exact[k / 4], "tol {tol}: σ {}", pairs.sigma);
         }
         let floor = 0.5 * (exact[2] + exact[3]);
         match solver.interior(b.as_ref(), &Mass::Identity, floor, k, p, m, Par::Seq) {
