@@ -343,6 +343,13 @@ fn mgs_qr(
     r
 }
 
+/// Applications of `Op` to the random start block. Measured for K = 200 on FAUST_r
+/// tr_reg_000 and its subdivisions (cotangent Laplacian, interior shift): 0 or 1 give 462–468
+/// solves and 3 restarts at 5K, 20K and 80K; 3 give 426 (18 of them on the start block) and 2
+/// restarts at all three (80K: 6.19 → 5.43 s), and the largest residual drops from 5e-13 to
+/// 1.5e-13 there.
+const START_POWER: usize = 3;
+
 /// Runs the iteration. `apply(x, y)` sets `y ← Op x` for an n×p block. Requires
 /// `basis + 2·block ≤ n`.
 pub(crate) fn thick_restart_lanczos(
@@ -364,15 +371,29 @@ pub(crate) fn thick_restart_lanczos(
     let mut v = vec![0.0; n * cap];
     let mut h = Mat::<f64>::zeros(cap, cap);
 
-    // Start block: random, M-orthonormal.
+    // Start block: random, mapped through Op START_POWER times (into Op's range, as ARPACK does
+    // once for shift-invert), M-orthonormal. A raw random block carries every high-frequency
+    // mode at full strength; the Ritz vectors inherit what the Krylov polynomials do not
+    // cancel, and convergence waits for it.
     {
         let mut w = Mat::<f64>::from_fn(n, p, |_, _| rng.sample());
         block_qr(view(&v, n, 0, 0), &mut w, mass, &mut rng, par);
+        let mut next = Mat::<f64>::zeros(n, p);
+        for _ in 0..START_POWER {
+            // Re-orthonormalised after every application (subspace iteration), so the block
+            // stays well conditioned when one eigenvalue lies very near σ.
+            apply(w.as_ref(), next.as_mut());
+            if !(0..p).all(|j| next.col_as_slice(j).iter().all(|x| x.is_finite())) {
+                break;
+            }
+            std::mem::swap(&mut w, &mut next);
+            block_qr(view(&v, n, 0, 0), &mut w, mass, &mut rng, par);
+        }
         view_mut(&mut v, n, 0, p).copy_from(w.as_ref());
     }
     let mut e = 0usize; // expanded columns; the block [e, e + p) is the next to expand
     let mut restarts = 0usize;
-    let mut applications = 0usize;
+    let mut applications = START_POWER * p;
     let mut w = Mat::<f64>::zeros(n, p);
     // Leading columns of V that hold converged Ritz vectors, frozen, with their values.
     let mut locked = 0usize;
