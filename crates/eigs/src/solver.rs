@@ -699,12 +699,12 @@ impl EigenSolver {
     /// The k smallest by shift-invert about an interior σ near λ_{k/2}: the wanted pairs then
     /// sit at both ends of the spectrum of `(B − σM)⁻¹M`, where their relative gaps are about
     /// twice those seen from a σ below the spectrum (measured at K = 200 on FAUST_r's 5K
-    /// vertices: 462 solves against 624). σ comes from a Weyl estimate (λ_j grows linearly
-    /// in j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
-    /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations). The result is checked: every one of
-    /// those eigenvalues must be among the k returned, and every residual within
-    /// max(10·tol, 10⁻⁹)·‖B‖;
-    /// otherwise the caller falls back to the shift below the spectrum.
+    /// vertices: 462 solves against 624). σ comes from a Weyl estimate (λ_j grows linearly in
+    /// j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
+    /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations).
+    /// The result is checked: every one of those eigenvalues must be among the k returned, and
+    /// every residual within max(10·tol, 10⁻⁹)·‖B‖; otherwise the caller falls back to the
+    /// shift below the spectrum.
     #[allow(clippy::too_many_arguments)]
     fn interior(
         &mut self,

@@ -99,6 +99,38 @@ fn contracts(
     (orth, worst)
 }
 
+/// The pairs against the dense solver: values to 1e-9 relative, vectors up to sign or, in a
+/// cluster, up to its span (the projection onto the dense cluster space has norm 1). Returns
+/// the dense eigenvalues, or what differs.
+fn matches_dense(
+    b: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    pairs: &EigenPairs,
+) -> Result<Vec<f64>, String> {
+    let (n, k) = (b.nrows(), pairs.len());
+    let (all, phi) = dense_generalized(b, mass, Par::Seq).unwrap();
+    let mut mv = Mat::<f64>::zeros(n, k);
+    mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
+    for i in 0..k {
+        if (pairs.values[i] - all[i]).abs() > 1e-9 * all[i].abs() {
+            return Err(format!("value {i}: {} vs {}", pairs.values[i], all[i]));
+        }
+        let cluster = (0..n).filter(|&j| (all[j] - all[i]).abs() <= 1e-6 * all[i].abs());
+        let proj2: f64 = cluster
+            .map(|j| {
+                (0..n)
+                    .map(|r| phi[(r, j)] * mv[(r, i)])
+                    .sum::<f64>()
+                    .powi(2)
+            })
+            .sum();
+        if (proj2 - 1.0).abs() >= 1e-8 {
+            return Err(format!("vector {i} projects {proj2}"));
+        }
+    }
+    Ok(all)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(8))]
 
@@ -109,20 +141,8 @@ proptest! {
         let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
         let mass = if diag_mass { Mass::Diagonal(&m) } else { Mass::Identity };
         let pairs = solve(b.as_ref(), mass, &krylov(k, Target::Smallest)).unwrap();
-        let (all, phi) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
-        for i in 0..k {
-            prop_assert!((pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs(), "{}: {} vs {}", i, pairs.values[i], all[i]);
-        }
-        // Vectors up to sign, or up to the span of a cluster: ‖proj onto dense cluster space‖ = 1.
-        let mut mv = Mat::<f64>::zeros(n, k);
-        mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
-        for i in 0..k {
-            let cluster: Vec<usize> = (0..n).filter(|&j| (all[j] - all[i]).abs() <= 1e-6 * all[i].abs()).collect();
-            let proj2: f64 = cluster.iter().map(|&j| {
-                (0..n).map(|r| phi[(r, j)] * mv[(r, i)]).sum::<f64>().powi(2)
-            }).sum();
-            prop_assert!((proj2 - 1.0).abs() < 1e-8, "vector {} projects {}", i, proj2);
-        }
+        let all = matches_dense(b.as_ref(), &mass, &pairs);
+        prop_assert!(all.is_ok(), "{}", all.unwrap_err());
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
     }
@@ -167,17 +187,11 @@ proptest! {
         prop_assert!(pairs.sigma > pairs.values[k / 4] && pairs.sigma < pairs.values[3 * k / 4],
             "σ {} is not interior: {} .. {}", pairs.sigma, pairs.values[0], pairs.values[k - 1]);
         prop_assert!(below.sigma < pairs.values[0]);
-        let (all, phi) = dense_generalized(b.as_ref(), &mass, Par::Seq).unwrap();
-        let mut mv = Mat::<f64>::zeros(n, k);
-        mass.apply(pairs.vectors.as_ref(), mv.as_mut(), Par::Seq);
+        let all = matches_dense(b.as_ref(), &mass, &pairs);
+        prop_assert!(all.is_ok(), "{}", all.clone().unwrap_err());
+        let all = all.unwrap();
         for i in 0..k {
-            prop_assert!((pairs.values[i] - all[i]).abs() <= 1e-9 * all[i].abs(), "{}: {} vs {}", i, pairs.values[i], all[i]);
             prop_assert!((pairs.values[i] - below.values[i]).abs() <= 1e-9 * all[i].abs());
-            let cluster: Vec<usize> = (0..n).filter(|&j| (all[j] - all[i]).abs() <= 1e-6 * all[i].abs()).collect();
-            let proj2: f64 = cluster.iter().map(|&j| {
-                (0..n).map(|r| phi[(r, j)] * mv[(r, i)]).sum::<f64>().powi(2)
-            }).sum();
-            prop_assert!((proj2 - 1.0).abs() < 1e-8, "vector {} projects {}", i, proj2);
         }
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
