@@ -205,7 +205,8 @@ fn status_bytes(key: &str) -> Option<u64> {
 }
 
 /// The child: loads the exported matrices and solves (for the memory measurement).
-/// The solver options as the child's arguments: K TOL BLOCK BASIS SLICES (0: default).
+/// The solver options as the child's arguments: K TOL BLOCK BASIS SLICES (0: default)
+/// INTERIOR (1 or 0).
 fn tuning_args(t: &EigsConfig) -> Vec<String> {
     vec![
         t.k.to_string(),
@@ -213,6 +214,7 @@ fn tuning_args(t: &EigsConfig) -> Vec<String> {
         t.block_size.to_string(),
         t.basis_size.unwrap_or(0).to_string(),
         t.slices.unwrap_or(0).to_string(),
+        usize::from(t.interior_shift).to_string(),
     ]
 }
 
@@ -225,6 +227,7 @@ fn parse_tuning(args: &[String]) -> Option<EigsConfig> {
         block_size: num(2)?,
         basis_size: some(num(3)?),
         slices: some(num(4)?),
+        interior_shift: num(5)? == 1,
         ..Default::default()
     })
 }
@@ -324,6 +327,7 @@ pub fn run(args: &[String]) -> ExitCode {
                     .unwrap_or(sizes)
             }
             "--no-peer" => peer = false,
+            "--below-spectrum" => tuning.interior_shift = false,
             other => {
                 eprintln!("bench-eigs: unknown argument {other}");
                 return ExitCode::from(2);
