@@ -72,8 +72,9 @@ pub struct EigsConfig {
     /// reorthogonalisation), so slicing is opt-in.
     pub slices: Option<usize>,
     /// For [`Target::Smallest`] with k ≥ 24: shift-invert about an interior σ near λ_{k/2},
-    /// found from the inertia of `B − σM` and checked against it (see
-    /// [`EigenSolver::solve`]); `false` keeps the shift below the spectrum.
+    /// found from the inertia of `B − σM` and checked against it (see [`Target::Smallest`];
+    /// measured at K = 200: 426 solves against 642); `false` keeps the shift below the
+    /// spectrum.
     pub interior_shift: bool,
 }
 
