@@ -119,13 +119,15 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         albo.theta()
     );
     eprintln!(
-        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves, {} restarts), write {:.1} ms, total {:.1} ms",
+        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves, {} restarts, shift {:.6e} with {} of the values below it), write {:.1} ms, total {:.1} ms",
         ms(t_load),
         ms(t_frames),
         ms(t_operator),
         ms(t_eigs),
         pairs.operator_applications,
         pairs.restarts,
+        pairs.sigma,
+        pairs.values.iter().filter(|&&v| v < pairs.sigma).count(),
         ms(t_write),
         ms(t0.elapsed())
     );
