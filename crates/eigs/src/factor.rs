@@ -393,11 +393,11 @@ impl ShiftInvert {
     }
 
     /// `rhs ← (B − σM)⁻¹ rhs` for a block of a few columns, the way the Lanczos iteration
-    /// calls it: a supernodal factor (LLᵀ or LDLᵀ) goes through the row-major solve (gathered into `work` in
-    /// elimination order), which at 80K vertices and 6 columns takes 22 ms against 38 ms for
-    /// faer's column-major one; everything else through [`ShiftInvert::solve_in_place`]
-    /// (faer's simplicial solve is the faster of the two on column-major blocks). `work` is
-    /// scratch, reused across calls.
+    /// calls it: a supernodal factor (LLᵀ or LDLᵀ) goes through the row-major solve (gathered
+    /// into `work` in elimination order), which at 80K vertices and 6 columns takes 22 ms
+    /// against 38 ms for faer's column-major one; everything else through
+    /// [`ShiftInvert::solve_in_place`] (faer's simplicial solve is the faster of the two on
+    /// column-major blocks). `work` is scratch, reused across calls.
     ///
     /// ```
     /// use asmw_eigs::{shifted, Mass, ShiftInvert, SymbolicShiftInvert};

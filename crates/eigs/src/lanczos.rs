@@ -1,7 +1,9 @@
-//! Block thick-restart Lanczos in the M-inner product, for the eigenvalues of largest magnitude
-//! of an M-self-adjoint operator `Op` (in shift-invert, `Op = (B − σM)⁻¹ M`).
+//! Block thick-restart Lanczos in the M-inner product, for the wanted eigenvalues of an
+//! M-self-adjoint operator `Op` (in shift-invert, `Op = (B − σM)⁻¹ M`): those of largest
+//! magnitude, or those whose λ = σ + 1/μ is smallest ([`RitzOrder`]).
 //!
-//! The basis `V` (n × m, M-orthonormal) grows by blocks of p vectors: `W = Op V_last`, then
+//! The start block is a random block after a few steps of subspace iteration through `Op`. The
+//! basis `V` (n × m, M-orthonormal) grows by blocks of p vectors: `W = Op V_last`, then
 //! block classical Gram–Schmidt against the last two blocks and one sweep against all of `V`
 //! (repeated when it removed a large part: DGKS), with the skinny kernels of
 //! [`crate::gram_schmidt`], then an M-orthonormal QR of `W` (with random replacement of
@@ -63,7 +65,7 @@ impl RitzOrder {
     }
 }
 
-/// Ritz pairs of `Op`, largest |μ| first.
+/// Ritz pairs of `Op`, in the wanted order.
 pub(crate) struct Ritz {
     pub mu: Vec<f64>,
     /// The Ritz vectors, n × `mu.len()`, column-major (the basis storage, reused).
@@ -346,8 +348,8 @@ fn mgs_qr(
 /// Applications of `Op` to the random start block. Measured for K = 200 on FAUST_r
 /// tr_reg_000 and its subdivisions (cotangent Laplacian, interior shift): 0 or 1 give 462–468
 /// solves and 3 restarts at 5K, 20K and 80K; 3 give 426 (18 of them on the start block) and 2
-/// restarts at all three (80K: 6.19 → 5.43 s), and the largest residual drops from 5e-13 to
-/// 1.5e-13 there.
+/// restarts at all three (80K: 6.19 → 5.5 s), and the largest residual drops from 5e-13 to
+/// 1.3e-13 there.
 const START_POWER: usize = 3;
 
 /// Runs the iteration. `apply(x, y)` sets `y ← Op x` for an n×p block. Requires
