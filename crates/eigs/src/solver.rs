@@ -234,21 +234,27 @@ fn one_norm(b: SparseColMatRef<'_, usize, f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn trace_ratio(b: SparseColMatRef<'_, usize, f64>, mass: &Mass<'_>) -> f64 {
-    let n = b.nrows();
-    let s = b.symbolic();
-    let tb: f64 = (0..n)
-        .map(
-            |j| match s.row_idx()[s.col_ptr()[j]..s.col_ptr()[j + 1]].binary_search(&j) {
-                Ok(p) => b.val()[s.col_ptr()[j] + p].abs(),
+/// `Σ |a_jj|` of a sparse matrix, read from its stored entries (rows sorted per column).
+fn diagonal_abs_sum(a: SparseColMatRef<'_, usize, f64>) -> f64 {
+    let s = a.symbolic();
+    (0..a.ncols().min(a.nrows()))
+        .map(|j| {
+            let (start, end) = (s.col_ptr()[j], s.col_ptr()[j + 1]);
+            match s.row_idx()[start..end].binary_search(&j) {
+                Ok(p) => a.val()[start + p].abs(),
                 Err(_) => 0.0,
-            },
-        )
-        .sum();
+            }
+        })
+        .sum()
+}
+
+/// `tr B / tr M`, the scale of the spectrum (1 when either trace vanishes).
+fn trace_ratio(b: SparseColMatRef<'_, usize, f64>, mass: &Mass<'_>) -> f64 {
+    let tb = diagonal_abs_sum(b);
     let tm: f64 = match mass {
-        Mass::Identity => n as f64,
+        Mass::Identity => b.nrows() as f64,
         Mass::Diagonal(d) => d.iter().sum(),
-        Mass::Sparse(m) => m.to_dense().diagonal().column_vector().iter().sum(),
+        Mass::Sparse(m) => diagonal_abs_sum(*m),
     };
     if tb > 0.0 && tm > 0.0 {
         tb / tm
@@ -388,6 +394,15 @@ impl Partial {
             error: Some(error),
         })
     }
+}
+
+/// The scales of a problem, computed once per solve.
+#[derive(Debug, Clone, Copy)]
+struct Scale {
+    /// `tr B / tr M`.
+    ratio: f64,
+    /// `‖B‖₁`.
+    b_norm: f64,
 }
 
 /// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
@@ -579,7 +594,8 @@ impl EigenSolver {
         }
         let result = match cfg.target {
             Target::Smallest => {
-                let sigma = -1e-4 * trace_ratio(b, &mass);
+                let ratio = trace_ratio(b, &mass);
+                let sigma = -1e-4 * ratio;
                 let slices = cfg.slices.unwrap_or(1).clamp(1, 16);
                 if slices > 1 {
                     match self.sliced(b, &mass, sigma, slices, p, par) {
@@ -588,7 +604,8 @@ impl EigenSolver {
                         Err(_) => self.krylov(b, &mass, sigma, true, k, p, m, par),
                     }
                 } else if cfg.interior_shift && k >= INTERIOR_MIN_K {
-                    match self.interior(b, &mass, sigma, k, p, m, par) {
+                    let scale = Scale { ratio, b_norm };
+                    match self.interior(b, &mass, scale, sigma, k, p, m, par) {
                         Ok(r) => Ok(r),
                         // No usable interior shift, or its result failed a check.
                         Err(_) => self.krylov(b, &mass, sigma, true, k, p, m, par),
@@ -711,6 +728,7 @@ impl EigenSolver {
         &mut self,
         b: SparseColMatRef<'_, usize, f64>,
         mass: &Mass<'_>,
+        scale: Scale,
         sigma0: f64,
         k: usize,
         p: usize,
@@ -721,7 +739,7 @@ impl EigenSolver {
         let kf = k as f64;
         let (lo, hi) = ((0.45 * kf).ceil() as usize, (0.65 * kf).floor() as usize);
         let aim = 0.55 * kf;
-        let weyl = aim * 2.0 / n as f64 * trace_ratio(b, mass);
+        let weyl = aim * 2.0 / n as f64 * scale.ratio;
         // The last accepted shift, if it is of this problem's scale.
         let mut sigma = match self.sigma_hint {
             Some(h) if h > weyl / 16.0 && h < weyl * 16.0 => h,
@@ -778,7 +796,7 @@ impl EigenSolver {
         let run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
         let found_below = run.values.iter().filter(|&&v| v < sigma).count();
         // An unstable LDLᵀ (no pivoting) shows as residuals beyond what the tolerance allows.
-        let allowed = (10.0 * self.cfg.tol).max(1e-9) * one_norm(b);
+        let allowed = (10.0 * self.cfg.tol).max(1e-9) * scale.b_norm;
         let accurate = (0..run.values.len()).all(|j| {
             let phi = run.vectors.col_as_slice(j);
             let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -1063,6 +1081,21 @@ mod tests {
         SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
     }
 
+    /// The trace ratio reads a sparse M's diagonal from its entries (no dense copy): it equals
+    /// the diagonal mass's.
+    #[test]
+    fn trace_ratio_of_a_sparse_mass_matches_the_diagonal_one() {
+        let n = 50;
+        let b = path(n);
+        let d: Vec<f64> = (0..n).map(|i| 0.5 + i as f64 / n as f64).collect();
+        let t: Vec<_> = (0..n).map(|i| Triplet::new(i, i, d[i])).collect();
+        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+        let sparse = trace_ratio(b.as_ref(), &Mass::Sparse(m.as_ref()));
+        let diagonal = trace_ratio(b.as_ref(), &Mass::Diagonal(&d));
+        let want = (2.0 * n as f64 - 2.0) / d.iter().sum::<f64>();
+        assert!((sparse - want).abs() < 1e-14 && (diagonal - want).abs() < 1e-14);
+    }
+
     fn good_below(run: &Run) -> usize {
         run.values.iter().filter(|&&v| v < run.sigma).count()
     }
@@ -1082,8 +1115,12 @@ mod tests {
         };
         let (p, m) = (cfg.block_size, (3 * k / 2).max(k + 4 * cfg.block_size));
         let mut solver = EigenSolver::new(cfg);
+        let scale = Scale {
+            ratio: trace_ratio(b.as_ref(), &Mass::Identity),
+            b_norm: one_norm(b.as_ref()),
+        };
         let good = solver
-            .interior(b.as_ref(), &Mass::Identity, -1e-4, k, p, m, Par::Seq)
+            .interior(b.as_ref(), &Mass::Identity, scale, -1e-4, k, p, m, Par::Seq)
             .unwrap_or_else(|e| panic!("{:?}", e.error));
         assert!(good.sigma > exact[k / 4] && good.sigma < exact[3 * k / 4]);
         for (got, want) in good.values.iter().zip(&exact) {
@@ -1101,7 +1138,7 @@ mod tests {
             assert!(pairs.sigma > exact[k / 4], "tol {tol}: σ {}", pairs.sigma);
         }
         let floor = 0.5 * (exact[2] + exact[3]);
-        match solver.interior(b.as_ref(), &Mass::Identity, floor, k, p, m, Par::Seq) {
+        match solver.interior(b.as_ref(), &Mass::Identity, scale, floor, k, p, m, Par::Seq) {
             Ok(_) => panic!("a run missing three eigenvalues passed the check"),
             Err(e) => match e.error {
                 Some(EigsError::InvalidOption(msg)) => {
