@@ -128,14 +128,20 @@ impl EigenPairs {
 
     /// Largest `‖B φ − λ M φ‖ / (‖B‖₁ ‖φ‖)`.
     pub fn max_relative_residual(&self) -> f64 {
-        (0..self.len())
-            .map(|i| {
-                let phi = self.vectors.col_as_slice(i);
-                let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
-                self.residuals[i] / (self.b_norm * nrm).max(f64::MIN_POSITIVE)
-            })
-            .fold(0.0, f64::max)
+        max_relative_residual(&self.residuals, self.vectors.as_ref(), self.b_norm)
     }
+}
+
+/// Largest `residuals[i] / (b_norm ‖vectors[:, i]‖₂)`.
+fn max_relative_residual(residuals: &[f64], vectors: MatRef<'_, f64>, b_norm: f64) -> f64 {
+    residuals
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| {
+            let nrm = vectors.col(i).iter().map(|x| x * x).sum::<f64>().sqrt();
+            r / (b_norm * nrm).max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max)
 }
 
 fn check_inputs(
@@ -717,7 +723,7 @@ impl EigenSolver {
     /// The k smallest by shift-invert about an interior σ near λ_{k/2}: the wanted pairs then
     /// sit at both ends of the spectrum of `(B − σM)⁻¹M`, where their relative gaps are about
     /// twice those seen from a σ below the spectrum (measured at K = 200 on FAUST_r's 5K
-    /// vertices: 462 solves against 624). σ comes from a Weyl estimate (λ_j grows linearly in
+    /// vertices, with the start block of `lanczos`: 426 solves against 642). σ comes from a Weyl estimate (λ_j grows linearly in
     /// j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
     /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations).
     /// The result is checked: every one of those eigenvalues must be among the k returned, and
@@ -796,12 +802,8 @@ impl EigenSolver {
         let run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
         let found_below = run.values.iter().filter(|&&v| v < sigma).count();
         // An unstable LDLᵀ (no pivoting) shows as residuals beyond what the tolerance allows.
-        let allowed = (10.0 * self.cfg.tol).max(1e-9) * scale.b_norm;
-        let accurate = (0..run.values.len()).all(|j| {
-            let phi = run.vectors.col_as_slice(j);
-            let nrm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
-            run.residuals[j] <= allowed * nrm
-        });
+        let accurate = max_relative_residual(&run.residuals, run.vectors.as_ref(), scale.b_norm)
+            <= (10.0 * self.cfg.tol).max(1e-9);
         if found_below != below || !accurate {
             return Err(Partial::failed(
                 n,
