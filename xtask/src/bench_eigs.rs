@@ -206,7 +206,7 @@ fn status_bytes(key: &str) -> Option<u64> {
 
 /// The child: loads the exported matrices and solves (for the memory measurement).
 /// The solver options as the child's arguments: K TOL BLOCK BASIS SLICES (0: default)
-/// INTERIOR (1 or 0).
+/// INTERIOR POLISH (1 or 0).
 fn tuning_args(t: &EigsConfig) -> Vec<String> {
     vec![
         t.k.to_string(),
@@ -215,6 +215,7 @@ fn tuning_args(t: &EigsConfig) -> Vec<String> {
         t.basis_size.unwrap_or(0).to_string(),
         t.slices.unwrap_or(0).to_string(),
         usize::from(t.interior_shift).to_string(),
+        usize::from(t.polish).to_string(),
     ]
 }
 
@@ -228,6 +229,7 @@ fn parse_tuning(args: &[String]) -> Option<EigsConfig> {
         basis_size: some(num(3)?),
         slices: some(num(4)?),
         interior_shift: num(5)? == 1,
+        polish: num(6)? == 1,
         ..Default::default()
     })
 }
@@ -328,6 +330,7 @@ pub fn run(args: &[String]) -> ExitCode {
             }
             "--no-peer" => peer = false,
             "--below-spectrum" => tuning.interior_shift = false,
+            "--polish" => tuning.polish = true,
             other => {
                 eprintln!("bench-eigs: unknown argument {other}");
                 return ExitCode::from(2);

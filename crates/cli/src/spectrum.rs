@@ -34,6 +34,10 @@ pub struct SpectrumArgs {
     /// Convergence tolerance of the eigensolver.
     #[arg(long, default_value_t = 1e-10)]
     tol: f64,
+    /// Finish with one Rayleigh–Ritz step of (B, A) on (B − σ₀A)⁻¹AΦ (a Cholesky below the
+    /// spectrum): residuals near machine precision with a tight --tol (1e-14), ~30 % more time.
+    #[arg(long)]
+    polish: bool,
     /// Threads (1: sequential).
     #[arg(long, default_value_t = 1)]
     threads: usize,
@@ -75,6 +79,7 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         k: args.k,
         target: Target::Smallest,
         tol: args.tol,
+        polish: args.polish,
         threads: if args.threads <= 1 {
             Threads::Sequential
         } else {

@@ -85,7 +85,7 @@ fn view_mut(v: &mut [f64], n: usize, c0: usize, c1: usize) -> MatMut<'_, f64> {
 
 /// `V[:, ..c] ← V[:, ..e] · Y` (Y: e × c, c ≤ e) in place, a block of rows at a time, so that
 /// no second n × c matrix is needed.
-fn rotate_in_place(v: &mut [f64], n: usize, e: usize, y: MatRef<'_, f64>, par: Par) {
+pub(crate) fn rotate_in_place(v: &mut [f64], n: usize, e: usize, y: MatRef<'_, f64>, par: Par) {
     let c = y.ncols();
     let chunk = 256;
     let mut tmp = Mat::<f64>::zeros(chunk.min(n), c);

@@ -17,7 +17,9 @@ pub mod error;
 pub mod factor;
 mod gram_schmidt;
 mod lanczos;
+mod nearest;
 pub mod operator;
+mod polish;
 mod random;
 mod solver;
 

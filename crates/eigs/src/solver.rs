@@ -8,7 +8,9 @@ use crate::dense::dense_generalized;
 use crate::error::EigsError;
 use crate::factor::{shifted, ShiftInvert, SymbolicShiftInvert};
 use crate::lanczos::{thick_restart_lanczos, LanczosOptions, RitzOrder};
+use crate::nearest;
 use crate::operator::{LinearOperator, Mass};
+use crate::polish::polish;
 
 /// Which eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,6 +78,16 @@ pub struct EigsConfig {
     /// measured at K = 200: 426 solves against 642); `false` keeps the shift below the
     /// spectrum.
     pub interior_shift: bool,
+    /// For [`Target::Smallest`]: after convergence, one Rayleigh–Ritz step of the pencil
+    /// (B, M) itself on `(B − σ₀M)⁻¹ M Φ`, with a Cholesky below the spectrum (k more solves,
+    /// one more factorisation and three n × k × k products; kept only when it lowers the
+    /// largest residual). It damps what the shift-inverted convergence test leaves in
+    /// `‖Bφ − λMφ‖` (mostly modes far above the wanted range). Measured at K = 200 on FAUST_r
+    /// (cotangent Laplacian, largest relative residual, scipy's eigsh alongside): tol 1e-12
+    /// 2.9e-13 → 2.4–3.4e-14 for +30 % time at 5K; tol 1e-14 7e-15 → 2.0e-15 at 5K (scipy
+    /// 1.5e-15), 3.2e-15 at 20K (2.0e-15), 9.8e-15 at 80K (1.7e-15), the median half of
+    /// scipy's, for 4.7–5.1× scipy's speed instead of 6.5–7.5×. Off by default.
+    pub polish: bool,
 }
 
 impl Default for EigsConfig {
@@ -92,6 +104,7 @@ impl Default for EigsConfig {
             dense_below: 64,
             slices: None,
             interior_shift: true,
+            polish: false,
         }
     }
 }
@@ -411,6 +424,13 @@ struct Scale {
     b_norm: f64,
 }
 
+/// An interior shift nearer an eigenvalue than this many mean eigenvalue spacings is moved
+/// (see `EigenSolver::off_eigenvalues`).
+const MIN_GAP: f64 = 0.25;
+
+/// At most this many moves of an interior shift (each one probe and one factorisation).
+const MAX_MOVES: usize = 3;
+
 /// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
 /// interior shift's inertia checks cost more factorisations than its fewer solves save.
 const INTERIOR_MIN_K: usize = 24;
@@ -659,6 +679,12 @@ impl EigenSolver {
                 });
             }
         };
+        let run = if cfg.polish && cfg.target == Target::Smallest {
+            let sigma0 = -1e-4 * trace_ratio(b, &mass);
+            self.polished(b, &mass, run, sigma0, par)
+        } else {
+            run
+        };
         Ok(EigenPairs {
             values: run.values,
             vectors: run.vectors,
@@ -668,6 +694,42 @@ impl EigenSolver {
             sigma: run.sigma,
             b_norm,
         })
+    }
+
+    /// [`EigsConfig::polish`] of a finished run, with an LLᵀ at `sigma` (below the spectrum:
+    /// the Cholesky solves are backward stable to ~ε, the interior LDLᵀ's measured ~30ε, and
+    /// the polish cannot remove more than its solves leave). The run comes back unchanged when
+    /// the factorisation or the polish fails, or when it would not lower the largest residual.
+    fn polished(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        mut run: Run,
+        sigma: f64,
+        par: Par,
+    ) -> Run {
+        let Ok(factor) = self.factor_at(b, mass, sigma, true, par) else {
+            return run;
+        };
+        let (n, k) = (b.nrows(), run.values.len());
+        let Some(better) = polish(&factor, b, mass, run.vectors.as_ref(), par) else {
+            return run;
+        };
+        drop(factor);
+        run.applications += k;
+        let view = MatRef::from_column_major_slice(&better, n, k);
+        let (values, res) = rayleigh_pairs(b, mass, view, par);
+        let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
+        if max_relative_residual(&res, view, 1.0) >= before {
+            return run;
+        }
+        run.vectors = Mat::zeros(0, 0);
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+        run.vectors = Mat::from_fn(n, k, |i, j| better[order[j] * n + i]);
+        run.values = order.iter().map(|&i| values[i]).collect();
+        run.residuals = order.iter().map(|&i| res[i]).collect();
+        run
     }
 
     /// Factors `B − σM` on the cached symbolic analysis (made on first use): an LLᵀ when
@@ -796,10 +858,17 @@ impl EigenSolver {
                 EigsError::InvalidOption("no interior shift found".into()),
             ));
         };
+        let (factor, below, probes) =
+            match self.off_eigenvalues(b, mass, &factor, below, lo..=hi, par) {
+                (Some((f, c)), probes) => (f, c, probes),
+                (None, probes) => (factor, below, probes),
+            };
+        let sigma = factor.sigma();
         let order = RitzOrder::Ascending {
             floor: sigma0 - sigma,
         };
-        let run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
+        let mut run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
+        run.applications += probes * nearest::SOLVES;
         let found_below = run.values.iter().filter(|&&v| v < sigma).count();
         // An unstable LDLᵀ (no pivoting) shows as residuals beyond what the tolerance allows.
         let accurate = max_relative_residual(&run.residuals, run.vectors.as_ref(), scale.b_norm)
@@ -816,6 +885,68 @@ impl EigenSolver {
         }
         self.sigma_hint = Some(sigma);
         Ok(run)
+    }
+
+    /// An interior shift `factor.sigma()` nearer an eigenvalue than [`MIN_GAP`] mean spacings
+    /// (estimated from the inertia: σ / #below) moved into a gap between the neighbours a
+    /// probe finds. Near an eigenvalue the unpivoted LDLᵀ of `B − σM` grows: measured at
+    /// K = 200 on FAUST_r's 5K vertices, a shift 0.007 spacings from λ₁₁₅ solved with a
+    /// backward error of 1.5e-14 (2.2e-15 at 0.75 spacings) and left a largest residual of
+    /// 6.5e-13, 2.2e-13 once moved (2.9e-13 for the usual shift). Returns the new factor and
+    /// its count below σ (`None`: the shift stays) and the number of probes made.
+    #[allow(clippy::too_many_arguments)]
+    fn off_eigenvalues(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        factor: &ShiftInvert,
+        below: usize,
+        window: std::ops::RangeInclusive<usize>,
+        par: Par,
+    ) -> (Option<(ShiftInvert, usize)>, usize) {
+        let spacing = factor.sigma() / below.max(1) as f64;
+        let mut moved: Option<(ShiftInvert, usize)> = None;
+        let mut probes = 0;
+        for _ in 0..MAX_MOVES {
+            let current = moved.as_ref().map_or(factor, |(f, _)| f);
+            let sigma = current.sigma();
+            probes += 1;
+            let Some(near) = nearest::nearest_eigenvalues(current, mass, b.nrows(), self.cfg.seed)
+            else {
+                break;
+            };
+            let distance = |x: f64| {
+                near.iter()
+                    .fold(f64::INFINITY, |d, &l| d.min((l - x).abs()))
+            };
+            if distance(sigma) >= MIN_GAP * spacing {
+                break;
+            }
+            // Candidates: the midpoints of the gaps between the neighbours found, and half a
+            // spacing beyond the outermost; the one farthest from every neighbour, within two
+            // spacings of σ.
+            let mut sorted = near.clone();
+            sorted.sort_by(f64::total_cmp);
+            let mut candidates: Vec<f64> = sorted.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+            candidates.push(sorted[0] - 0.5 * spacing);
+            candidates.push(sorted[sorted.len() - 1] + 0.5 * spacing);
+            let Some(target) = candidates
+                .into_iter()
+                .filter(|&c| (c - sigma).abs() <= 2.0 * spacing && c > 0.0)
+                .max_by(|&a, &c| distance(a).total_cmp(&distance(c)))
+            else {
+                break;
+            };
+            let Ok(f) = self.factor_at(b, mass, target, false, par) else {
+                break;
+            };
+            let count = f.eigenvalues_below_sigma();
+            if !window.contains(&count) {
+                break;
+            }
+            moved = Some((f, count));
+        }
+        (moved, probes)
     }
 
     /// The Lanczos iteration on an existing factor: the `q` wanted pairs in `order`, ascending.
@@ -1096,6 +1227,46 @@ mod tests {
         let diagonal = trace_ratio(b.as_ref(), &Mass::Diagonal(&d));
         let want = (2.0 * n as f64 - 2.0) / d.iter().sum::<f64>();
         assert!((sparse - want).abs() < 1e-14 && (diagonal - want).abs() < 1e-14);
+    }
+
+    /// An interior shift that lands on an eigenvalue is moved into a gap: with the last shift
+    /// (the hint) placed 10⁻³ from λ = 55 of diag(1, …, 300), the solve uses a σ at least a
+    /// quarter spacing from every eigenvalue, and its pairs are still exact.
+    #[test]
+    fn an_interior_shift_on_an_eigenvalue_moves_into_a_gap() {
+        let n = 300;
+        let t: Vec<_> = (0..n).map(|i| Triplet::new(i, i, (i + 1) as f64)).collect();
+        let b = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+        let k = 100;
+        let mut solver = EigenSolver::new(EigsConfig {
+            k,
+            ..Default::default()
+        });
+        solver.sigma_hint = Some(55.001);
+        let pairs = solver.solve(b.as_ref(), Mass::Identity).unwrap();
+        let off = (pairs.sigma - pairs.sigma.round()).abs();
+        assert!(
+            off >= 0.25,
+            "σ = {} is {off} from an eigenvalue",
+            pairs.sigma
+        );
+        assert!(
+            pairs.sigma > 45.0 && pairs.sigma < 66.0,
+            "σ = {}",
+            pairs.sigma
+        );
+        for (i, v) in pairs.values.iter().enumerate() {
+            assert!(
+                (v - (i + 1) as f64).abs() < 1e-10 * (i + 1) as f64,
+                "λ_{i} = {v}"
+            );
+        }
+        // The probe itself: the nearest eigenvalue of a shift 10⁻³ from 55.
+        let a = shifted(b.as_ref(), &Mass::Identity, 55.001).unwrap();
+        let sym = SymbolicShiftInvert::new(a.symbolic()).unwrap();
+        let f = ShiftInvert::new(&sym, a.as_ref(), 55.001, false, Par::Seq).unwrap();
+        let near = nearest::nearest_eigenvalues(&f, &Mass::Identity, n, 1).unwrap();
+        assert!((near[0] - 55.0).abs() < 1e-9, "{near:?}");
     }
 
     fn good_below(run: &Run) -> usize {

@@ -145,6 +145,15 @@ proptest! {
         prop_assert!(all.is_ok(), "{}", all.unwrap_err());
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
+        // The polish keeps every value and lowers (or keeps) the largest residual.
+        let polished = solve(b.as_ref(), mass, &EigsConfig { polish: true, ..krylov(k, Target::Smallest) }).unwrap();
+        for i in 0..k {
+            prop_assert!((polished.values[i] - pairs.values[i]).abs() <= 1e-9 * pairs.values[i].abs().max(1e-3));
+        }
+        prop_assert!(polished.max_relative_residual() <= pairs.max_relative_residual(),
+            "polish raised the residual: {} > {}", polished.max_relative_residual(), pairs.max_relative_residual());
+        let (orth, _) = contracts(b.as_ref(), &mass, &polished);
+        prop_assert!(orth <= 1e-10, "orth {}", orth);
     }
 }
 
@@ -195,6 +204,15 @@ proptest! {
         }
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
+        // The polish keeps every value and lowers (or keeps) the largest residual.
+        let polished = solve(b.as_ref(), mass, &EigsConfig { polish: true, ..krylov(k, Target::Smallest) }).unwrap();
+        for i in 0..k {
+            prop_assert!((polished.values[i] - pairs.values[i]).abs() <= 1e-9 * pairs.values[i].abs().max(1e-3));
+        }
+        prop_assert!(polished.max_relative_residual() <= pairs.max_relative_residual(),
+            "polish raised the residual: {} > {}", polished.max_relative_residual(), pairs.max_relative_residual());
+        let (orth, _) = contracts(b.as_ref(), &mass, &polished);
+        prop_assert!(orth <= 1e-10, "orth {}", orth);
     }
 }
 
@@ -643,4 +661,40 @@ fn bad_input_and_non_convergence_are_errors() {
         }
         other => panic!("expected non-convergence, got {:?}", other.map(|p| p.len())),
     }
+}
+
+/// The polish on a mesh: same spectrum (multiplicities 1, 3, 5, … on the icosphere), and a
+/// largest residual at least halved.
+#[test]
+fn polish_lowers_the_residuals_of_a_sphere_spectrum() {
+    let mesh = primitives::icosphere(3, 1.0).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let mass = Mass::Diagonal(a.diagonal());
+    let k = 49;
+    let plain = solve(b.as_faer(), mass, &krylov(k, Target::Smallest)).unwrap();
+    let cfg = EigsConfig {
+        polish: true,
+        ..krylov(k, Target::Smallest)
+    };
+    let polished = solve(b.as_faer(), mass, &cfg).unwrap();
+    for i in 0..k {
+        assert!((polished.values[i] - plain.values[i]).abs() <= 1e-10 * plain.values[i].max(1.0));
+    }
+    let sizes: Vec<usize> = clusters(&polished.values, 0.05)
+        .iter()
+        .map(|g| g.len())
+        .collect();
+    assert_eq!(sizes, vec![1, 3, 5, 7, 9, 11, 13]);
+    let (orth, _) = contracts(b.as_faer(), &mass, &polished);
+    assert!(orth <= 1e-12, "orth {orth}");
+    let (r0, r1) = (
+        plain.max_relative_residual(),
+        polished.max_relative_residual(),
+    );
+    eprintln!("sphere residual {r0:.2e} -> {r1:.2e}");
+    assert!(r1 <= 0.5 * r0, "polish: {r0:.2e} -> {r1:.2e}");
+    assert_eq!(
+        polished.operator_applications,
+        plain.operator_applications + k
+    );
 }
