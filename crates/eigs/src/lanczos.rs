@@ -352,6 +352,17 @@ fn mgs_qr(
 /// 1.3e-13 there.
 const START_POWER: usize = 3;
 
+/// A wanted pair is locked (frozen) at a restart once its residual estimate is below this
+/// fraction of the tolerance, not at the tolerance itself: the estimate measures the Krylov
+/// relation, not the rounding a frozen vector keeps, and a locked vector is never improved
+/// again. Measured for K = 200 on FAUST_r's 5K vertices (interior shift): the same 442 solves
+/// and 2 restarts at tol 1e-8, 1e-10 and 1e-12, with largest relative residuals 1.5e-9,
+/// 1.1e-11, 2.9e-13 locking at the tolerance and 2.3e-10, 2.5e-12, 5.2e-14 at a tenth of it.
+/// Smaller margins gain nothing more (1e-2 … 1e-3: 5.3e-14) and, asked for a tolerance near
+/// the rounding floor, keep pairs from ever locking (tol 1e-15 below the spectrum with 1e-2:
+/// 85 restarts).
+const LOCK_MARGIN: f64 = 0.1;
+
 /// Runs the iteration. `apply(x, y)` sets `y ← Op x` for an n×p block. Requires
 /// `basis + 2·block ≤ n`.
 pub(crate) fn thick_restart_lanczos(
@@ -542,7 +553,7 @@ pub(crate) fn thick_restart_lanczos(
         let mut rest: Vec<usize> = Vec::new();
         for (rank, c) in order.iter().enumerate() {
             if let Candidate::Active(i) = *c {
-                if rank < k && est[i] <= opts.tol {
+                if rank < k && est[i] <= LOCK_MARGIN * opts.tol {
                     newly.push(i);
                 } else {
                     rest.push(i);
@@ -578,7 +589,8 @@ pub(crate) fn thick_restart_lanczos(
         for (j, &i) in sel.iter().enumerate() {
             h[(locked + j, locked + j)] = sv[i];
         }
-        // The locked pairs' couplings (≤ tol·|μ|) are dropped: they leave the Krylov relation.
+        // The locked pairs' couplings (≤ LOCK_MARGIN·tol·|μ|) are dropped: they leave the
+        // Krylov relation.
         let free = keep - new_locked;
         h.as_mut()
             .submatrix_mut(keep, new_locked, p, free)
