@@ -692,6 +692,8 @@ fn polish_lowers_the_residuals_of_a_sphere_spectrum() {
         polished.max_relative_residual(),
     );
     eprintln!("sphere residual {r0:.2e} -> {r1:.2e}");
+    // Locking at a tenth of the tolerance (1.4e-13 here; 3.8e-13 locking at the tolerance).
+    assert!(r0 <= 2e-13, "unpolished residual {r0:.2e}");
     assert!(r1 <= 0.5 * r0, "polish: {r0:.2e} -> {r1:.2e}");
     assert_eq!(
         polished.operator_applications,
