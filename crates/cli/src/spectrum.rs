@@ -31,8 +31,9 @@ pub struct SpectrumArgs {
     /// vertex numbering, NaN for vertices removed by repair).
     #[arg(long)]
     vectors: Option<PathBuf>,
-    /// Convergence tolerance of the eigensolver.
-    #[arg(long, default_value_t = 1e-10)]
+    /// Convergence tolerance of the eigensolver (the library's default; at K = 200 a looser one
+    /// saves no solves).
+    #[arg(long, default_value_t = 1e-12)]
     tol: f64,
     /// Finish with one Rayleigh–Ritz step of (B, A) on (B − σ₀A)⁻¹AΦ (a Cholesky below the
     /// spectrum): residuals near machine precision with a tight --tol (1e-14), ~30 % more time.

@@ -75,8 +75,8 @@ pub struct EigsConfig {
     pub slices: Option<usize>,
     /// For [`Target::Smallest`] with k ≥ 24: shift-invert about an interior σ near λ_{k/2},
     /// found from the inertia of `B − σM` and checked against it (see [`Target::Smallest`];
-    /// measured at K = 200: 426 solves against 642); `false` keeps the shift below the
-    /// spectrum.
+    /// measured at K = 200: 442 solves, 16 of them the probe that keeps σ off an eigenvalue,
+    /// against 642); `false` keeps the shift below the spectrum.
     pub interior_shift: bool,
     /// For [`Target::Smallest`]: after convergence, one Rayleigh–Ritz step of the pencil
     /// (B, M) itself on `(B − σ₀M)⁻¹ M Φ`, with a Cholesky below the spectrum (k more solves,
