@@ -17,7 +17,8 @@ use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 use crate::factor::ShiftInvert;
 use crate::lanczos::rotate_in_place;
-use crate::operator::{LinearOperator, Mass};
+use crate::operator::Mass;
+use crate::solver::for_column_blocks;
 
 /// Columns per block of solves and sparse products.
 const BLOCK: usize = 16;
@@ -47,11 +48,9 @@ pub(crate) fn polish(
         factor.solve_block_in_place(block, &mut work);
         c0 += bw;
     }
-    let mut mw = Mat::<f64>::zeros(n, BLOCK.min(k));
-    let mut bw_ = Mat::<f64>::zeros(n, BLOCK.min(k));
+    let mut one = Mat::<f64>::zeros(n, 1);
     for j in 0..k {
         let col = &mut w[n * j..n * (j + 1)];
-        let mut one = mw.as_mut().subcols_mut(0, 1);
         mass.apply(
             MatRef::from_column_major_slice(col, n, 1),
             one.as_mut(),
@@ -68,26 +67,20 @@ pub(crate) fn polish(
     let wv = MatRef::from_column_major_slice(&w, n, k);
     let mut g = Mat::<f64>::zeros(k, k);
     let mut h = Mat::<f64>::zeros(k, k);
-    let mut c0 = 0;
-    while c0 < k {
-        let bw = BLOCK.min(k - c0);
-        let cols = wv.subcols(c0, bw);
-        mass.apply(cols, mw.as_mut().subcols_mut(0, bw), par);
-        b.apply(cols, bw_.as_mut().subcols_mut(0, bw), par);
+    for_column_blocks(b, mass, wv, par, |x, bx, mx, c0| {
+        let bw = x.ncols();
         let rows = wv.subcols(c0, k - c0).transpose();
-        for (out, prod) in [(&mut g, &mw), (&mut h, &bw_)] {
+        for (out, prod) in [(&mut g, mx), (&mut h, bx)] {
             matmul(
                 out.as_mut().submatrix_mut(c0, c0, k - c0, bw),
                 Accum::Replace,
                 rows,
-                prod.as_ref().subcols(0, bw),
+                prod,
                 1.0,
                 par,
             );
         }
-        c0 += bw;
-    }
-    drop((mw, bw_));
+    });
     let lower = |m: &Mat<f64>| Mat::<f64>::from_fn(k, k, |i, j| m[(i.max(j), i.min(j))]);
     let (g, h) = (lower(&g), lower(&h));
     // H y = θ G y: with G = L Lᵀ, C = L⁻¹ H L⁻ᵀ = U Θ Uᵀ and Y = L⁻ᵀ U.

@@ -327,7 +327,7 @@ fn column<'a>(m: MatRef<'a, f64>, j: usize) -> std::borrow::Cow<'a, [f64]> {
 }
 
 /// Calls `f(x, Bx, Mx, first column)` for blocks of 16 columns of `phi` (small temporaries).
-fn for_column_blocks(
+pub(crate) fn for_column_blocks(
     b: SparseColMatRef<'_, usize, f64>,
     mass: &Mass<'_>,
     phi: MatRef<'_, f64>,

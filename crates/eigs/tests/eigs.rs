@@ -131,6 +131,39 @@ fn matches_dense(
     Ok(all)
 }
 
+/// The polish of the same solve keeps every value of `pairs`, does not raise the largest
+/// residual, and keeps the vectors M-orthonormal.
+fn polish_keeps(
+    b: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    mass: Mass<'_>,
+    k: usize,
+    pairs: &EigenPairs,
+) -> Result<(), TestCaseError> {
+    let cfg = EigsConfig {
+        polish: true,
+        ..krylov(k, Target::Smallest)
+    };
+    let polished = solve(b, mass, &cfg).unwrap();
+    for i in 0..k {
+        let (got, want) = (polished.values[i], pairs.values[i]);
+        prop_assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1e-3),
+            "{i}: {got} vs {want}"
+        );
+    }
+    let (after, before) = (
+        polished.max_relative_residual(),
+        pairs.max_relative_residual(),
+    );
+    prop_assert!(
+        after <= before,
+        "polish raised the residual: {after} > {before}"
+    );
+    let (orth, _) = contracts(b, &mass, &polished);
+    prop_assert!(orth <= 1e-10, "orth {orth}");
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(8))]
 
@@ -145,15 +178,7 @@ proptest! {
         prop_assert!(all.is_ok(), "{}", all.unwrap_err());
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
-        // The polish keeps every value and lowers (or keeps) the largest residual.
-        let polished = solve(b.as_ref(), mass, &EigsConfig { polish: true, ..krylov(k, Target::Smallest) }).unwrap();
-        for i in 0..k {
-            prop_assert!((polished.values[i] - pairs.values[i]).abs() <= 1e-9 * pairs.values[i].abs().max(1e-3));
-        }
-        prop_assert!(polished.max_relative_residual() <= pairs.max_relative_residual(),
-            "polish raised the residual: {} > {}", polished.max_relative_residual(), pairs.max_relative_residual());
-        let (orth, _) = contracts(b.as_ref(), &mass, &polished);
-        prop_assert!(orth <= 1e-10, "orth {}", orth);
+        polish_keeps(b.as_ref(), mass, k, &pairs)?;
     }
 }
 
@@ -204,15 +229,7 @@ proptest! {
         }
         let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
-        // The polish keeps every value and lowers (or keeps) the largest residual.
-        let polished = solve(b.as_ref(), mass, &EigsConfig { polish: true, ..krylov(k, Target::Smallest) }).unwrap();
-        for i in 0..k {
-            prop_assert!((polished.values[i] - pairs.values[i]).abs() <= 1e-9 * pairs.values[i].abs().max(1e-3));
-        }
-        prop_assert!(polished.max_relative_residual() <= pairs.max_relative_residual(),
-            "polish raised the residual: {} > {}", polished.max_relative_residual(), pairs.max_relative_residual());
-        let (orth, _) = contracts(b.as_ref(), &mass, &polished);
-        prop_assert!(orth <= 1e-10, "orth {}", orth);
+        polish_keeps(b.as_ref(), mass, k, &pairs)?;
     }
 }
 
