@@ -277,7 +277,7 @@ fn cholesky_qr2(w: &mut Mat<f64>, mass: &Mass<'_>, par: Par) -> Option<Mat<f64>>
 /// CholQR2 when well conditioned; otherwise modified Gram–Schmidt, where a column that
 /// vanishes (the Krylov space closed up) gets `R[c, c] = 0` and is replaced by a random vector
 /// orthogonal to everything so far.
-fn block_qr(
+pub(crate) fn block_qr(
     basis: MatRef<'_, f64>,
     w: &mut Mat<f64>,
     mass: &Mass<'_>,

@@ -4,6 +4,7 @@
 use faer::{Mat, MatRef, Par, Side};
 
 use crate::factor::ShiftInvert;
+use crate::lanczos::block_qr;
 use crate::operator::Mass;
 use crate::random::Normal;
 
@@ -17,7 +18,8 @@ pub(crate) const STEPS: usize = 4;
 pub(crate) const SOLVES: usize = WIDTH * STEPS;
 
 /// The [`WIDTH`] Ritz values λ of the block after [`STEPS`] applications, nearest σ first, or
-/// `None` when the iteration breaks down (a non-finite or vanishing vector). The nearest is
+/// `None` when the iteration breaks down (a non-finite vector). The block is re-orthonormalised
+/// after each step as the Lanczos start block is (`lanczos::block_qr`). The nearest is
 /// accurate when it lies much nearer σ than the next (the case that matters here); the others
 /// are rougher estimates of the following neighbours.
 pub(crate) fn nearest_eigenvalues(
@@ -30,15 +32,19 @@ pub(crate) fn nearest_eigenvalues(
     let mut q = Mat::<f64>::from_fn(n, WIDTH, |_, _| rng.sample());
     let mut w = Mat::<f64>::zeros(n, WIDTH);
     let mut work = Vec::new();
-    orthonormalise(&mut q, mass)?;
+    let none = MatRef::from_column_major_slice(&[], n, 0);
+    block_qr(none, &mut q, mass, &mut rng, Par::Seq);
     for step in 0..STEPS {
         mass.apply(q.as_ref(), w.as_mut(), Par::Seq);
         factor.solve_block_in_place(w.as_mut(), &mut work);
         if step + 1 == STEPS {
             break;
         }
+        if !w.as_ref().is_all_finite() {
+            return None;
+        }
         std::mem::swap(&mut q, &mut w);
-        orthonormalise(&mut q, mass)?;
+        block_qr(none, &mut q, mass, &mut rng, Par::Seq);
     }
     // Rayleigh–Ritz: H = Qᵀ M (Op Q).
     let mut mw = Mat::<f64>::zeros(n, WIDTH);
@@ -63,30 +69,4 @@ fn dot(x: MatRef<'_, f64>, i: usize, y: MatRef<'_, f64>, j: usize) -> f64 {
         .zip(y.col(j).iter())
         .map(|(a, b)| a * b)
         .sum()
-}
-
-/// Modified Gram–Schmidt in the M-inner product, twice; `None` if a column vanishes.
-fn orthonormalise(q: &mut Mat<f64>, mass: &Mass<'_>) -> Option<()> {
-    let (n, c) = (q.nrows(), q.ncols());
-    let mut mq = Mat::<f64>::zeros(n, 1);
-    for _ in 0..2 {
-        for j in 0..c {
-            for i in 0..j {
-                mass.apply(q.as_ref().subcols(i, 1), mq.as_mut(), Par::Seq);
-                let h = dot(q.as_ref(), j, mq.as_ref(), 0);
-                for r in 0..n {
-                    q[(r, j)] -= h * q[(r, i)];
-                }
-            }
-            mass.apply(q.as_ref().subcols(j, 1), mq.as_mut(), Par::Seq);
-            let norm = dot(q.as_ref(), j, mq.as_ref(), 0).max(0.0).sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
-                return None;
-            }
-            for r in 0..n {
-                q[(r, j)] /= norm;
-            }
-        }
-    }
-    Some(())
 }

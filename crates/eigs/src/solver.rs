@@ -17,7 +17,8 @@ use crate::polish::polish;
 pub enum Target {
     /// The k smallest, for positive semi-definite `B` (Laplacians). For k ≥ 24 (and
     /// [`EigsConfig::interior_shift`]), shift-invert about an interior σ with about 0.55k
-    /// eigenvalues below it, an LDLᵀ whose inertia proves that none of those is missed; if no
+    /// eigenvalues below it, an LDLᵀ whose inertia proves that none of those is missed (σ is
+    /// moved into a gap when it lands within a quarter spacing of an eigenvalue); if no
     /// such σ is found or a check fails, and for smaller k, about a σ below 0 scaled to the
     /// problem, `σ = −10⁻⁴ · tr B / tr M` (a far smaller |σ| makes `B − σM` so nearly singular
     /// that rounding in the solves limits the residuals).
@@ -83,10 +84,11 @@ pub struct EigsConfig {
     /// one more factorisation and three n × k × k products; kept only when it lowers the
     /// largest residual). It damps what the shift-inverted convergence test leaves in
     /// `‖Bφ − λMφ‖` (mostly modes far above the wanted range). Measured at K = 200 on FAUST_r
-    /// (cotangent Laplacian, largest relative residual, scipy's eigsh alongside): tol 1e-12
-    /// 2.9e-13 → 2.4–3.4e-14 for +30 % time at 5K; tol 1e-14 7e-15 → 2.0e-15 at 5K (scipy
-    /// 1.5e-15), 3.2e-15 at 20K (2.0e-15), 9.8e-15 at 80K (1.7e-15), the median half of
-    /// scipy's, for 4.7–5.1× scipy's speed instead of 6.5–7.5×. Off by default.
+    /// and its subdivisions (cotangent Laplacian, largest relative residual, scipy's eigsh in
+    /// the same run): at tol 1e-12, 5.2e-14 → 7.4e-15 at 5K for 30–75 % more time (noisy); at
+    /// tol 1e-14, 1.2e-15 at 5K (scipy 1.4e-15), 3.2e-15 at 20K (1.8e-15), 9.8e-15 at 80K
+    /// (9.6e-16), for 4.7×, 4.1× and 5.4× scipy's speed instead of 7.4×, 6.5× and 7.8×. Off by
+    /// default.
     pub polish: bool,
 }
 
@@ -723,6 +725,8 @@ impl EigenSolver {
         if max_relative_residual(&res, view, 1.0) >= before {
             return run;
         }
+        // The old basis goes first: with it, the polished one and their sorted copy, three
+        // n × k matrices would be alive at once.
         run.vectors = Mat::zeros(0, 0);
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
@@ -924,7 +928,7 @@ impl EigenSolver {
             }
             // Candidates: the midpoints of the gaps between the neighbours found, and half a
             // spacing beyond the outermost; the one farthest from every neighbour, within two
-            // spacings of σ.
+            // spacings of σ and above 0 (inside the spectrum of a semi-definite B).
             let mut sorted = near.clone();
             sorted.sort_by(f64::total_cmp);
             let mut candidates: Vec<f64> = sorted.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
