@@ -9,12 +9,10 @@
 //! that the operator step mixed (nearer σ, their components grow).
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
 use faer::sparse::SparseColMatRef;
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
+use crate::dense::dense_pencil;
 use crate::factor::ShiftInvert;
 use crate::lanczos::rotate_in_place;
 use crate::operator::Mass;
@@ -83,23 +81,8 @@ pub(crate) fn polish(
     });
     let lower = |m: &Mat<f64>| Mat::<f64>::from_fn(k, k, |i, j| m[(i.max(j), i.min(j))]);
     let (g, h) = (lower(&g), lower(&h));
-    // H y = θ G y: with G = L Lᵀ, C = L⁻¹ H L⁻ᵀ = U Θ Uᵀ and Y = L⁻ᵀ U.
-    let llt = g.llt(Side::Lower).ok()?;
-    let l = llt.L();
-    let (dmin, dmax) = (0..k).fold((f64::INFINITY, 0.0f64), |(a, z), i| {
-        (a.min(l[(i, i)]), z.max(l[(i, i)]))
-    });
-    if dmin.is_nan() || dmin <= 1e-6 * dmax {
-        return None;
-    }
-    let mut c = h;
-    solve_lower_triangular_in_place(l, c.as_mut(), par);
-    let mut ct = c.transpose().to_owned();
-    solve_lower_triangular_in_place(l, ct.as_mut(), par);
-    let c = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (ct[(i, j)] + ct[(j, i)]));
-    let evd = c.self_adjoint_eigen(Side::Lower).ok()?;
-    let mut y = evd.U().to_owned();
-    solve_upper_triangular_in_place(l.transpose(), y.as_mut(), par);
+    // H y = θ G y; a G whose Cholesky pivots spread by 10⁶ means W lost rank.
+    let (_, y) = dense_pencil(h, &g, 1e-6, par).ok()?;
     rotate_in_place(&mut w, n, k, y.as_ref(), par);
     w.iter().all(|v| v.is_finite()).then_some(w)
 }
