@@ -36,7 +36,8 @@ pub struct SpectrumArgs {
     #[arg(long, default_value_t = 1e-12)]
     tol: f64,
     /// Finish with one Rayleigh–Ritz step of (B, A) on (B − σ₀A)⁻¹AΦ (a Cholesky below the
-    /// spectrum): residuals near machine precision with a tight --tol (1e-14), ~30 % more time.
+    /// spectrum): residuals near machine precision with a tight --tol (1e-14), for 30–75 % more
+    /// time at K = 200 on 5K vertices.
     #[arg(long)]
     polish: bool,
     /// Threads (1: sequential).

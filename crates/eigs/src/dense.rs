@@ -43,9 +43,8 @@ pub(crate) enum PencilError {
 }
 
 /// All eigenpairs of the dense symmetric pencil `H y = θ G y` (G's lower triangle read, all of
-/// H), ascending, with
-/// `Yᵀ G Y = I`. `min_pivot`: the smallest Cholesky pivot of `G` allowed, relative to the
-/// largest (0: positive definite is enough).
+/// H), ascending, with `Yᵀ G Y = I`. `min_pivot`: the smallest Cholesky pivot of `G` allowed,
+/// relative to the largest (0: positive definite is enough).
 pub(crate) fn dense_pencil(
     h: Mat<f64>,
     g: &Mat<f64>,
