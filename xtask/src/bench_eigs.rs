@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
 
-use asmw_eigs::{EigenPairs, EigenSolver, EigsConfig, Mass, Target, Threads};
+use asmw_eigs::{EigenPairs, EigenSolver, EigsConfig, Mass, RefineSolves, Target, Threads};
 use asmw_mesh::{
     io, primitives, CurvatureFrames, CurvatureOptions, RepairOptions, TriMesh, VertexAreas,
 };
@@ -206,7 +206,7 @@ fn status_bytes(key: &str) -> Option<u64> {
 
 /// The child: loads the exported matrices and solves (for the memory measurement).
 /// The solver options as the child's arguments: K TOL BLOCK BASIS SLICES (0: default)
-/// INTERIOR POLISH (1 or 0).
+/// INTERIOR POLISH (1 or 0) REFINE (auto, always, never).
 fn tuning_args(t: &EigsConfig) -> Vec<String> {
     vec![
         t.k.to_string(),
@@ -216,7 +216,26 @@ fn tuning_args(t: &EigsConfig) -> Vec<String> {
         t.slices.unwrap_or(0).to_string(),
         usize::from(t.interior_shift).to_string(),
         usize::from(t.polish).to_string(),
+        refine_name(t.refine).to_string(),
     ]
+}
+
+fn refine_name(r: RefineSolves) -> &'static str {
+    match r {
+        RefineSolves::Auto => "auto",
+        RefineSolves::Always => "always",
+        RefineSolves::Never => "never",
+    }
+}
+
+fn parse_refine(s: &str) -> Option<RefineSolves> {
+    [
+        RefineSolves::Auto,
+        RefineSolves::Always,
+        RefineSolves::Never,
+    ]
+    .into_iter()
+    .find(|&r| refine_name(r) == s)
 }
 
 fn parse_tuning(args: &[String]) -> Option<EigsConfig> {
@@ -230,6 +249,7 @@ fn parse_tuning(args: &[String]) -> Option<EigsConfig> {
         slices: some(num(4)?),
         interior_shift: num(5)? == 1,
         polish: num(6)? == 1,
+        refine: parse_refine(args.get(7)?)?,
         ..Default::default()
     })
 }
@@ -286,7 +306,9 @@ pub fn child(args: &[String]) -> ExitCode {
 }
 
 pub fn run(args: &[String]) -> ExitCode {
-    let mut tuning = EigsConfig::default();
+    // What `asmw spectrum` runs: residuals at the rounding floor, as scipy's (tol = 0) are.
+    let mut tuning = EigsConfig::accurate();
+    let (mut tol, mut fast) = (None, false);
     let mut sizes = vec!["5k".to_string(), "20k".into(), "80k".into()];
     let mut peer = true;
     let mut it = args.iter();
@@ -298,7 +320,7 @@ pub fn run(args: &[String]) -> ExitCode {
             })
         };
         let parsed = match a.as_str() {
-            "--k" | "--tol" | "--block" | "--basis" | "--slices" => match value(a) {
+            "--k" | "--tol" | "--block" | "--basis" | "--slices" | "--refine" => match value(a) {
                 Ok(v) => Some(v),
                 Err(code) => return code,
             },
@@ -311,7 +333,8 @@ pub fn run(args: &[String]) -> ExitCode {
         if let Some(v) = parsed {
             let ok = match a.as_str() {
                 "--k" => v.parse().map(|x| tuning.k = x).is_ok(),
-                "--tol" => v.parse().map(|x| tuning.tol = x).is_ok(),
+                "--tol" => v.parse().map(|x| tol = Some(x)).is_ok(),
+                "--refine" => parse_refine(&v).map(|r| tuning.refine = r).is_some(),
                 "--block" => v.parse().map(|x| tuning.block_size = x).is_ok(),
                 "--basis" => v.parse().map(|x| tuning.basis_size = Some(x)).is_ok(),
                 _ => v.parse().map(|x| tuning.slices = Some(x)).is_ok(),
@@ -331,12 +354,22 @@ pub fn run(args: &[String]) -> ExitCode {
             "--no-peer" => peer = false,
             "--below-spectrum" => tuning.interior_shift = false,
             "--polish" => tuning.polish = true,
+            "--no-polish" => tuning.polish = false,
+            "--fast" => fast = true,
             other => {
                 eprintln!("bench-eigs: unknown argument {other}");
                 return ExitCode::from(2);
             }
         }
     }
+    if fast {
+        tuning.polish = false;
+    }
+    tuning.tol = tol.unwrap_or(if fast {
+        EigsConfig::default().tol
+    } else {
+        tuning.tol
+    });
     let peer_status = peer_status(peer);
     let (base, name) = base_mesh();
     let mut meshes = vec![(base, name)];
@@ -359,6 +392,17 @@ pub fn run(args: &[String]) -> ExitCode {
     let k = tuning.k;
     println!(
         "asmw-eigs vs scipy eigsh, K = {k}, cotangent Laplacian + Voronoi mass; times in seconds"
+    );
+    println!(
+        "ours: tol {:e}, polish {}, refine {}{}",
+        tuning.tol,
+        if tuning.polish { "on" } else { "off" },
+        refine_name(tuning.refine),
+        if tuning.interior_shift {
+            ""
+        } else {
+            ", shift below the spectrum"
+        }
     );
     println!(
         "{:<8} {:>10} {:>10} {:>7} {:>10} {:>10} {:>7} {:>10} {:>10} {:>10} {:>11}",

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use asmw_eigs::{EigenSolver, EigsConfig, Mass, Target, Threads};
+use asmw_eigs::{EigenSolver, EigsConfig, Mass, RefineSolves, Target, Threads};
 use asmw_mesh::io::read_mesh;
 use asmw_mesh::{CurvatureFrames, CurvatureOptions, RepairOptions, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -31,21 +31,36 @@ pub struct SpectrumArgs {
     /// vertex numbering, NaN for vertices removed by repair).
     #[arg(long)]
     vectors: Option<PathBuf>,
-    /// Convergence tolerance of the eigensolver (the library's default; at K = 200 a looser one
-    /// saves no solves).
-    #[arg(long, default_value_t = 1e-12)]
+    /// Convergence tolerance of the eigensolver (with the polish: residuals at the rounding
+    /// floor, as scipy's eigsh gives them; 1e-12 without it is ~20 % faster at K = 200, with
+    /// residuals ~50× larger).
+    #[arg(long, default_value_t = 1e-14)]
     tol: f64,
-    /// Finish with one Rayleigh–Ritz step of (B, A) on (B − σ₀A)⁻¹AΦ (a Cholesky below the
-    /// spectrum): residuals near machine precision with a tight --tol (1e-14), for 30–75 % more
-    /// time at K = 200 on 5K vertices.
-    #[arg(long)]
+    /// Finish with Rayleigh–Ritz steps of (B, A) on (B − σ₀A)⁻¹AΦ (a Cholesky below the
+    /// spectrum; on by default, this flag is kept for older scripts).
+    #[arg(long, overrides_with = "no_polish")]
     polish: bool,
+    /// Skip the polish: residuals of ~1e-13 instead of ~1e-15, 20–30 % faster at K = 200.
+    #[arg(long)]
+    no_polish: bool,
+    /// Iterative refinement of the eigensolver's solves: `auto` when their measured backward
+    /// error exceeds --tol (large meshes), `always`, or `never`.
+    #[arg(long, value_enum, default_value_t = Refine::Auto)]
+    refine: Refine,
     /// Threads (1: sequential).
     #[arg(long, default_value_t = 1)]
     threads: usize,
     /// Barycentric instead of mixed Voronoi vertex areas.
     #[arg(long)]
     barycentric: bool,
+}
+
+/// `--refine`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Refine {
+    Auto,
+    Always,
+    Never,
 }
 
 pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
@@ -81,7 +96,12 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         k: args.k,
         target: Target::Smallest,
         tol: args.tol,
-        polish: args.polish,
+        polish: !args.no_polish,
+        refine: match args.refine {
+            Refine::Auto => RefineSolves::Auto,
+            Refine::Always => RefineSolves::Always,
+            Refine::Never => RefineSolves::Never,
+        },
         threads: if args.threads <= 1 {
             Threads::Sequential
         } else {
@@ -126,13 +146,15 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         albo.theta()
     );
     eprintln!(
-        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves, {} restarts, shift {:.6e} with {} of the values below it), write {:.1} ms, total {:.1} ms",
+        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves{}, {} restarts, polish steps {}, shift {:.6e} with {} of the values below it), write {:.1} ms, total {:.1} ms",
         ms(t_load),
         ms(t_frames),
         ms(t_operator),
         ms(t_eigs),
         pairs.operator_applications,
+        if pairs.refined { " (refined)" } else { "" },
         pairs.restarts,
+        pairs.polish_steps,
         pairs.sigma,
         pairs.values.iter().filter(|&&v| v < pairs.sigma).count(),
         ms(t_write),

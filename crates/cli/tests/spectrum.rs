@@ -136,3 +136,52 @@ fn bad_requests_exit_2_with_one_line() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The largest relative residual that `asmw spectrum` prints on stderr.
+fn printed_residual(stderr: &str) -> f64 {
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("largest relative residual"))
+        .unwrap_or_else(|| panic!("no residual line in {stderr}"));
+    line.rsplit(' ').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn polish_is_on_by_default_and_refinement_can_be_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, _) = sphere_file(dir.path());
+    let run = |extra: &[&str]| {
+        let out = asmw()
+            .arg("spectrum")
+            .arg(&mesh)
+            .args(["--k", "30"])
+            .args(extra)
+            .output()
+            .unwrap();
+        common::assert_ok(&out);
+        let err = String::from_utf8(out.stderr).unwrap();
+        let values: Vec<f64> = String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| l.parse().unwrap())
+            .collect();
+        (err, values)
+    };
+    let (default, v_default) = run(&[]);
+    let (plain, v_plain) = run(&["--no-polish", "--tol", "1e-10"]);
+    let (refined, v_refined) = run(&["--refine", "always", "--no-polish"]);
+    let (unrefined, _) = run(&["--refine", "never", "--no-polish"]);
+    assert!(plain.contains("polish steps 0"), "{plain}");
+    assert!(!default.contains("polish steps 0"), "{default}");
+    assert!(refined.contains("(refined)") && !unrefined.contains("(refined)"));
+    // The polished residuals are never worse (a step is kept only if it lowers the largest).
+    assert!(printed_residual(&default) <= printed_residual(&plain));
+    assert!(printed_residual(&default) < 1e-13, "{default}");
+    for (a, b) in v_default
+        .iter()
+        .zip(&v_plain)
+        .chain(v_default.iter().zip(&v_refined))
+    {
+        assert!((a - b).abs() <= 1e-8 * b.abs().max(1.0), "{a} vs {b}");
+    }
+}

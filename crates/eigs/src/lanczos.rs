@@ -35,6 +35,9 @@ pub(crate) struct LanczosOptions {
     pub seed: u64,
     pub par: Par,
     pub order: RitzOrder,
+    /// Check convergence before the basis is full in a cycle expected to be the last
+    /// ([`EARLY_CHECK_BELOW`]); off only to measure what it saves.
+    pub early_checks: bool,
 }
 
 /// Which Ritz values of `Op = (B − σM)⁻¹ M` are wanted first.
@@ -350,7 +353,7 @@ fn mgs_qr(
 /// solves and 3 restarts at 5K, 20K and 80K; 3 give 426 (18 of them on the start block) and 2
 /// restarts at all three (80K: 6.19 → 5.5 s), and the largest residual drops from 5e-13 to
 /// 1.3e-13 there.
-const START_POWER: usize = 3;
+pub(crate) const START_POWER: usize = 3;
 
 /// A wanted pair is locked (frozen) at a restart once its residual estimate is below this
 /// fraction of the tolerance, not at the tolerance itself: the estimate measures the Krylov
@@ -362,6 +365,17 @@ const START_POWER: usize = 3;
 /// the rounding floor, keep pairs from ever locking (tol 1e-15 below the spectrum with 1e-2:
 /// 85 restarts).
 const LOCK_MARGIN: f64 = 0.1;
+
+/// A restart that leaves every wanted pair still active within this factor of the tolerance
+/// starts a cycle that is checked every [`EARLY_CHECK_BLOCKS`] blocks, not only once the basis
+/// is full: the estimates fall by orders of magnitude over a cycle, and the last cycle would
+/// otherwise run far past convergence. Measured at K = 200 on FAUST_r's 5K vertices, tol 1e-14:
+/// the last cycle's first check (12 solves after the restart) left 3 pairs at 1.9e-14, the
+/// second converged them (2.4e-13 → 9.6e-16), 466 solves instead of 496.
+const EARLY_CHECK_BELOW: f64 = 1e3;
+
+/// Blocks between the checks of a cycle expected to be the last.
+const EARLY_CHECK_BLOCKS: usize = 2;
 
 /// Runs the iteration. `apply(x, y)` sets `y ← Op x` for an n×p block. Requires
 /// `basis + 2·block ≤ n`.
@@ -411,8 +425,11 @@ pub(crate) fn thick_restart_lanczos(
     // Leading columns of V that hold converged Ritz vectors, frozen, with their values.
     let mut locked = 0usize;
     let mut locked_mu: Vec<f64> = Vec::new();
+    // Where the next Rayleigh–Ritz step is made: at m, or earlier in a cycle that is expected
+    // to finish the iteration (see EARLY_CHECK_BELOW).
+    let mut check_at = m;
     loop {
-        while e < m {
+        while e < check_at {
             apply(view(&v, n, e, e + p), w.as_mut());
             applications += p;
             let coef = lanczos_orthogonalise(&v, n, e, p, &mut w, mass, skinny);
@@ -546,6 +563,21 @@ pub(crate) fn thick_restart_lanczos(
             };
         }
 
+        if e < m {
+            // An early check that did not finish: expand further, no restart.
+            check_at = (e + EARLY_CHECK_BLOCKS * p).min(m);
+            continue;
+        }
+        // The largest estimate among the wanted pairs still active.
+        let worst = order
+            .iter()
+            .take(k)
+            .filter_map(|c| match *c {
+                Candidate::Active(i) => Some(est[i]),
+                Candidate::Locked(_) => None,
+            })
+            .fold(0.0f64, f64::max);
+
         // Thick restart: lock the converged wanted pairs, keep the best of the rest.
         restarts += 1;
         let keep = (k + (m - k) / 2).min(e - p).max(k);
@@ -597,6 +629,11 @@ pub(crate) fn thick_restart_lanczos(
             .copy_from(sblock.as_ref().subcols(newly.len(), free));
         locked = new_locked;
         e = keep;
+        check_at = if opts.early_checks && worst <= EARLY_CHECK_BELOW * opts.tol {
+            (e + EARLY_CHECK_BLOCKS * p).min(m)
+        } else {
+            m
+        };
     }
 }
 
@@ -605,4 +642,68 @@ pub(crate) fn thick_restart_lanczos(
 enum Candidate {
     Locked(usize),
     Active(usize),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Op = diag(1/(i + 1)) with M = I: the wanted μ are 1, 1/2, …, 1/k, eigenvectors e_i.
+    fn run_diagonal(early_checks: bool) -> (Ritz, usize) {
+        let (n, k) = (400, 20);
+        let mu: Vec<f64> = (0..n).map(|i| 1.0 / (i + 1) as f64).collect();
+        let mut apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
+            for j in 0..x.ncols() {
+                for i in 0..n {
+                    y[(i, j)] = mu[i] * x[(i, j)];
+                }
+            }
+        };
+        let opts = LanczosOptions {
+            block: 2,
+            basis: 40,
+            tol: 1e-14,
+            max_restarts: 100,
+            seed: 11,
+            par: Par::Seq,
+            order: RitzOrder::Magnitude,
+            early_checks,
+        };
+        (
+            thick_restart_lanczos(n, k, &mut apply, &Mass::Identity, &opts),
+            n,
+        )
+    }
+
+    #[test]
+    fn early_checks_end_the_last_cycle_sooner_with_the_same_pairs() {
+        let (early, n) = run_diagonal(true);
+        let (full, _) = run_diagonal(false);
+        assert_eq!((early.converged, full.converged), (20, 20));
+        assert!(
+            early.applications < full.applications,
+            "early {} vs full {} solves",
+            early.applications,
+            full.applications
+        );
+        // Every returned pair is an eigenpair of Op to the tolerance: μ exact, the residual
+        // ‖Op x − μ x‖ measured directly.
+        for ritz in [&early, &full] {
+            let mut mu: Vec<f64> = ritz.mu.clone();
+            mu.sort_by(|a, b| b.total_cmp(a));
+            for (i, &m) in mu.iter().enumerate() {
+                assert!((m - 1.0 / (i + 1) as f64).abs() < 1e-13, "mu_{i} = {m}");
+            }
+            for (j, &m) in ritz.mu.iter().enumerate() {
+                let x = &ritz.vectors[j * n..(j + 1) * n];
+                let r: f64 = x
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &xi)| ((1.0 / (i + 1) as f64 - m) * xi).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(r <= 1e-12 * m, "pair {j}: residual {r:.2e}, mu {m}");
+            }
+        }
+    }
 }

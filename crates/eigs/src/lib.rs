@@ -21,10 +21,13 @@ mod nearest;
 pub mod operator;
 mod polish;
 mod random;
+mod refine;
 mod solver;
 
 pub use dense::dense_generalized;
 pub use error::EigsError;
 pub use factor::{shifted, FactorLayout, ShiftInvert, SymbolicShiftInvert};
 pub use operator::{LinearOperator, Mass};
-pub use solver::{solve, solve_operator, EigenPairs, EigenSolver, EigsConfig, Target, Threads};
+pub use solver::{
+    solve, solve_operator, EigenPairs, EigenSolver, EigsConfig, RefineSolves, Target, Threads,
+};

@@ -7,10 +7,11 @@ use faer::{Mat, MatMut, MatRef, Par};
 use crate::dense::dense_generalized;
 use crate::error::EigsError;
 use crate::factor::{shifted, ShiftInvert, SymbolicShiftInvert};
-use crate::lanczos::{thick_restart_lanczos, LanczosOptions, RitzOrder};
+use crate::lanczos::{thick_restart_lanczos, LanczosOptions, RitzOrder, START_POWER};
 use crate::nearest;
 use crate::operator::{LinearOperator, Mass};
 use crate::polish::polish;
+use crate::refine::Refinement;
 
 /// Which eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +45,21 @@ impl Threads {
             Threads::Rayon(t) => Par::rayon(t),
         }
     }
+}
+
+/// Whether the Lanczos iteration's shift-invert solves get one step of iterative refinement
+/// (`x ← x + (B − σM)⁻¹ (b − (B − σM) x)`: one more solve and one product with B and M each).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RefineSolves {
+    /// When the backward error measured on the start block's solves exceeds the tolerance:
+    /// the unpivoted LDLᵀ of an interior shift loses accuracy on large meshes (measured at
+    /// K = 200 on FAUST_r tr_reg_000: 2e-15 at 5K and 20K vertices, 4e-14 at 80K), and what
+    /// the solves lose the eigenvectors keep.
+    Auto,
+    /// Every solve after the start block.
+    Always,
+    /// None.
+    Never,
 }
 
 /// Options of a solve.
@@ -90,6 +106,8 @@ pub struct EigsConfig {
     /// (9.6e-16), for 4.7×, 4.1× and 5.4× scipy's speed instead of 7.4×, 6.5× and 7.8×. Off by
     /// default.
     pub polish: bool,
+    /// Iterative refinement of the Lanczos solves ([`RefineSolves::Auto`] by default).
+    pub refine: RefineSolves,
 }
 
 impl Default for EigsConfig {
@@ -107,6 +125,28 @@ impl Default for EigsConfig {
             slices: None,
             interior_shift: true,
             polish: false,
+            refine: RefineSolves::Auto,
+        }
+    }
+}
+
+impl EigsConfig {
+    /// Residuals at the rounding floor, as scipy's `eigsh` (tol = 0) gives them: tolerance
+    /// 1e-14 and [`EigsConfig::polish`], with the defaults otherwise. Measured at K = 200 on
+    /// FAUST_r tr_reg_000 and its subdivisions (cotangent Laplacian, scipy in the same run):
+    /// largest relative residual 1.2e-15 at 5K vertices (scipy 1.4e-15), 2.0e-15 at 20K
+    /// (1.5e-15), 7.0e-16 at 80K (1.2e-15), at 5.4×, 4.4× and 4.0× scipy's speed (the
+    /// defaults: 7.4×, 6.5×, 7.8×, with residuals of 5e-14 to 1e-13).
+    ///
+    /// ```
+    /// let cfg = asmw_eigs::EigsConfig { k: 50, ..asmw_eigs::EigsConfig::accurate() };
+    /// assert!(cfg.polish && cfg.tol <= 1e-14);
+    /// ```
+    pub fn accurate() -> Self {
+        EigsConfig {
+            tol: 1e-14,
+            polish: true,
+            ..EigsConfig::default()
         }
     }
 }
@@ -122,8 +162,13 @@ pub struct EigenPairs {
     pub residuals: Vec<f64>,
     /// Thick restarts made (0 for the dense path).
     pub restarts: usize,
-    /// Applications of the shift-inverted operator (linear solves).
+    /// Applications of the shift-inverted operator (linear solves, refinement steps included).
     pub operator_applications: usize,
+    /// Whether the Lanczos solves were refined (one correction step each; see
+    /// [`RefineSolves`]).
+    pub refined: bool,
+    /// Polish steps kept (see [`EigsConfig::polish`]).
+    pub polish_steps: usize,
     /// The shift used.
     pub sigma: f64,
     /// `‖B‖₁`, an upper bound of `‖B‖₂`, for relative residuals.
@@ -149,6 +194,13 @@ impl EigenPairs {
 
 /// Largest `residuals[i] / (b_norm ‖vectors[:, i]‖₂)`.
 fn max_relative_residual(residuals: &[f64], vectors: MatRef<'_, f64>, b_norm: f64) -> f64 {
+    relative_residuals(residuals, vectors, b_norm)
+        .into_iter()
+        .fold(0.0, f64::max)
+}
+
+/// `residuals[i] / (b_norm ‖vectors[:, i]‖₂)` of each pair.
+fn relative_residuals(residuals: &[f64], vectors: MatRef<'_, f64>, b_norm: f64) -> Vec<f64> {
     residuals
         .iter()
         .enumerate()
@@ -156,7 +208,7 @@ fn max_relative_residual(residuals: &[f64], vectors: MatRef<'_, f64>, b_norm: f6
             let nrm = vectors.col(i).iter().map(|x| x * x).sum::<f64>().sqrt();
             r / (b_norm * nrm).max(f64::MIN_POSITIVE)
         })
-        .fold(0.0, f64::max)
+        .collect()
 }
 
 fn check_inputs(
@@ -253,6 +305,15 @@ fn one_norm(b: SparseColMatRef<'_, usize, f64>) -> f64 {
                 .sum::<f64>()
         })
         .fold(0.0, f64::max)
+}
+
+/// `‖M‖₁`.
+fn mass_norm(mass: &Mass<'_>) -> f64 {
+    match mass {
+        Mass::Identity => 1.0,
+        Mass::Diagonal(d) => d.iter().fold(0.0, |a, &x| a.max(x.abs())),
+        Mass::Sparse(m) => one_norm(*m),
+    }
 }
 
 /// `Σ |a_jj|` of a sparse matrix, read from its stored entries (rows sorted per column).
@@ -391,6 +452,10 @@ struct Run {
     restarts: usize,
     applications: usize,
     sigma: f64,
+    /// Whether the solves were refined.
+    refined: bool,
+    /// Polish steps kept.
+    polish_steps: usize,
 }
 
 /// What a failed run still has, and why it failed (`None`: not converged).
@@ -432,6 +497,32 @@ const MIN_GAP: f64 = 0.25;
 
 /// At most this many moves of an interior shift (each one probe and one factorisation).
 const MAX_MOVES: usize = 3;
+
+/// At most this many polish steps (see [`EigenSolver::polished`]).
+const MAX_POLISH_STEPS: usize = 3;
+
+/// A polish step is repeated while the largest relative residual exceeds this many times the
+/// median (outliers that the step is still damping: it halved the largest) — measured at K = 200
+/// on FAUST_r's 80K vertices, refined solves at tol 1e-14: 1.3e-14 → 1.4e-15 (median 9e-17)
+/// → 7e-16. At 5K one step leaves 1.2e-15 with the median at 3e-16, and stops.
+const POLISH_OUTLIER: f64 = 8.0;
+
+/// Whether the solves after the start block are refined, the start block's solves having
+/// shown the backward error `measured`.
+fn refines(mode: RefineSolves, measured: f64, tol: f64) -> bool {
+    match mode {
+        RefineSolves::Auto => measured > tol,
+        RefineSolves::Always => true,
+        RefineSolves::Never => false,
+    }
+}
+
+/// Whether a polish step that took the largest relative residual from `before` to `largest`
+/// (the median now `median`) is worth repeating: it at least halved the largest, which still
+/// stands out of the rest by more than [`POLISH_OUTLIER`].
+fn polish_again(before: f64, largest: f64, median: f64) -> bool {
+    largest < 0.5 * before && largest > POLISH_OUTLIER * median
+}
 
 /// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
 /// interior shift's inertia checks cost more factorisations than its fewer solves save.
@@ -519,6 +610,7 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
         seed: cfg.seed,
         par,
         order: RitzOrder::Magnitude,
+        early_checks: true,
     };
     let mut apply = |x: MatRef<'_, f64>, y: MatMut<'_, f64>| op.apply(x, y, par);
     let ritz = thick_restart_lanczos(n, k, &mut apply, &Mass::Identity, &opts);
@@ -543,6 +635,8 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
         residuals,
         restarts: ritz.restarts,
         operator_applications: ritz.applications,
+        refined: false,
+        polish_steps: 0,
         sigma: 0.0,
         b_norm: 1.0,
     };
@@ -667,6 +761,8 @@ impl EigenSolver {
                     residuals: res,
                     restarts,
                     operator_applications: applications,
+                    refined: false,
+                    polish_steps: 0,
                     sigma,
                     b_norm,
                 };
@@ -693,6 +789,8 @@ impl EigenSolver {
             residuals: run.residuals,
             restarts: run.restarts,
             operator_applications: run.applications,
+            refined: run.refined,
+            polish_steps: run.polish_steps,
             sigma: run.sigma,
             b_norm,
         })
@@ -714,25 +812,34 @@ impl EigenSolver {
             return run;
         };
         let (n, k) = (b.nrows(), run.values.len());
-        let Some(better) = polish(&factor, b, mass, run.vectors.as_ref(), par) else {
-            return run;
-        };
-        drop(factor);
-        run.applications += k;
-        let view = MatRef::from_column_major_slice(&better, n, k);
-        let (values, res) = rayleigh_pairs(b, mass, view, par);
-        let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
-        if max_relative_residual(&res, view, 1.0) >= before {
-            return run;
+        for _ in 0..MAX_POLISH_STEPS {
+            let Some(better) = polish(&factor, b, mass, run.vectors.as_ref(), par) else {
+                break;
+            };
+            run.applications += k;
+            let view = MatRef::from_column_major_slice(&better, n, k);
+            let (values, res) = rayleigh_pairs(b, mass, view, par);
+            let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
+            let mut after = relative_residuals(&res, view, 1.0);
+            let largest = after.iter().copied().fold(0.0, f64::max);
+            if largest >= before {
+                break;
+            }
+            // The old basis goes first: with it, the polished one and their sorted copy, three
+            // n × k matrices would be alive at once.
+            run.vectors = Mat::zeros(0, 0);
+            let mut order: Vec<usize> = (0..k).collect();
+            order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+            run.vectors = Mat::from_fn(n, k, |i, j| better[order[j] * n + i]);
+            run.values = order.iter().map(|&i| values[i]).collect();
+            run.residuals = order.iter().map(|&i| res[i]).collect();
+            run.polish_steps += 1;
+            drop(better);
+            after.sort_by(f64::total_cmp);
+            if !polish_again(before, largest, after[k / 2]) {
+                break;
+            }
         }
-        // The old basis goes first: with it, the polished one and their sorted copy, three
-        // n × k matrices would be alive at once.
-        run.vectors = Mat::zeros(0, 0);
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
-        run.vectors = Mat::from_fn(n, k, |i, j| better[order[j] * n + i]);
-        run.values = order.iter().map(|&i| values[i]).collect();
-        run.residuals = order.iter().map(|&i| res[i]).collect();
         run
     }
 
@@ -988,9 +1095,16 @@ impl EigenSolver {
             seed: self.cfg.seed ^ sigma.to_bits(),
             par,
             order,
+            early_checks: true,
         };
         let mut mx = Mat::<f64>::zeros(n, p);
         let mut work = Vec::new();
+        let mut refinement = Refinement::new(b, mass, sigma, one_norm(b), mass_norm(mass));
+        // The start block's solves (harmless if inexact: any start block is valid) measure
+        // the factor's backward error; past the tolerance, every later solve is refined.
+        let (mut calls, mut measured, mut refined) = (0usize, 0.0f64, false);
+        let mut extra = 0usize;
+        let (tol, mode) = (self.cfg.tol, self.cfg.refine);
         let mut apply = |x: MatRef<'_, f64>, mut y: MatMut<'_, f64>| {
             if mx.ncols() != x.ncols() {
                 mx = Mat::zeros(n, x.ncols());
@@ -1000,6 +1114,17 @@ impl EigenSolver {
             // The supernodal triangular solves on a few right-hand sides run slower in parallel
             // (measured 2× slower with two threads at 80K): always sequential.
             factor.solve_block_in_place(y.as_mut(), &mut work);
+            if calls < START_POWER {
+                if mode == RefineSolves::Auto {
+                    let error = refinement.backward_error(mx.as_ref(), y.as_ref());
+                    measured = measured.max(error);
+                }
+                calls += 1;
+                refined = calls == START_POWER && refines(mode, measured, tol);
+            } else if refined {
+                refinement.refine(factor, mx.as_ref(), y.as_mut(), &mut work);
+                extra += x.ncols();
+            }
         };
         let ritz = thick_restart_lanczos(n, q, &mut apply, mass, &opts);
         let count = ritz.mu.len();
@@ -1016,7 +1141,7 @@ impl EigenSolver {
                 values,
                 vectors,
                 restarts: ritz.restarts,
-                applications: ritz.applications,
+                applications: ritz.applications + extra,
                 sigma,
                 error: None,
             }));
@@ -1026,8 +1151,10 @@ impl EigenSolver {
             vectors,
             residuals,
             restarts: ritz.restarts,
-            applications: ritz.applications,
+            applications: ritz.applications + extra,
             sigma,
+            refined,
+            polish_steps: 0,
         })
     }
 
@@ -1059,6 +1186,7 @@ impl EigenSolver {
         let run = self.krylov(b, mass, sigma0, true, q0, p, basis(q0), par)?;
         restarts += run.restarts;
         applications += run.applications;
+        let mut refined = run.refined;
         let v = &run.values;
         if q0 >= k {
             return Ok(run);
@@ -1082,6 +1210,7 @@ impl EigenSolver {
                 let run = self.krylov(b, mass, sigma, false, q, p, basis(q), par)?;
                 restarts += run.restarts;
                 applications += run.applications;
+                refined |= run.refined;
                 let v = &run.values;
                 let radius = v.iter().map(|x| (x - sigma).abs()).fold(0.0, f64::max);
                 // Coverage must reach below `lower` (with room) and hold values above it.
@@ -1162,6 +1291,8 @@ impl EigenSolver {
             restarts,
             applications,
             sigma: sigma0,
+            refined,
+            polish_steps: 0,
         })
     }
 
@@ -1193,6 +1324,8 @@ impl EigenSolver {
             residuals: res,
             restarts: 0,
             operator_applications: 0,
+            refined: false,
+            polish_steps: 0,
             sigma,
             b_norm,
         })
@@ -1220,6 +1353,21 @@ mod tests {
 
     /// The trace ratio reads a sparse M's diagonal from its entries (no dense copy): it equals
     /// the diagonal mass's.
+    #[test]
+    fn refinement_and_polish_repetition_follow_their_rules() {
+        // Auto: only past the tolerance (the 80K factor's 4e-14 at tol 1e-14; 5K's 2e-15 not).
+        assert!(refines(RefineSolves::Auto, 4.2e-14, 1e-14));
+        assert!(!refines(RefineSolves::Auto, 2.4e-15, 1e-14));
+        assert!(!refines(RefineSolves::Auto, 4.2e-14, 1e-12));
+        assert!(refines(RefineSolves::Always, 0.0, 1e-12));
+        assert!(!refines(RefineSolves::Never, 1.0, 1e-12));
+        // Polish: again while an outlier stands out and the last step at least halved it.
+        assert!(polish_again(1.3e-14, 1.4e-15, 9e-17)); // 80K, first step
+        assert!(!polish_again(6.2e-15, 1.2e-15, 3e-16)); // 5K: no outlier left
+        assert!(!polish_again(1.4e-15, 1.0e-15, 1e-17)); // the step no longer halves it
+        assert!(!polish_again(f64::NAN, 1e-15, 1e-17));
+    }
+
     #[test]
     fn trace_ratio_of_a_sparse_mass_matches_the_diagonal_one() {
         let n = 50;

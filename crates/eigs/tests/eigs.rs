@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use asmw_eigs::{
     dense_generalized, shifted, solve, EigenPairs, EigenSolver, EigsConfig, EigsError,
-    FactorLayout, LinearOperator, Mass, ShiftInvert, SymbolicShiftInvert, Target,
+    FactorLayout, LinearOperator, Mass, RefineSolves, ShiftInvert, SymbolicShiftInvert, Target,
 };
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
@@ -712,8 +712,70 @@ fn polish_lowers_the_residuals_of_a_sphere_spectrum() {
     // Locking at a tenth of the tolerance (1.4e-13 here; 3.8e-13 locking at the tolerance).
     assert!(r0 <= 2e-13, "unpolished residual {r0:.2e}");
     assert!(r1 <= 0.5 * r0, "polish: {r0:.2e} -> {r1:.2e}");
+    assert!(polished.polish_steps >= 1 && plain.polish_steps == 0);
     assert_eq!(
         polished.operator_applications,
-        plain.operator_applications + k
+        plain.operator_applications + k * polished.polish_steps
     );
+}
+
+/// Refined solves give the same pairs for one more solve each after the start block, and
+/// `Auto` refines when the factor needs it: on the icosphere (642 vertices, k = 40) the
+/// interior LDLᵀ's solves show a backward error of 1.3e-12, above the tolerance 1e-12, and
+/// refined the largest residual falls from 2.1e-12 to 2.2e-13.
+#[test]
+fn refined_solves_agree_and_are_counted() {
+    let mesh = primitives::icosphere(3, 1.0).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let mass = Mass::Diagonal(a.diagonal());
+    let k = 40;
+    let with = |refine: RefineSolves| {
+        let cfg = EigsConfig {
+            refine,
+            ..krylov(k, Target::Smallest)
+        };
+        solve(b.as_faer(), mass, &cfg).unwrap()
+    };
+    let (auto, never, always) = (
+        with(RefineSolves::Auto),
+        with(RefineSolves::Never),
+        with(RefineSolves::Always),
+    );
+    assert!(auto.refined && always.refined && !never.refined);
+    assert_eq!(auto.operator_applications, always.operator_applications);
+    assert!(always.operator_applications > never.operator_applications);
+    let (r_never, r_always) = (
+        never.max_relative_residual(),
+        always.max_relative_residual(),
+    );
+    assert!(
+        r_always <= 0.25 * r_never,
+        "refined {r_always:.2e}, plain {r_never:.2e}"
+    );
+    for i in 0..k {
+        let scale = never.values[i].abs().max(1.0);
+        assert!((always.values[i] - never.values[i]).abs() <= 1e-10 * scale);
+    }
+    for pairs in [&never, &always] {
+        let (orth, _) = contracts(b.as_faer(), &mass, pairs);
+        assert!(orth <= 1e-10, "orth {orth}");
+        assert!(pairs.max_relative_residual() <= 1e-11);
+    }
+}
+
+/// The accurate preset reaches the rounding floor on a sphere.
+#[test]
+fn the_accurate_preset_reaches_the_rounding_floor() {
+    let mesh = primitives::icosphere(3, 1.0).unwrap();
+    let (b, a) = laplacian(&mesh);
+    let mass = Mass::Diagonal(a.diagonal());
+    let cfg = EigsConfig {
+        k: 49,
+        dense_below: 0,
+        ..EigsConfig::accurate()
+    };
+    let pairs = solve(b.as_faer(), mass, &cfg).unwrap();
+    let r = pairs.max_relative_residual();
+    assert!(r <= 1e-14, "largest relative residual {r:.2e}");
+    assert!(pairs.polish_steps >= 1);
 }
