@@ -1,5 +1,7 @@
 //! Eigensolver benchmarks: K = 200 smallest eigenpairs of the cotangent Laplacian with Voronoi
-//! mass at 5K, 20K and 80K vertices (a torus and its midpoint subdivisions), single thread.
+//! mass at 5K, 20K and 80K vertices (a torus and its midpoint subdivisions), single thread,
+//! with the library's defaults (`5k`, …) and with `EigsConfig::accurate()` (`5k_accurate`, …:
+//! what `asmw spectrum` runs).
 //! The side-by-side comparison with scipy is `cargo xtask bench-eigs`.
 
 use std::hint::black_box;
@@ -23,13 +25,18 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for label in ["5k", "20k", "80k"] {
         let (b, m) = problem(&mesh);
-        g.bench_function(label, |bch| {
-            bch.iter(|| {
-                EigenSolver::new(EigsConfig::default())
-                    .solve(black_box(b.as_faer()), Mass::Diagonal(m.diagonal()))
-                    .unwrap()
-            })
-        });
+        for (name, cfg) in [
+            (label.to_string(), EigsConfig::default()),
+            (format!("{label}_accurate"), EigsConfig::accurate()),
+        ] {
+            g.bench_function(name, |bch| {
+                bch.iter(|| {
+                    EigenSolver::new(cfg.clone())
+                        .solve(black_box(b.as_faer()), Mass::Diagonal(m.diagonal()))
+                        .unwrap()
+                })
+            });
+        }
         mesh = mesh.subdivide_midpoint().unwrap();
     }
     g.finish();

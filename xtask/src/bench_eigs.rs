@@ -310,6 +310,7 @@ pub fn run(args: &[String]) -> ExitCode {
     let mut tuning = EigsConfig::accurate();
     let (mut tol, mut fast) = (None, false);
     let mut sizes = vec!["5k".to_string(), "20k".into(), "80k".into()];
+    let (mut mesh_file, mut sizes_given) = (None::<PathBuf>, false);
     let mut peer = true;
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -345,7 +346,15 @@ pub fn run(args: &[String]) -> ExitCode {
             continue;
         }
         match a.as_str() {
+            "--mesh" => match it.next() {
+                Some(f) => mesh_file = Some(PathBuf::from(f)),
+                None => {
+                    eprintln!("bench-eigs: --mesh needs a file");
+                    return ExitCode::from(2);
+                }
+            },
             "--sizes" => {
+                sizes_given = true;
                 sizes = it
                     .next()
                     .map(|v| v.split(',').map(String::from).collect())
@@ -371,7 +380,23 @@ pub fn run(args: &[String]) -> ExitCode {
         tuning.tol
     });
     let peer_status = peer_status(peer);
-    let (base, name) = base_mesh();
+    // --mesh: the user's mesh in place of FAUST_r tr_reg_000 ("5k" is the mesh itself, "20k"
+    // and "80k" its midpoint subdivisions), by default the mesh alone.
+    let (base, name) = match &mesh_file {
+        Some(f) => match io::read_mesh(f, &RepairOptions::default()) {
+            Ok(m) => {
+                if !sizes_given {
+                    sizes = vec!["5k".into()];
+                }
+                (m.mesh, f.display().to_string())
+            }
+            Err(e) => {
+                eprintln!("bench-eigs: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        None => base_mesh(),
+    };
     let mut meshes = vec![(base, name)];
     let levels = sizes
         .iter()

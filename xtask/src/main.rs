@@ -15,11 +15,12 @@
 //!   default shape of the README's main command).
 //! - `bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]`: the default ASMWD end to end
 //!   (`asmw describe`, file to .npy) against scipy's eigsh on the same eigenproblems.
-//! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--fast] [--tol T] [--no-polish]
+//! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish]
 //!   [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]`: our
 //!   eigensolver against scipy's `eigsh` on the same matrices, one thread and two, with ratios,
 //!   residuals and peak memory. Ours runs `EigsConfig::accurate()` (what `asmw spectrum` runs:
 //!   residuals at scipy's level); `--fast` runs the library's defaults (tol 1e-12, no polish).
+//!   `--mesh FILE` benchmarks another mesh (`--sizes`: it, and its midpoint subdivisions).
 
 mod bench_describe;
 mod bench_eigs;
@@ -70,7 +71,7 @@ fn main() -> ExitCode {
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]");
             ExitCode::from(2)
         }
     }

@@ -3,7 +3,9 @@
 //!
 //! - [`solve`] / [`EigenSolver`]: the generalized symmetric-definite problem with `M` identity,
 //!   diagonal or sparse SPD ([`Mass`]); values ascending, vectors M-orthonormal, per-pair
-//!   residuals, iteration counts; a deterministic seeded start.
+//!   residuals, iteration counts; a deterministic seeded start. [`EigsConfig::accurate`]
+//!   brings the residuals to the rounding floor (as scipy's `eigsh`); [`RefineSolves`] controls
+//!   the iterative refinement of the solves.
 //! - [`SymbolicShiftInvert`]: the symbolic factorisation, reusable across every matrix of one
 //!   pattern (all θ of a mesh); [`EigenSolver`] reuses it automatically.
 //! - [`solve_operator`]: the largest-magnitude pairs of any symmetric [`LinearOperator`].

@@ -95,16 +95,15 @@ pub struct EigsConfig {
     /// measured at K = 200: 442 solves, 16 of them the probe that keeps σ off an eigenvalue,
     /// against 642); `false` keeps the shift below the spectrum.
     pub interior_shift: bool,
-    /// For [`Target::Smallest`]: after convergence, one Rayleigh–Ritz step of the pencil
-    /// (B, M) itself on `(B − σ₀M)⁻¹ M Φ`, with a Cholesky below the spectrum (k more solves,
-    /// one more factorisation and three n × k × k products; kept only when it lowers the
-    /// largest residual). It damps what the shift-inverted convergence test leaves in
-    /// `‖Bφ − λMφ‖` (mostly modes far above the wanted range). Measured at K = 200 on FAUST_r
-    /// and its subdivisions (cotangent Laplacian, largest relative residual, scipy's eigsh in
-    /// the same run): at tol 1e-12, 5.2e-14 → 7.4e-15 at 5K for 30–75 % more time (noisy); at
-    /// tol 1e-14, 1.2e-15 at 5K (scipy 1.4e-15), 3.2e-15 at 20K (1.8e-15), 9.8e-15 at 80K
-    /// (9.6e-16), for 4.7×, 4.1× and 5.4× scipy's speed instead of 7.4×, 6.5× and 7.8×. Off by
-    /// default.
+    /// For [`Target::Smallest`]: after convergence, Rayleigh–Ritz steps of the pencil (B, M)
+    /// itself on `(B − σ₀M)⁻¹ M Φ`, with a Cholesky below the spectrum (per step k more solves
+    /// and three n × k × k products, one more factorisation in all). Each step is kept only
+    /// when it lowers the largest residual, and repeated (at most 3) while the largest still
+    /// exceeds 8× the median and the step at least halved it. It damps what the shift-inverted
+    /// convergence test leaves in `‖Bφ − λMφ‖` (mostly modes far above the wanted range).
+    /// Measured at K = 200 on FAUST_r and its subdivisions (cotangent Laplacian, largest
+    /// relative residual): at tol 1e-12, 5.2e-14 → 7.4e-15 at 5K; with tol 1e-14 see
+    /// [`EigsConfig::accurate`]. Off by default.
     pub polish: bool,
     /// Iterative refinement of the Lanczos solves ([`RefineSolves::Auto`] by default).
     pub refine: RefineSolves,
