@@ -101,21 +101,7 @@ mod tests {
     use super::*;
     use crate::factor::{shifted, SymbolicShiftInvert};
     use crate::random::Normal;
-    use faer::sparse::{SparseColMat, Triplet};
-
-    /// The path Laplacian, tridiag(−1, 2, −1) with ends 1: semi-definite, eigenvalues in [0, 4).
-    fn path(n: usize) -> SparseColMat<usize, f64> {
-        let mut t = Vec::new();
-        for i in 0..n {
-            let d = if i == 0 || i == n - 1 { 1.0 } else { 2.0 };
-            t.push(Triplet::new(i, i, d));
-            if i + 1 < n {
-                t.push(Triplet::new(i, i + 1, -1.0));
-                t.push(Triplet::new(i + 1, i, -1.0));
-            }
-        }
-        SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
-    }
+    use crate::solver::tests::path;
 
     #[test]
     fn refinement_lowers_the_backward_error_of_a_perturbed_solve() {

@@ -1332,12 +1332,12 @@ impl EigenSolver {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use faer::sparse::{SparseColMat, Triplet};
 
     /// The path graph's Laplacian: eigenvalues 2 − 2cos(πj/n), j = 0, …, n − 1.
-    fn path(n: usize) -> SparseColMat<usize, f64> {
+    pub(crate) fn path(n: usize) -> SparseColMat<usize, f64> {
         let mut t = Vec::new();
         for i in 0..n {
             let deg = if i == 0 || i + 1 == n { 1.0 } else { 2.0 };
