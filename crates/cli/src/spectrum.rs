@@ -41,7 +41,7 @@ pub struct SpectrumArgs {
     #[arg(long, overrides_with = "no_polish")]
     polish: bool,
     /// Skip the polish: residuals of ~1e-13 instead of ~1e-15, 20–30 % faster at K = 200.
-    #[arg(long)]
+    #[arg(long, overrides_with = "polish")]
     no_polish: bool,
     /// Iterative refinement of the eigensolver's solves: `auto` when their measured backward
     /// error exceeds --tol (large meshes), `always`, or `never`.

@@ -172,6 +172,9 @@ fn polish_is_on_by_default_and_refinement_can_be_forced() {
     let (refined, v_refined) = run(&["--refine", "always", "--no-polish"]);
     let (unrefined, _) = run(&["--refine", "never", "--no-polish"]);
     assert!(plain.contains("polish steps 0"), "{plain}");
+    // The last of --polish / --no-polish wins.
+    let (last_on, _) = run(&["--no-polish", "--polish"]);
+    assert!(!last_on.contains("polish steps 0"), "{last_on}");
     assert!(!default.contains("polish steps 0"), "{default}");
     assert!(refined.contains("(refined)") && !unrefined.contains("(refined)"));
     // The polished residuals are never worse (a step is kept only if it lowers the largest).
