@@ -528,3 +528,36 @@ pub fn run(args: &[String]) -> ExitCode {
     }
     ExitCode::SUCCESS
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memory-measuring child must solve with exactly the parent's options.
+    #[test]
+    fn the_child_reads_back_the_options_it_is_given() {
+        for cfg in [
+            EigsConfig::accurate(),
+            EigsConfig::default(),
+            EigsConfig {
+                k: 64,
+                tol: 3e-13,
+                block_size: 4,
+                basis_size: Some(140),
+                slices: Some(2),
+                interior_shift: false,
+                polish: true,
+                refine: RefineSolves::Never,
+                ..EigsConfig::default()
+            },
+            EigsConfig {
+                refine: RefineSolves::Always,
+                ..EigsConfig::accurate()
+            },
+        ] {
+            let back = parse_tuning(&tuning_args(&cfg)).expect("parses");
+            assert_eq!(back, cfg);
+        }
+        assert!(parse_tuning(&["200".into(), "1e-12".into()]).is_none());
+    }
+}
