@@ -146,7 +146,7 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         albo.theta()
     );
     eprintln!(
-        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves{}, {} restarts, polish steps {}, shift {:.6e} with {} of the values below it), write {:.1} ms, total {:.1} ms",
+        "time: load {:.1} ms, frames {:.1} ms, operator {:.1} ms, eigensolver {:.1} ms ({} solves{}, {} restarts, polish steps {}, repaired {}, shift {:.6e} with {} of the values below it), write {:.1} ms, total {:.1} ms",
         ms(t_load),
         ms(t_frames),
         ms(t_operator),
@@ -155,6 +155,7 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         if pairs.refined { " (refined)" } else { "" },
         pairs.restarts,
         pairs.polish_steps,
+        pairs.repaired_pairs,
         pairs.sigma,
         pairs.values.iter().filter(|&&v| v < pairs.sigma).count(),
         ms(t_write),

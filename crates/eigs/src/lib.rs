@@ -24,6 +24,7 @@ pub mod operator;
 mod polish;
 mod random;
 mod refine;
+mod repair;
 mod solver;
 
 pub use dense::dense_generalized;

@@ -12,6 +12,7 @@ use crate::nearest;
 use crate::operator::{LinearOperator, Mass};
 use crate::polish::polish;
 use crate::refine::Refinement;
+use crate::repair::repair;
 
 /// Which eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,6 +169,9 @@ pub struct EigenPairs {
     pub refined: bool,
     /// Polish steps kept (see [`EigsConfig::polish`]).
     pub polish_steps: usize,
+    /// Pairs repaired after the polish (see [`EigsConfig::polish`]; 0 when none was needed or
+    /// the repair was not kept).
+    pub repaired_pairs: usize,
     /// The shift used.
     pub sigma: f64,
     /// `‖B‖₁`, an upper bound of `‖B‖₂`, for relative residuals.
@@ -455,6 +459,8 @@ struct Run {
     refined: bool,
     /// Polish steps kept.
     polish_steps: usize,
+    /// Pairs repaired after the polish (0: no repair kept).
+    repaired: usize,
 }
 
 /// What a failed run still has, and why it failed (`None`: not converged).
@@ -516,12 +522,56 @@ fn refines(mode: RefineSolves, measured: f64, tol: f64) -> bool {
     }
 }
 
+/// Replaces the run's pairs by those of `better` (n × k, column-major: Rayleigh quotients,
+/// sorted ascending) if that lowers the largest relative residual. Returns the largest before,
+/// the largest and the median after, or `None` (and the run unchanged).
+fn adopt_if_better(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    run: &mut Run,
+    better: Vec<f64>,
+    par: Par,
+) -> Option<(f64, f64, f64)> {
+    let (n, k) = (run.vectors.nrows(), run.values.len());
+    let view = MatRef::from_column_major_slice(&better, n, k);
+    let (values, res) = rayleigh_pairs(b, mass, view, par);
+    let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
+    let mut after = relative_residuals(&res, view, 1.0);
+    let largest = after.iter().copied().fold(0.0, f64::max);
+    if largest.partial_cmp(&before) != Some(std::cmp::Ordering::Less) {
+        return None;
+    }
+    // The old basis goes first: with it, the new one and their sorted copy, three n × k
+    // matrices would be alive at once.
+    run.vectors = Mat::zeros(0, 0);
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+    run.vectors = Mat::from_fn(n, k, |i, j| better[order[j] * n + i]);
+    run.values = order.iter().map(|&i| values[i]).collect();
+    run.residuals = order.iter().map(|&i| res[i]).collect();
+    after.sort_by(f64::total_cmp);
+    Some((before, largest, after[k / 2]))
+}
+
 /// Whether a polish step that took the largest relative residual from `before` to `largest`
 /// (the median now `median`) is worth repeating: it at least halved the largest, which still
 /// stands out of the rest by more than [`POLISH_OUTLIER`].
 fn polish_again(before: f64, largest: f64, median: f64) -> bool {
     largest < 0.5 * before && largest > POLISH_OUTLIER * median
 }
+
+/// After the polish, pairs whose relative residual exceeds this many times the median are
+/// repaired (see `EigenSolver::repaired`). Measured at K = 200 on FAUST_r's 5K vertices, with
+/// a start shift 5 % below the usual one: 4 pairs, 5.8e-15 → 9e-16 (median 2e-16). The usual
+/// run ends at 1.2e-15 with a median of 3.2e-16 (3.9×) and is left alone.
+const REPAIR_OUTLIER: f64 = 6.0;
+
+/// Nor are pairs whose relative residual is already below this (about 4.5ε, scipy's level):
+/// at 80K vertices the polish leaves 7e-16, and repairing one pair to 4.4e-16 cost 1.2 s.
+const REPAIR_FLOOR: f64 = 1e-15;
+
+/// At most this many pairs are repaired (the worst).
+const MAX_REPAIRED: usize = 16;
 
 /// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
 /// interior shift's inertia checks cost more factorisations than its fewer solves save.
@@ -636,6 +686,7 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
         operator_applications: ritz.applications,
         refined: false,
         polish_steps: 0,
+        repaired_pairs: 0,
         sigma: 0.0,
         b_norm: 1.0,
     };
@@ -762,6 +813,7 @@ impl EigenSolver {
                     operator_applications: applications,
                     refined: false,
                     polish_steps: 0,
+                    repaired_pairs: 0,
                     sigma,
                     b_norm,
                 };
@@ -790,6 +842,7 @@ impl EigenSolver {
             operator_applications: run.applications,
             refined: run.refined,
             polish_steps: run.polish_steps,
+            repaired_pairs: run.repaired,
             sigma: run.sigma,
             b_norm,
         })
@@ -810,35 +863,104 @@ impl EigenSolver {
         let Ok(factor) = self.factor_at(b, mass, sigma, true, par) else {
             return run;
         };
-        let (n, k) = (b.nrows(), run.values.len());
+        let k = run.values.len();
         for _ in 0..MAX_POLISH_STEPS {
             let Some(better) = polish(&factor, b, mass, run.vectors.as_ref(), par) else {
                 break;
             };
             run.applications += k;
-            let view = MatRef::from_column_major_slice(&better, n, k);
-            let (values, res) = rayleigh_pairs(b, mass, view, par);
-            let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
-            let mut after = relative_residuals(&res, view, 1.0);
-            let largest = after.iter().copied().fold(0.0, f64::max);
-            if largest >= before {
+            let Some((before, largest, median)) = adopt_if_better(b, mass, &mut run, better, par)
+            else {
                 break;
-            }
-            // The old basis goes first: with it, the polished one and their sorted copy, three
-            // n × k matrices would be alive at once.
-            run.vectors = Mat::zeros(0, 0);
-            let mut order: Vec<usize> = (0..k).collect();
-            order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
-            run.vectors = Mat::from_fn(n, k, |i, j| better[order[j] * n + i]);
-            run.values = order.iter().map(|&i| values[i]).collect();
-            run.residuals = order.iter().map(|&i| res[i]).collect();
+            };
             run.polish_steps += 1;
-            drop(better);
-            after.sort_by(f64::total_cmp);
-            if !polish_again(before, largest, after[k / 2]) {
+            if !polish_again(before, largest, median) {
                 break;
             }
         }
+        drop(factor);
+        self.repaired(b, mass, run, par)
+    }
+
+    /// The repair of a polished run (see `repair.rs`): the pairs whose relative residual
+    /// exceeds [`REPAIR_OUTLIER`] times the median (at most [`MAX_REPAIRED`], the worst) are
+    /// solved against with an LDLᵀ at their mean eigenvalue, moved to the middle of the gap
+    /// it falls in, and the Rayleigh–Ritz projection on `[Φ, W]` is kept if it lowers the
+    /// largest residual.
+    fn repaired(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        mut run: Run,
+        par: Par,
+    ) -> Run {
+        let k = run.values.len();
+        if k < 2 {
+            return run;
+        }
+        let rel = relative_residuals(&run.residuals, run.vectors.as_ref(), 1.0);
+        let mut sorted = rel.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[k / 2];
+        // Relative to ‖B‖₁ ‖φ‖: the residuals as they are reported.
+        let floor = REPAIR_FLOOR * one_norm(b);
+        let mut outliers: Vec<usize> = (0..k)
+            .filter(|&i| rel[i] > (REPAIR_OUTLIER * median).max(floor))
+            .collect();
+        if outliers.is_empty() {
+            return run;
+        }
+        outliers.sort_by(|&a, &c| rel[c].total_cmp(&rel[a]));
+        outliers.truncate(MAX_REPAIRED);
+        outliers.sort_unstable();
+        let v = &run.values;
+        let mean = outliers.iter().map(|&i| v[i]).sum::<f64>() / outliers.len() as f64;
+        // The middle of the gap (between computed eigenvalues, ascending) that holds the mean.
+        let above = v.partition_point(|&x| x <= mean).clamp(1, k - 1);
+        let sigma = 0.5 * (v[above - 1] + v[above]);
+        let Ok(factor) = self.factor_at(b, mass, sigma, false, par) else {
+            return run;
+        };
+        let found = repair(
+            &factor,
+            (one_norm(b), mass_norm(mass)),
+            b,
+            mass,
+            run.vectors.as_ref(),
+            &outliers,
+            par,
+        );
+        drop(factor);
+        let Some(fix) = found else {
+            return run;
+        };
+        run.applications += 2 * outliers.len();
+        // Applied in place (no second n × k basis), kept only if the largest residual falls,
+        // undone otherwise.
+        let before = max_relative_residual(&run.residuals, run.vectors.as_ref(), 1.0);
+        fix.apply_in_place(run.vectors.as_mut(), par);
+        let (values, res) = rayleigh_pairs(b, mass, run.vectors.as_ref(), par);
+        let largest = max_relative_residual(&res, run.vectors.as_ref(), 1.0);
+        if largest.partial_cmp(&before) != Some(std::cmp::Ordering::Less) {
+            if fix.undo_in_place(run.vectors.as_mut(), par).is_none() {
+                // Cannot happen for an orthonormal rotation; keep the (valid) repaired pairs.
+                run.values = values;
+                run.residuals = res;
+            }
+            return run;
+        }
+        // Ascending already (Rayleigh–Ritz order); a rounding-level swap of near-equal values
+        // is put right.
+        let n = run.vectors.nrows();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
+        if order.iter().enumerate().any(|(i, &o)| i != o) {
+            let sorted = Mat::<f64>::from_fn(n, k, |i, j| run.vectors[(i, order[j])]);
+            run.vectors = sorted;
+        }
+        run.values = order.iter().map(|&i| values[i]).collect();
+        run.residuals = order.iter().map(|&i| res[i]).collect();
+        run.repaired = outliers.len();
         run
     }
 
@@ -1154,6 +1276,7 @@ impl EigenSolver {
             sigma,
             refined,
             polish_steps: 0,
+            repaired: 0,
         })
     }
 
@@ -1292,6 +1415,7 @@ impl EigenSolver {
             sigma: sigma0,
             refined,
             polish_steps: 0,
+            repaired: 0,
         })
     }
 
@@ -1325,6 +1449,7 @@ impl EigenSolver {
             operator_applications: 0,
             refined: false,
             polish_steps: 0,
+            repaired_pairs: 0,
             sigma,
             b_norm,
         })

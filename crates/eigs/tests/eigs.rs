@@ -713,9 +713,16 @@ fn polish_lowers_the_residuals_of_a_sphere_spectrum() {
     assert!(r0 <= 2e-13, "unpolished residual {r0:.2e}");
     assert!(r1 <= 0.5 * r0, "polish: {r0:.2e} -> {r1:.2e}");
     assert!(polished.polish_steps >= 1 && plain.polish_steps == 0);
-    assert_eq!(
-        polished.operator_applications,
-        plain.operator_applications + k * polished.polish_steps
+    // k solves per polish step, then two per pair tried by the repair (counted even when the
+    // repair is not kept).
+    let extra = polished.operator_applications - plain.operator_applications;
+    let repair = extra - k * polished.polish_steps;
+    assert!(
+        repair == 2 * polished.repaired_pairs
+            || (polished.repaired_pairs == 0 && repair % 2 == 0 && repair <= 64),
+        "{extra} extra solves, {} steps, {} repaired",
+        polished.polish_steps,
+        polished.repaired_pairs
     );
 }
 
