@@ -102,6 +102,10 @@ pub struct EigsConfig {
     /// when it lowers the largest residual, and repeated (at most 3) while the largest still
     /// exceeds 8× the median and the step at least halved it. It damps what the shift-inverted
     /// convergence test leaves in `‖Bφ − λMφ‖` (mostly modes far above the wanted range).
+    /// Pairs still above 6× the median (and above 1e-15 relative) are then repaired: a
+    /// Rayleigh–Ritz step on `[Φ, W]`, `W` their image under an LDLᵀ at their mean eigenvalue
+    /// (refined solves) outside span Φ, which removes the modes just above them that a step
+    /// from below the spectrum barely damps (kept only if it lowers the largest residual).
     /// Measured at K = 200 on FAUST_r and its subdivisions (cotangent Laplacian, largest
     /// relative residual): at tol 1e-12, 5.2e-14 → 7.4e-15 at 5K; with tol 1e-14 see
     /// [`EigsConfig::accurate`]. Off by default.
@@ -567,7 +571,7 @@ fn polish_again(before: f64, largest: f64, median: f64) -> bool {
 const REPAIR_OUTLIER: f64 = 6.0;
 
 /// Nor are pairs whose relative residual is already below this (about 4.5ε, scipy's level):
-/// at 80K vertices the polish leaves 7e-16, and repairing one pair to 4.4e-16 cost 1.2 s.
+/// at 80K vertices the polish leaves 7e-16, and repairing one pair to 4.4e-16 cost 1.4 s (15 %).
 const REPAIR_FLOOR: f64 = 1e-15;
 
 /// At most this many pairs are repaired (the worst).
