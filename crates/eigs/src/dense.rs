@@ -77,3 +77,16 @@ pub(crate) fn dense_pencil(
     solve_upper_triangular_in_place(l.transpose(), y.as_mut(), par);
     Ok((values, y))
 }
+
+/// [`dense_pencil`] of `H` and `G` given by their lower triangles (the upper ones are not
+/// read): the projected matrices of a Rayleigh–Ritz step, filled a block of columns at a time.
+pub(crate) fn dense_pencil_lower(
+    h: &Mat<f64>,
+    g: &Mat<f64>,
+    min_pivot: f64,
+    par: Par,
+) -> Result<(Vec<f64>, Mat<f64>), PencilError> {
+    let m = h.nrows();
+    let h = Mat::<f64>::from_fn(m, m, |i, j| h[(i.max(j), i.min(j))]);
+    dense_pencil(h, g, min_pivot, par)
+}

@@ -12,7 +12,7 @@ use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
-use crate::dense::dense_pencil;
+use crate::dense::dense_pencil_lower;
 use crate::factor::ShiftInvert;
 use crate::lanczos::rotate_in_place;
 use crate::operator::Mass;
@@ -79,10 +79,8 @@ pub(crate) fn polish(
             );
         }
     });
-    let lower = |m: &Mat<f64>| Mat::<f64>::from_fn(k, k, |i, j| m[(i.max(j), i.min(j))]);
-    let (g, h) = (lower(&g), lower(&h));
     // H y = θ G y; a G whose Cholesky pivots spread by 10⁶ means W lost rank.
-    let (_, y) = dense_pencil(h, &g, 1e-6, par).ok()?;
+    let (_, y) = dense_pencil_lower(&h, &g, 1e-6, par).ok()?;
     rotate_in_place(&mut w, n, k, y.as_ref(), par);
     w.iter().all(|v| v.is_finite()).then_some(w)
 }

@@ -13,7 +13,7 @@ use faer::linalg::solvers::DenseSolveCore;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
-use crate::dense::dense_pencil;
+use crate::dense::dense_pencil_lower;
 use crate::factor::ShiftInvert;
 use crate::lanczos::block_qr;
 use crate::operator::Mass;
@@ -176,9 +176,7 @@ pub(crate) fn repair(
             }
         });
     }
-    let lower = |a: &Mat<f64>| Mat::<f64>::from_fn(m, m, |i, j| a[(i.max(j), i.min(j))]);
-    let (g, h) = (lower(&g), lower(&h));
-    let (_, y) = dense_pencil(h, &g, 1e-6, par).ok()?;
+    let (_, y) = dense_pencil_lower(&h, &g, 1e-6, par).ok()?;
     let y = y.as_ref().subcols(0, k).to_owned();
     let finite = (0..k).all(|j| y.col(j).iter().all(|v| v.is_finite()));
     finite.then_some(Repair { w, y })
