@@ -138,9 +138,9 @@ impl EigsConfig {
     /// Residuals at the rounding floor, as scipy's `eigsh` (tol = 0) gives them: tolerance
     /// 1e-14 and [`EigsConfig::polish`], with the defaults otherwise. Measured at K = 200 on
     /// FAUST_r tr_reg_000 and its subdivisions (cotangent Laplacian, scipy in the same run):
-    /// largest relative residual 1.2e-15 at 5K vertices (scipy 1.4e-15), 2.0e-15 at 20K
-    /// (1.5e-15), 7.0e-16 at 80K (1.2e-15), at 5.4×, 4.4× and 4.0× scipy's speed (the
-    /// defaults: 7.4×, 6.5×, 7.8×, with residuals of 5e-14 to 1e-13).
+    /// largest relative residual 1.2e-15 at 5K vertices (scipy 1.4–2.4e-15), 3.8e-16 at 20K
+    /// (1.3e-15), 7.0e-16 at 80K (0.8–1.7e-15), at 5.4–5.8×, 3.7× and 3.7–4.0× scipy's speed
+    /// (the defaults: 7–8×, with residuals of 5e-14 to 1.3e-13).
     ///
     /// ```
     /// let cfg = asmw_eigs::EigsConfig { k: 50, ..asmw_eigs::EigsConfig::accurate() };
@@ -945,12 +945,11 @@ impl EigenSolver {
         fix.apply_in_place(run.vectors.as_mut(), par);
         let (values, res) = rayleigh_pairs(b, mass, run.vectors.as_ref(), par);
         let largest = max_relative_residual(&res, run.vectors.as_ref(), 1.0);
-        if largest.partial_cmp(&before) != Some(std::cmp::Ordering::Less) {
-            if fix.undo_in_place(run.vectors.as_mut(), par).is_none() {
-                // Cannot happen for an orthonormal rotation; keep the (valid) repaired pairs.
-                run.values = values;
-                run.residuals = res;
-            }
+        let better = largest.partial_cmp(&before) == Some(std::cmp::Ordering::Less);
+        // The undo needs the Φ block of the rotation to be invertible; it is within rounding
+        // of orthogonal (W only adds small parts). Were it not, the repaired pairs would stand:
+        // still Rayleigh–Ritz pairs with their own quotients and residuals.
+        if !better && fix.undo_in_place(run.vectors.as_mut(), par).is_some() {
             return run;
         }
         // Ascending already (Rayleigh–Ritz order); a rounding-level swap of near-equal values
@@ -964,7 +963,9 @@ impl EigenSolver {
         }
         run.values = order.iter().map(|&i| values[i]).collect();
         run.residuals = order.iter().map(|&i| res[i]).collect();
-        run.repaired = outliers.len();
+        if better {
+            run.repaired = outliers.len();
+        }
         run
     }
 
