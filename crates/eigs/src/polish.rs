@@ -8,15 +8,14 @@
 //! through the factor) onto the image then separates the wanted pairs again, including those
 //! that the operator step mixed (nearer σ, their components grow).
 
-use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{Mat, MatMut, MatRef, Par};
 
 use crate::dense::dense_pencil_lower;
 use crate::factor::ShiftInvert;
 use crate::lanczos::rotate_in_place;
 use crate::operator::Mass;
-use crate::solver::for_column_blocks;
+use crate::solver::lower_projections;
 
 /// Columns per block of solves and sparse products.
 const BLOCK: usize = 16;
@@ -61,24 +60,9 @@ pub(crate) fn polish(
         let inv = norm2.sqrt().recip();
         col.iter_mut().for_each(|v| *v *= inv);
     }
-    // Lower triangles of G = Wᵀ M W and H = Wᵀ B W, a block of columns at a time.
+    // Lower triangles of G = Wᵀ M W and H = Wᵀ B W.
     let wv = MatRef::from_column_major_slice(&w, n, k);
-    let mut g = Mat::<f64>::zeros(k, k);
-    let mut h = Mat::<f64>::zeros(k, k);
-    for_column_blocks(b, mass, wv, par, |x, bx, mx, c0| {
-        let bw = x.ncols();
-        let rows = wv.subcols(c0, k - c0).transpose();
-        for (out, prod) in [(&mut g, mx), (&mut h, bx)] {
-            matmul(
-                out.as_mut().submatrix_mut(c0, c0, k - c0, bw),
-                Accum::Replace,
-                rows,
-                prod,
-                1.0,
-                par,
-            );
-        }
-    });
+    let (g, h) = lower_projections(b, mass, &[wv], par);
     // H y = θ G y; a G whose Cholesky pivots spread by 10⁶ means W lost rank.
     let (_, y) = dense_pencil_lower(&h, &g, 1e-6, par).ok()?;
     rotate_in_place(&mut w, n, k, y.as_ref(), par);

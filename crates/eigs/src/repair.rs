@@ -19,7 +19,7 @@ use crate::lanczos::block_qr;
 use crate::operator::Mass;
 use crate::random::Normal;
 use crate::refine::Refinement;
-use crate::solver::for_column_blocks;
+use crate::solver::lower_projections;
 
 /// A repair found by [`repair`]: the complement `w` (n × s, M-orthonormal and M-orthogonal
 /// to Φ) and the Rayleigh–Ritz rotation `y` ((k + s) × k) of `[Φ, w]`, ascending. The
@@ -140,42 +140,8 @@ pub(crate) fn repair(
     }
     let mut rng = Normal::new(0x5EED ^ s as u64);
     block_qr(x, &mut w, mass, &mut rng, par);
-    // Lower triangles of Zᵀ M Z and Zᵀ B Z for Z = [Φ, W], a block of Z's columns at a time.
-    let m = k + s;
-    let mut g = Mat::<f64>::zeros(m, m);
-    let mut h = Mat::<f64>::zeros(m, m);
-    let wv = w.as_ref();
-    for (part, c_off) in [(x, 0), (wv, k)] {
-        for_column_blocks(b, mass, part, par, |cols, bx, mx, c0| {
-            let (col, bw) = (c_off + c0, cols.ncols());
-            for (out, prod) in [(&mut g, mx), (&mut h, bx)] {
-                // Rows col.. of Z: the rest of `part` (from c0), then W if `part` is Φ.
-                let mut rows_done = col;
-                if c_off == 0 {
-                    let rest = x.subcols(c0, k - c0).transpose();
-                    matmul(
-                        out.as_mut().submatrix_mut(col, col, k - c0, bw),
-                        Accum::Replace,
-                        rest,
-                        prod,
-                        1.0,
-                        par,
-                    );
-                    rows_done = k;
-                }
-                let from = rows_done - k;
-                matmul(
-                    out.as_mut()
-                        .submatrix_mut(rows_done, col, m - rows_done, bw),
-                    Accum::Replace,
-                    wv.subcols(from, s - from).transpose(),
-                    prod,
-                    1.0,
-                    par,
-                );
-            }
-        });
-    }
+    // Lower triangles of Zᵀ M Z and Zᵀ B Z for Z = [Φ, W].
+    let (g, h) = lower_projections(b, mass, &[x, w.as_ref()], par);
     let (_, y) = dense_pencil_lower(&h, &g, 1e-6, par).ok()?;
     let y = y.as_ref().subcols(0, k).to_owned();
     let finite = (0..k).all(|j| y.col(j).iter().all(|v| v.is_finite()));

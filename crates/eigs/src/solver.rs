@@ -1,8 +1,9 @@
 //! The user API: `EigsConfig`, `solve`, `EigenSolver` (which reuses the symbolic factorisation
 //! across matrices of one pattern) and `EigenPairs`.
 
+use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
-use faer::{Mat, MatMut, MatRef, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use crate::dense::dense_generalized;
 use crate::error::EigsError;
@@ -419,6 +420,44 @@ pub(crate) fn for_column_blocks(
     }
 }
 
+/// Lower triangles of `Zᵀ M Z` and `Zᵀ B Z` for `Z = [parts…]` side by side (never copied into
+/// one matrix), a block of 16 columns at a time: the projected pencil of a Rayleigh–Ritz step.
+pub(crate) fn lower_projections(
+    b: SparseColMatRef<'_, usize, f64>,
+    mass: &Mass<'_>,
+    parts: &[MatRef<'_, f64>],
+    par: Par,
+) -> (Mat<f64>, Mat<f64>) {
+    let m: usize = parts.iter().map(|p| p.ncols()).sum();
+    let mut g = Mat::<f64>::zeros(m, m);
+    let mut h = Mat::<f64>::zeros(m, m);
+    let mut offset = 0;
+    for (pi, part) in parts.iter().enumerate() {
+        for_column_blocks(b, mass, *part, par, |cols, bx, mx, c0| {
+            let (col, bw) = (offset + c0, cols.ncols());
+            // Rows col.. of Z: the rest of this part, then every later part.
+            let mut row_offset = offset;
+            for q in &parts[pi..] {
+                let from = col.max(row_offset) - row_offset;
+                let rows = q.ncols() - from;
+                for (out, prod) in [(&mut g, mx), (&mut h, bx)] {
+                    matmul(
+                        out.as_mut().submatrix_mut(row_offset + from, col, rows, bw),
+                        Accum::Replace,
+                        q.subcols(from, rows).transpose(),
+                        prod,
+                        1.0,
+                        par,
+                    );
+                }
+                row_offset += q.ncols();
+            }
+        });
+        offset += part.ncols();
+    }
+    (g, h)
+}
+
 /// Residuals `‖B φ_i − λ_i M φ_i‖₂`.
 fn residuals(
     b: SparseColMatRef<'_, usize, f64>,
@@ -444,6 +483,10 @@ fn residuals(
 fn sorted(values: Vec<f64>, vectors: Mat<f64>, res: Vec<f64>) -> (Vec<f64>, Mat<f64>, Vec<f64>) {
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    // Already ascending (the usual case): no second n × k copy.
+    if order.iter().enumerate().all(|(i, &o)| i == o) {
+        return (values, vectors, res);
+    }
     let v = order.iter().map(|&i| values[i]).collect();
     let x = Mat::<f64>::from_fn(vectors.nrows(), order.len(), |r, c| vectors[(r, order[c])]);
     let r = order.iter().map(|&i| res[i]).collect();
@@ -903,9 +946,9 @@ impl EigenSolver {
             return run;
         }
         let rel = relative_residuals(&run.residuals, run.vectors.as_ref(), 1.0);
-        let mut sorted = rel.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = sorted[k / 2];
+        let mut ranked = rel.clone();
+        ranked.sort_by(f64::total_cmp);
+        let median = ranked[k / 2];
         // Relative to ‖B‖₁ ‖φ‖: the residuals as they are reported.
         let floor = REPAIR_FLOOR * one_norm(b);
         let mut outliers: Vec<usize> = (0..k)
@@ -954,15 +997,8 @@ impl EigenSolver {
         }
         // Ascending already (Rayleigh–Ritz order); a rounding-level swap of near-equal values
         // is put right.
-        let n = run.vectors.nrows();
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &c| values[a].total_cmp(&values[c]));
-        if order.iter().enumerate().any(|(i, &o)| i != o) {
-            let sorted = Mat::<f64>::from_fn(n, k, |i, j| run.vectors[(i, order[j])]);
-            run.vectors = sorted;
-        }
-        run.values = order.iter().map(|&i| values[i]).collect();
-        run.residuals = order.iter().map(|&i| res[i]).collect();
+        let vectors = std::mem::replace(&mut run.vectors, Mat::zeros(0, 0));
+        (run.values, run.vectors, run.residuals) = sorted(values, vectors, res);
         if better {
             run.repaired = outliers.len();
         }
