@@ -4,13 +4,7 @@
 use std::path::PathBuf;
 
 use asmw_mesh::{io, RepairOptions};
-
-fn datasets_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("ASMW_DATASETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets"));
-    dir.is_dir().then_some(dir)
-}
+use asmw_tests::datasets_dir;
 
 /// The counts line of an OFF file, read independently of the crate's reader.
 fn header_counts(text: &str) -> (usize, usize) {

@@ -2,18 +2,10 @@
 //! rounding floor, including where the polish leaves outliers that the repair must fix.
 //! Skips (with a message) where the datasets are absent. `ASMW_DATASETS` overrides the folder.
 
-use std::path::PathBuf;
-
 use asmw_eigs::{EigenSolver, EigsConfig, Mass};
 use asmw_mesh::{io, CurvatureFrames, CurvatureOptions, RepairOptions, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
-
-fn datasets_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("ASMW_DATASETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets"));
-    dir.is_dir().then_some(dir)
-}
+use asmw_tests::datasets_dir;
 
 /// TOSCA_r centaur4 (5K vertices, cotangent Laplacian, K = 200): one polish step leaves 7
 /// pairs above 6× the median residual (4.2e-15 at most); the repair takes the largest to
