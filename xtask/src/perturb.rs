@@ -10,9 +10,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use asmw_descriptor::{describe_all, DescriptorConfig, DescriptorKind};
-use asmw_match::perturb::{perturb, Perturbation, Perturbed};
-use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
-use asmw_match::{nearest_neighbours, HeatGeodesics};
+use asmw_eval::perturb::{perturb, Perturbation, Perturbed};
+use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_eval::HeatGeodesics;
+use asmw_match::nearest_neighbours;
 use asmw_mesh::{io, RepairOptions, TriMesh};
 use asmw_viz::{render_views, Canvas, Colormap, LineChart, RenderOptions, Series, View};
 use clap::Parser;
@@ -100,7 +101,7 @@ struct Row {
 /// The first shapes of a BCICP collection's pairs, each with up to two partners as its
 /// near-isometric copies (the correspondence known at the landmarks only).
 fn bcicp_originals(a: &Args, dir: &std::path::Path) -> Result<Vec<Original>, Failure> {
-    let c = asmw_match::Collection::open(dir).map_err(|e| (2, e.to_string()))?;
+    let c = asmw_eval::Collection::open(dir).map_err(|e| (2, e.to_string()))?;
     let load = |name: &str| {
         io::read_mesh(c.mesh_path(name), &RepairOptions::default()).map_err(|e| (2, e.to_string()))
     };

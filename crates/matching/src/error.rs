@@ -1,23 +1,16 @@
 //! Errors of the matching crate.
 
-use std::path::PathBuf;
-
-/// What went wrong in matching, geodesics or dataset reading.
+/// What went wrong in making a map.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MatchError {
     /// Sizes disagree.
     #[error("dimension mismatch: {0}")]
     Dimension(String),
-    /// A dataset file is missing or malformed.
-    #[error("{path}: {message}")]
-    Dataset {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong (with the line where known).
-        message: String,
-    },
-    /// The heat-method factorisations failed.
-    #[error("geodesics: {0}")]
-    Geodesic(String),
+    /// An option or input value is outside what the method accepts.
+    #[error("invalid input: {0}")]
+    Invalid(String),
+    /// A linear system that should be positive definite was not (the fit's normal equations).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
 }

@@ -1,18 +1,25 @@
-//! Matching and its evaluation: nearest neighbours in descriptor space, geodesic distances by
-//! the heat method, the metrics of spec §7, and the BCICP dataset layout. Knows meshes and
-//! descriptor matrices; knows nothing of how descriptors are computed.
+//! Making maps between shapes: nearest neighbours in descriptor space, functional maps, ZoomOut
+//! and the discrete optimisation. Knows descriptor matrices, eigenbases and (for the orientation
+//! term) meshes; knows nothing of how descriptors or bases are computed, nor of evaluation.
 
-pub mod dataset;
+pub mod basis;
+pub mod discrete;
 pub mod error;
-pub mod geodesic;
-pub mod metrics;
+pub mod fit;
+pub mod fmap;
 pub mod nearest;
-pub mod perturb;
-pub mod synthetic;
+pub mod orientation;
+pub mod pipeline;
+pub mod sample;
+pub mod zoomout;
 
-pub use dataset::{Collection, Pair};
+pub use basis::Basis;
+pub use discrete::{discrete_optimisation, DiscreteOptions, DiscreteResult};
 pub use error::MatchError;
-pub use geodesic::HeatGeodesics;
-pub use metrics::{evaluate, Evaluation, PairErrors};
+pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};
+pub use fmap::{FunctionalMap, Recovery};
 pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
-pub use synthetic::{SyntheticCollection, SyntheticOptions};
+pub use orientation::orientation_operator;
+pub use pipeline::{dense_map, DenseMap, MapShape, PipelineOptions, Refinement};
+pub use sample::farthest_points;
+pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

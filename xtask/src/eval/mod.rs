@@ -11,11 +11,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use asmw_descriptor::{describe_all, DescriptorConfig, DescriptorKind};
-use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
-use asmw_match::{evaluate, nearest_and_true_ranks, Collection, HeatGeodesics, PairErrors};
+use asmw_descriptor::{albo_spectra, describe_all, DescriptorConfig, DescriptorKind};
+use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_eval::{evaluate, Collection, HeatGeodesics, PairErrors};
+use asmw_match::{
+    dense_map, nearest_and_true_ranks, Basis, DiscreteOptions, FitOptions, MapShape,
+    PipelineOptions, Refinement, ZoomOutOptions,
+};
 use asmw_mesh::{io, RepairOptions, TriMesh};
 use clap::Parser;
+use asmw_wavelet::Spectrum;
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -62,6 +67,34 @@ pub struct Args {
     /// Area-weighted delta normalisation.
     #[arg(long)]
     area_weighted_delta: bool,
+    /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
+    /// separated: fmap, zoomout, fmap-zoomout, discrete (default: none).
+    #[arg(long, value_delimiter = ',')]
+    refine: Vec<String>,
+    /// Descriptors whose maps are refined (default: every evaluated descriptor).
+    #[arg(long, value_delimiter = ',')]
+    refine_descriptors: Vec<String>,
+    /// ZoomOut / discrete optimisation: first basis size.
+    #[arg(long, default_value_t = 20)]
+    k_init: usize,
+    /// ZoomOut / discrete optimisation: last basis size.
+    #[arg(long, default_value_t = 100)]
+    k_final: usize,
+    /// ZoomOut / discrete optimisation: basis functions added per iteration.
+    #[arg(long, default_value_t = 5)]
+    step: usize,
+    /// Functional-map fit: basis size.
+    #[arg(long, default_value_t = 30)]
+    k_fit: usize,
+    /// Functional-map fit: orientation-term weight.
+    #[arg(long, default_value_t = 0.0)]
+    orientation_weight: f64,
+    /// Discrete optimisation: descriptor-term weight.
+    #[arg(long)]
+    discrete_descriptor_weight: Option<f64>,
+    /// Farthest-point samples per shape for the refinements' intermediate iterations.
+    #[arg(long)]
+    samples: Option<usize>,
     #[command(flatten)]
     synthetic: SyntheticArgs,
 }
@@ -145,6 +178,16 @@ struct Shape {
     file_to_mesh: Vec<Option<u32>>,
     descriptors: Vec<Mat<f64>>,
     seconds: Vec<f64>,
+    /// The isotropic eigenbasis the refinements work in (only when refining).
+    basis: Option<Spectrum>,
+}
+
+/// What the refinements need: the pipelines' options, which pipelines and which descriptors.
+struct Refinements {
+    methods: Vec<Refinement>,
+    descriptors: Vec<usize>,
+    options: PipelineOptions,
+    basis_k: usize,
 }
 
 /// A pair in one direction.
@@ -181,6 +224,8 @@ struct Pending {
     preds: Vec<Vec<usize>>,
     partial: Vec<PairErrors>,
     peers: Vec<(usize, Vec<Option<usize>>)>,
+    /// (descriptor, refinement, seconds) of the entries of `preds`/`partial` after the raw ones.
+    refined: Vec<(usize, usize, f64)>,
 }
 
 pub fn run(args: &[String]) -> ExitCode {
@@ -237,6 +282,7 @@ fn load_shapes(
     collection: &Collection,
     cfgs: &[DescriptorConfig],
     cache: &Cache,
+    basis_k: Option<usize>,
 ) -> Result<HashMap<String, Shape>, Failure> {
     let mut progress = Progress::new("descriptors", names.len() as u64);
     let mut shapes = HashMap::new();
@@ -281,6 +327,18 @@ fn load_shapes(
             cfgs.len() - missing.len(),
             t.elapsed().as_secs_f64()
         ));
+        let basis = match basis_k {
+            Some(k) => {
+                let cfg = DescriptorConfig {
+                    k,
+                    ..DescriptorConfig::new(DescriptorKind::Hks)
+                };
+                let mut s = albo_spectra(&loaded.mesh, &[(0.0, 0.0)], &cfg)
+                    .map_err(|e| (3, format!("{name}: eigenbasis: {e}")))?;
+                s.pop()
+            }
+            None => None,
+        };
         shapes.insert(
             name.clone(),
             Shape {
@@ -288,11 +346,24 @@ fn load_shapes(
                 mesh: loaded.mesh,
                 descriptors,
                 seconds,
+                basis,
             },
         );
     }
     progress.finish();
     Ok(shapes)
+}
+
+/// A shape's side of a dense map with its `ki`-th descriptor.
+fn map_shape(s: &Shape, ki: usize) -> Result<MapShape<'_>, String> {
+    let sp = s.basis.as_ref().ok_or("no eigenbasis")?;
+    Ok(MapShape {
+        mesh: &s.mesh,
+        basis: Some(
+            Basis::new(sp.values(), sp.vectors().as_ref(), sp.mass()).map_err(|e| e.to_string())?,
+        ),
+        descriptors: s.descriptors[ki].as_ref(),
+    })
 }
 
 /// Predictions, ranks and descriptor distances of one directed pair.
@@ -302,6 +373,7 @@ fn match_pair(
     shapes: &HashMap<String, Shape>,
     methods: &[String],
     seed: u64,
+    refinements: &Refinements,
 ) -> Result<Pending, String> {
     let (a, b) = (&shapes[&d.source], &shapes[&d.target]);
     let la_file = collection.landmarks(&d.source).map_err(|e| e.to_string())?;
@@ -357,6 +429,26 @@ fn match_pair(
             negative_distances: negative,
         });
     }
+    // Refined maps: the whole source mesh mapped, read at the landmarks.
+    let mut refined = Vec::new();
+    for &ki in &refinements.descriptors {
+        for (ri, &r) in refinements.methods.iter().enumerate() {
+            let t = Instant::now();
+            let opts = PipelineOptions {
+                refinement: r,
+                ..refinements.options
+            };
+            let dense = dense_map(&map_shape(a, ki)?, &map_shape(b, ki)?, &opts)
+                .map_err(|e| e.to_string())?;
+            preds.push(la.iter().map(|&v| dense.map[v]).collect());
+            partial.push(PairErrors {
+                direct: vec![0.0; la.len()],
+                symmetric: sb.as_ref().map(|_| vec![0.0; la.len()]),
+                ..Default::default()
+            });
+            refined.push((ki, ri, t.elapsed().as_secs_f64()));
+        }
+    }
     // Peers' maps for this direction, where the archive has one (file numbering → mesh).
     let mut peers = Vec::new();
     for (mi, m) in methods.iter().enumerate() {
@@ -384,6 +476,7 @@ fn match_pair(
         preds,
         partial,
         peers,
+        refined,
     })
 }
 
@@ -446,11 +539,71 @@ fn fill_geodesics(
     Ok(())
 }
 
+fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failure> {
+    let methods = a
+        .refine
+        .iter()
+        .filter(|s| s.as_str() != "none")
+        .map(|s| {
+            Refinement::parse(s).ok_or_else(|| {
+                bad_input(format!(
+                    "unknown refinement {s:?} (fmap, zoomout, fmap-zoomout, discrete)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let descriptors = if a.refine_descriptors.is_empty() {
+        (0..cfgs.len()).collect()
+    } else {
+        a.refine_descriptors
+            .iter()
+            .map(|s| {
+                let kind = DescriptorKind::parse(s)
+                    .ok_or_else(|| bad_input(format!("unknown descriptor {s:?}")))?;
+                cfgs.iter().position(|c| c.kind == kind).ok_or_else(|| {
+                    bad_input(format!(
+                        "--refine-descriptors {s}: not among --descriptors"
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    let mut discrete = DiscreteOptions::default();
+    if let Some(w) = a.discrete_descriptor_weight {
+        discrete.descriptor_weight = w;
+    }
+    let options = PipelineOptions {
+        refinement: Refinement::ZoomOut,
+        fit: FitOptions {
+            k_from: a.k_fit,
+            k_to: a.k_fit,
+            orientation_weight: a.orientation_weight,
+            ..FitOptions::default()
+        },
+        zoomout: ZoomOutOptions {
+            k_init: a.k_init,
+            step: a.step,
+            k_final: a.k_final,
+            ..ZoomOutOptions::default()
+        },
+        discrete,
+        samples: a.samples,
+        ..PipelineOptions::default()
+    };
+    Ok(Refinements {
+        methods,
+        descriptors,
+        options,
+        basis_k: a.k_final.max(a.k_fit),
+    })
+}
+
 fn evaluate_all(a: &Args) -> Result<(), Failure> {
     let cfgs = configs(a)?;
     if cfgs.is_empty() {
         return Err(bad_input("no descriptors to evaluate"));
     }
+    let refine = refinements(a, &cfgs)?;
     let t0 = Instant::now();
     let collection = open_collection(a)?;
     let pairs: Vec<_> = collection.pairs.iter().take(a.pairs).cloned().collect();
@@ -475,7 +628,13 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 .unwrap_or_else(|| cache::default_dir(&a.out)),
         )
     });
-    let shapes = load_shapes(&names, &collection, &cfgs, &cache)?;
+    let shapes = load_shapes(
+        &names,
+        &collection,
+        &cfgs,
+        &cache,
+        (!refine.methods.is_empty()).then_some(refine.basis_k),
+    )?;
     // Directed pairs, grouped by target so each target's distance fields are computed once.
     let mut by_target: BTreeMap<String, Vec<Directed>> = BTreeMap::new();
     for p in &pairs {
@@ -500,6 +659,9 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
     let methods = collection.peer_methods();
     let mut per_kind: Vec<Vec<PairErrors>> = vec![Vec::new(); cfgs.len()];
     let mut per_peer: Vec<Vec<PairErrors>> = vec![Vec::new(); methods.len()];
+    let slots = refine.descriptors.len() * refine.methods.len();
+    let mut per_refined: Vec<Vec<PairErrors>> = vec![Vec::new(); slots];
+    let mut refined_seconds = vec![0.0; slots];
     let mut progress = Progress::new("matching", directed_count as u64);
     for (ti, (target, list)) in by_target.iter().enumerate() {
         let t = Instant::now();
@@ -513,6 +675,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                     &shapes,
                     &methods,
                     0x1234_5678 ^ (ti * 1000 + i) as u64,
+                    &refine,
                 )
             })
             .collect::<Result<_, _>>()
@@ -555,8 +718,23 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                     ..Default::default()
                 });
             }
+            let mut line = line;
+            for (j, &(ki, ri, secs)) in p.refined.iter().enumerate() {
+                let e = &p.partial[cfgs.len() + j];
+                line.push(format!(
+                    "{}+{} {:.3}",
+                    cfgs[ki].kind.name(),
+                    refine.methods[ri].name(),
+                    e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64
+                ));
+                refined_seconds[j] += secs;
+            }
             for (ki, e) in p.partial.into_iter().enumerate() {
-                per_kind[ki].push(e);
+                if ki < cfgs.len() {
+                    per_kind[ki].push(e);
+                } else {
+                    per_refined[ki - cfgs.len()].push(e);
+                }
             }
             progress.step(&format!(
                 "{} -> {}: {} ({seconds:.1} s)",
@@ -578,7 +756,24 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 / names.len() as f64,
         })
         .collect();
-    let peers: Vec<(String, asmw_match::Evaluation)> = methods
+    let refined: Vec<report::RefinedResult> = (0..slots)
+        .map(|j| {
+            let (di, ri) = (j / refine.methods.len(), j % refine.methods.len());
+            let c = &cfgs[refine.descriptors[di]];
+            report::RefinedResult {
+                descriptor: c.kind.name().to_string(),
+                method: refine.methods[ri].name().to_string(),
+                anisotropic: c.kind.is_anisotropic(),
+                eval: evaluate(&per_refined[j]),
+                seconds_per_pair: refined_seconds[j] / per_refined[j].len().max(1) as f64,
+                worst_pair: per_refined[j]
+                    .iter()
+                    .map(|e| e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64)
+                    .fold(0.0, f64::max),
+            }
+        })
+        .collect();
+    let peers: Vec<(String, asmw_eval::Evaluation)> = methods
         .iter()
         .zip(&per_peer)
         .filter(|(_, p)| !p.is_empty())
@@ -592,6 +787,10 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         options: serde_json::json!({
             "k": a.k, "e_low": a.e_low, "alpha": a.alpha,
             "area_weighted_delta": a.area_weighted_delta,
+            "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
+            "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
+            "orientation_weight": a.orientation_weight, "samples": a.samples,
+            "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
                 "subjects": a.synthetic.subjects, "poses": a.synthetic.poses, "seed": a.synthetic.seed,
                 "noise": a.synthetic.noise, "levels": a.synthetic.levels,
@@ -600,7 +799,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         }),
         seconds: t0.elapsed().as_secs_f64(),
     };
-    report::write(&a.out, &run, &evals, &peers)
+    report::write(&a.out, &run, &evals, &refined, &peers)
         .map_err(|e| (1, format!("cannot write results: {e}")))?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use asmw_match::Evaluation;
+use asmw_eval::Evaluation;
 use asmw_viz::{LineChart, Rgb, Series};
 use serde_json::json;
 
@@ -12,6 +12,17 @@ pub struct DescriptorResult {
     pub anisotropic: bool,
     pub eval: Evaluation,
     pub seconds_per_shape: f64,
+}
+
+/// One descriptor's map refined by one pipeline.
+pub struct RefinedResult {
+    pub descriptor: String,
+    pub method: String,
+    pub anisotropic: bool,
+    pub eval: Evaluation,
+    pub seconds_per_pair: f64,
+    /// The largest mean error of one directed pair.
+    pub worst_pair: f64,
 }
 
 pub struct Run {
@@ -103,6 +114,7 @@ pub fn write(
     out: &Path,
     run: &Run,
     evals: &[DescriptorResult],
+    refined: &[RefinedResult],
     peers: &[(String, Evaluation)],
 ) -> Result<(), String> {
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
@@ -138,6 +150,23 @@ pub fn write(
             }),
         );
     }
+    let mut refined_json = serde_json::Map::new();
+    for r in refined {
+        let e = &r.eval;
+        let entry = refined_json
+            .entry(r.descriptor.clone())
+            .or_insert_with(|| json!({}));
+        entry[r.method.as_str()] = json!({
+            "mean_geodesic_error": e.mean_geodesic_error,
+            "sym_tolerant_error": e.sym_tolerant_error,
+            "flip_rate": e.flip_rate,
+            "matches": e.matches,
+            "pairs": e.pairs,
+            "cqc": e.cqc,
+            "worst_pair_mean_error": r.worst_pair,
+            "seconds_per_pair": r.seconds_per_pair,
+        });
+    }
     let results = json!({
         "dataset": run.dataset,
         "pairs": run.pairs,
@@ -145,6 +174,7 @@ pub fn write(
         "direction": if run.both_directions { "both" } else { "source -> target of test_pairs.txt" },
         "options": run.options,
         "descriptors": descriptors,
+        "refined": refined_json,
         "peer_maps": peer_maps,
         "seconds": run.seconds,
     });
@@ -184,6 +214,49 @@ pub fn write(
             cqc_at(e, 0.05),
             d.seconds_per_shape
         ));
+    }
+    if !refined.is_empty() {
+        md.push_str("\nDense maps: each descriptor's nearest-neighbour map refined (functional maps on the isotropic eigenbasis; seconds per directed pair from descriptors and bases to the final map):\n\n| descriptor | refinement | mean error | symmetry-tolerant | nearer the mirror | CQC@0.05 | worst pair | s/pair |\n|---|---|---|---|---|---|---|---|\n");
+        for r in refined {
+            let e = &r.eval;
+            md.push_str(&format!(
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.3} | {:.2} |\n",
+                r.descriptor,
+                r.method,
+                e.mean_geodesic_error,
+                e.sym_tolerant_error,
+                e.flip_rate,
+                cqc_at(e, 0.05),
+                r.worst_pair,
+                r.seconds_per_pair
+            ));
+        }
+        md.push_str("\n![CQC of the refined maps](cqc_refined.png)\n");
+        let chart = LineChart {
+            title: format!("CQC refined - {}", run.dataset),
+            x_label: "geodesic error".into(),
+            y_label: "fraction of matches".into(),
+            x_range: (0.0, 0.25),
+            y_range: (0.0, 1.0),
+            series: refined
+                .iter()
+                .enumerate()
+                .map(|(i, r)| Series {
+                    name: format!("{} {}", r.descriptor, r.method),
+                    points: r.eval.cqc.clone(),
+                    color: color(&r.descriptor, i),
+                    dashed: !r.anisotropic,
+                })
+                .collect(),
+        };
+        let png = out.join("cqc_refined.png");
+        chart
+            .png(640, 440)
+            .and_then(|c| c.write_png(&png))
+            .map_err(|e| e.to_string())?;
+        let svg = out.join("cqc_refined.svg");
+        let doc = chart.svg(640, 440).map_err(|e| e.to_string())?;
+        std::fs::write(&svg, doc).map_err(|e| io(&svg, e))?;
     }
     if !peers.is_empty() {
         md.push_str("\nPeers' maps (`maps/*.zip`), evaluated by the same code on the pairs they cover:\n\n| method | pairs | mean error | symmetry-tolerant | nearer the mirror | CQC@0.05 |\n|---|---|---|---|---|---|\n");

@@ -23,7 +23,7 @@ pub fn off_with_unused_vertex(mesh: &asmw_mesh::TriMesh, dir: &Path, name: &str)
 /// Two synthetic bodies (one subject, the standard pose and a random one) of 1634 vertices, as
 /// OFF files `a.off` (asymmetric pose) and `b.off` (another pose of the same subject).
 pub fn bodies(dir: &Path) -> (PathBuf, PathBuf) {
-    use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+    use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
     let c = SyntheticCollection::generate(&SyntheticOptions {
         subjects: 1,
         poses: 3,

@@ -8,7 +8,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use crate::error::MatchError;
+use crate::error::EvalError;
 
 const MESH_EXTENSIONS: [&str; 3] = ["off", "obj", "ply"];
 
@@ -32,8 +32,8 @@ pub struct Collection {
     pub pairs: Vec<Pair>,
 }
 
-fn bad(path: &Path, message: String) -> MatchError {
-    MatchError::Dataset {
+fn bad(path: &Path, message: String) -> EvalError {
+    EvalError::Dataset {
         path: path.to_path_buf(),
         message,
     }
@@ -43,7 +43,7 @@ impl Collection {
     /// Reads `dir/test_pairs.txt` (two names a line, tab or space separated). A folder without
     /// one is a same-connectivity collection: every pair of its meshes (.off, .obj, .ply) in
     /// name order, each vertex its own ground truth (see [`Collection::landmarks`]).
-    pub fn open(dir: impl AsRef<Path>) -> Result<Self, MatchError> {
+    pub fn open(dir: impl AsRef<Path>) -> Result<Self, EvalError> {
         let dir = dir.as_ref().to_path_buf();
         let path = dir.join("test_pairs.txt");
         if !path.is_file() {
@@ -74,7 +74,7 @@ impl Collection {
         Ok(Collection { dir, name, pairs })
     }
 
-    fn same_connectivity(dir: PathBuf) -> Result<Self, MatchError> {
+    fn same_connectivity(dir: PathBuf) -> Result<Self, EvalError> {
         let entries = std::fs::read_dir(&dir).map_err(|e| bad(&dir, e.to_string()))?;
         let mut shapes: Vec<String> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -118,7 +118,7 @@ impl Collection {
             .unwrap_or_else(|| self.dir.join(format!("{shape}.off")))
     }
 
-    fn read_ids(&self, path: &Path) -> Result<Vec<usize>, MatchError> {
+    fn read_ids(&self, path: &Path) -> Result<Vec<usize>, EvalError> {
         let text = std::fs::read_to_string(path).map_err(|e| bad(path, e.to_string()))?;
         text.lines()
             .enumerate()
@@ -136,7 +136,7 @@ impl Collection {
 
     /// The landmark vertices of a shape, 0-based: `corres/<shape>.vts`, or — in a
     /// same-connectivity collection without one — every vertex of the mesh file.
-    pub fn landmarks(&self, shape: &str) -> Result<Vec<usize>, MatchError> {
+    pub fn landmarks(&self, shape: &str) -> Result<Vec<usize>, EvalError> {
         let p = self.dir.join("corres").join(format!("{shape}.vts"));
         if p.is_file() {
             return self.read_ids(&p);
@@ -149,7 +149,7 @@ impl Collection {
     /// The symmetric counterparts of the landmarks, 0-based, if the collection has them:
     /// `corres/<shape>.sym.vts`, or a collection-wide `symmetry.vts` (line v: the mirror vertex
     /// of vertex v, 1-based) with the every-vertex landmarks of a same-connectivity collection.
-    pub fn symmetric_landmarks(&self, shape: &str) -> Result<Option<Vec<usize>>, MatchError> {
+    pub fn symmetric_landmarks(&self, shape: &str) -> Result<Option<Vec<usize>>, EvalError> {
         let p = self.dir.join("corres").join(format!("{shape}.sym.vts"));
         if p.is_file() {
             return self.read_ids(&p).map(Some);
@@ -206,7 +206,7 @@ impl Collection {
         method: &str,
         source: &str,
         target: &str,
-    ) -> Result<Option<Vec<Option<usize>>>, MatchError> {
+    ) -> Result<Option<Vec<Option<usize>>>, EvalError> {
         let path = self.dir.join("maps").join(format!("{method}.zip"));
         let file = std::fs::File::open(&path).map_err(|e| bad(&path, e.to_string()))?;
         let mut archive = zip::ZipArchive::new(file).map_err(|e| bad(&path, e.to_string()))?;

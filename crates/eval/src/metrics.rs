@@ -41,7 +41,7 @@ pub struct Evaluation {
 /// Aggregates the pairs' errors.
 ///
 /// ```
-/// use asmw_match::{metrics::evaluate, PairErrors};
+/// use asmw_eval::{metrics::evaluate, PairErrors};
 /// let p = PairErrors { direct: vec![0.0, 0.2], symmetric: Some(vec![0.1, 0.1]), ranks: vec![1, 3],
 ///                      positive_distances: vec![0.1, 0.2], negative_distances: vec![0.5, 0.6] };
 /// let e = evaluate(&[p]);

@@ -5,7 +5,7 @@
 
 use asmw_mesh::{RawMesh, RepairOptions, TriMesh};
 
-use crate::error::MatchError;
+use crate::error::EvalError;
 use crate::synthetic::SplitMix;
 
 /// A perturbation and its strength.
@@ -57,14 +57,14 @@ pub struct Perturbed {
     pub map: Vec<Option<usize>>,
 }
 
-fn invalid(e: impl std::fmt::Display) -> MatchError {
-    MatchError::Dimension(format!("perturbation: {e}"))
+fn invalid(e: impl std::fmt::Display) -> EvalError {
+    EvalError::Dimension(format!("perturbation: {e}"))
 }
 
 /// Applies `p` to `mesh` with the random choices of `seed`.
 ///
 /// ```
-/// use asmw_match::perturb::{perturb, Perturbation};
+/// use asmw_eval::perturb::{perturb, Perturbation};
 /// let m = asmw_mesh::primitives::icosphere(3, 1.0).unwrap();
 /// let holed = perturb(&m, Perturbation::Holes(2), 1).unwrap();
 /// assert!(holed.mesh.vertex_count() < m.vertex_count());
@@ -72,12 +72,12 @@ fn invalid(e: impl std::fmt::Display) -> MatchError {
 /// let big = perturb(&m, Perturbation::GlobalScale(2.0), 1).unwrap();
 /// assert!((big.mesh.total_area() / m.total_area() - 4.0).abs() < 1e-12);
 /// ```
-pub fn perturb(mesh: &TriMesh, p: Perturbation, seed: u64) -> Result<Perturbed, MatchError> {
+pub fn perturb(mesh: &TriMesh, p: Perturbation, seed: u64) -> Result<Perturbed, EvalError> {
     let mut rng = SplitMix::new(seed ^ 0x7E57_0000);
     let n = mesh.vertex_count();
     let h = mesh.mean_edge_length();
     let identity = || (0..n).map(Some).collect::<Vec<_>>();
-    let moved = |f: &mut dyn FnMut(usize, [f64; 3]) -> [f64; 3]| -> Result<Perturbed, MatchError> {
+    let moved = |f: &mut dyn FnMut(usize, [f64; 3]) -> [f64; 3]| -> Result<Perturbed, EvalError> {
         let pos: Vec<[f64; 3]> = mesh
             .positions()
             .iter()

@@ -8,7 +8,7 @@ use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 use faer::Par;
 use nalgebra::Vector3;
 
-use crate::error::MatchError;
+use crate::error::EvalError;
 
 /// Per face: corner indices, `N × e_k / (2A)` for the edge opposite each corner (the gradient
 /// of its hat function), and each corner's divergence weight `½ (cot θ₂ e₁ + cot θ₁ e₂)` over
@@ -35,10 +35,10 @@ pub struct HeatGeodesics {
 
 impl HeatGeodesics {
     /// Prefactors with `t = time_factor · h²` (1 is Crane et al.'s choice).
-    pub fn new(mesh: &TriMesh, time_factor: f64) -> Result<Self, MatchError> {
+    pub fn new(mesh: &TriMesh, time_factor: f64) -> Result<Self, EvalError> {
         let h = mesh.mean_edge_length();
         let t = time_factor * h * h;
-        let fail = |e: asmw_eigs::EigsError| MatchError::Geodesic(e.to_string());
+        let fail = |e: asmw_eigs::EigsError| EvalError::Geodesic(e.to_string());
         let frames = asmw_mesh::CurvatureFrames::compute(
             mesh,
             &asmw_mesh::CurvatureOptions {
@@ -47,7 +47,7 @@ impl HeatGeodesics {
             },
         );
         let b = AlboAssembler::new(mesh, &frames)
-            .map_err(|e| MatchError::Geodesic(e.to_string()))?
+            .map_err(|e| EvalError::Geodesic(e.to_string()))?
             .stiffness(&Albo::isotropic());
         let mass = MassMatrix::new(mesh, VertexAreas::MixedVoronoi);
         let m = Mass::Diagonal(mass.diagonal());
@@ -96,9 +96,9 @@ impl HeatGeodesics {
     }
 
     /// Distances from each source to every vertex: one vector per source.
-    pub fn distances(&self, sources: &[usize]) -> Result<Vec<Vec<f64>>, MatchError> {
+    pub fn distances(&self, sources: &[usize]) -> Result<Vec<Vec<f64>>, EvalError> {
         if let Some(&s) = sources.iter().find(|&&s| s >= self.n) {
-            return Err(MatchError::Dimension(format!(
+            return Err(EvalError::Dimension(format!(
                 "source vertex {s} of {}",
                 self.n
             )));
@@ -188,15 +188,15 @@ fn divergence_of_unit_gradients(faces: &[FaceTerms], ur: &[f64], dr: &mut [f64],
 ///
 /// ```
 /// let m = asmw_mesh::primitives::grid(10, 10, 1.0, 1.0).unwrap();
-/// let d = asmw_match::geodesic::edge_distances(&m, &[0]).unwrap();
+/// let d = asmw_eval::geodesic::edge_distances(&m, &[0]).unwrap();
 /// assert!(d[0][0] == 0.0 && d[0].iter().all(|x| x.is_finite()));
 /// ```
-pub fn edge_distances(mesh: &TriMesh, sources: &[usize]) -> Result<Vec<Vec<f64>>, MatchError> {
+pub fn edge_distances(mesh: &TriMesh, sources: &[usize]) -> Result<Vec<Vec<f64>>, EvalError> {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     let n = mesh.vertex_count();
     if let Some(&s) = sources.iter().find(|&&s| s >= n) {
-        return Err(MatchError::Dimension(format!("source vertex {s} of {n}")));
+        return Err(EvalError::Dimension(format!("source vertex {s} of {n}")));
     }
     let (start, adj) = mesh.vertex_adjacency();
     let p = mesh.positions();

@@ -1,6 +1,6 @@
 //! The embedded CAESAR-style collection: connectivity, symmetry, isometry, determinism, layout.
 
-use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_mesh::TriMesh;
 
 fn collection(subjects: usize, poses: usize) -> SyntheticCollection {
@@ -236,7 +236,7 @@ fn same_connectivity_folder_is_a_collection_with_identity_truth() {
         asmw_mesh::io::write_mesh(dir.path().join(format!("{}.ply", s.name)), &s.mesh, None)
             .unwrap();
     }
-    let col = asmw_match::Collection::open(dir.path()).unwrap();
+    let col = asmw_eval::Collection::open(dir.path()).unwrap();
     assert_eq!(col.pairs.len(), 3);
     assert_eq!(col.pairs[0].source, "s00_p00");
     assert!(col.mesh_path("s00_p01").ends_with("s00_p01.ply"));
@@ -255,5 +255,5 @@ fn same_connectivity_folder_is_a_collection_with_identity_truth() {
     std::fs::write(dir.path().join("symmetry.vts"), "1\n2\n").unwrap();
     assert!(col.symmetric_landmarks("s00_p02").is_err());
     let lonely = tempfile::tempdir().unwrap();
-    assert!(asmw_match::Collection::open(lonely.path()).is_err());
+    assert!(asmw_eval::Collection::open(lonely.path()).is_err());
 }

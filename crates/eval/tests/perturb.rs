@@ -1,10 +1,10 @@
 //! Perturbed copies: valid meshes, exact correspondences, the strengths they claim.
 
-use asmw_match::perturb::{perturb, Perturbation};
+use asmw_eval::perturb::{perturb, Perturbation};
 use asmw_mesh::TriMesh;
 
 fn body() -> TriMesh {
-    use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+    use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
     SyntheticCollection::generate(&SyntheticOptions {
         subjects: 1,
         poses: 2,

@@ -8,7 +8,7 @@
 //! tell left from right there; the other poses are drawn independently per side.
 //!
 //! ```
-//! use asmw_match::synthetic::{SyntheticCollection, SyntheticOptions};
+//! use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 //! let c = SyntheticCollection::generate(&SyntheticOptions { subjects: 2, poses: 1, levels: 1, ..Default::default() })
 //!     .unwrap();
 //! assert_eq!(c.shapes.len(), 2);
@@ -30,7 +30,7 @@ pub use body::{Bone, Proportions, BONES};
 pub use pose::Pose;
 
 use crate::dataset::{Collection, Pair};
-use crate::error::MatchError;
+use crate::error::EvalError;
 
 /// A small deterministic generator (SplitMix64), so a seed gives the same collection everywhere.
 #[derive(Debug, Clone)]
@@ -122,7 +122,7 @@ pub struct SyntheticCollection {
 }
 
 /// The vertex mirror map of a mirror-symmetric point set (x ↦ −x), by exhaustive search.
-fn mirror_map(points: &[[f64; 3]], scale: f64) -> Result<Vec<usize>, MatchError> {
+fn mirror_map(points: &[[f64; 3]], scale: f64) -> Result<Vec<usize>, EvalError> {
     let tol = 1e-9 * scale;
     // Sort by y so the search is a window, not all pairs.
     let mut order: Vec<usize> = (0..points.len()).collect();
@@ -137,7 +137,7 @@ fn mirror_map(points: &[[f64; 3]], scale: f64) -> Result<Vec<usize>, MatchError>
             (q[0] + p[0]).abs() <= tol && (q[2] - p[2]).abs() <= tol
         });
         map[v] = hit.ok_or_else(|| {
-            MatchError::Dimension(format!(
+            EvalError::Dimension(format!(
                 "synthetic template: vertex {v} has no mirror image"
             ))
         })?;
@@ -147,9 +147,9 @@ fn mirror_map(points: &[[f64; 3]], scale: f64) -> Result<Vec<usize>, MatchError>
 
 impl SyntheticCollection {
     /// Generates the collection.
-    pub fn generate(opts: &SyntheticOptions) -> Result<Self, MatchError> {
+    pub fn generate(opts: &SyntheticOptions) -> Result<Self, EvalError> {
         if opts.subjects == 0 || opts.poses == 0 || opts.levels > 4 {
-            return Err(MatchError::Dimension(format!(
+            return Err(EvalError::Dimension(format!(
                 "synthetic collection: need subjects ≥ 1, poses ≥ 1, levels ≤ 4 (got {}, {}, {})",
                 opts.subjects, opts.poses, opts.levels
             )));
@@ -197,7 +197,7 @@ impl SyntheticCollection {
             for (pi, pose) in poses.iter().enumerate() {
                 let posed = pose::skin(&positions, &weights, &pose.bone_motions(joints));
                 let mut mesh = TriMesh::new(posed, triangles.clone()).map_err(|e| {
-                    MatchError::Dimension(format!("synthetic shape s{s:02}_p{pi:02}: {e}"))
+                    EvalError::Dimension(format!("synthetic shape s{s:02}_p{pi:02}: {e}"))
                 })?;
                 if opts.noise > 0.0 {
                     let h = opts.noise * mesh.mean_edge_length();
@@ -214,7 +214,7 @@ impl SyntheticCollection {
                         })
                         .collect();
                     mesh = mesh.with_positions(moved).map_err(|e| {
-                        MatchError::Dimension(format!("synthetic shape s{s:02}_p{pi:02}: {e}"))
+                        EvalError::Dimension(format!("synthetic shape s{s:02}_p{pi:02}: {e}"))
                     })?;
                 }
                 shapes.push(SyntheticShape {
@@ -272,9 +272,9 @@ impl SyntheticCollection {
     /// Writes the collection in the BCICP layout (`test_pairs.txt`, `<shape>.off`,
     /// `corres/<shape>.vts` listing the landmarks, `corres/<shape>.sym.vts` their mirror
     /// images) and opens it.
-    pub fn write_bcicp(&self, dir: impl AsRef<Path>) -> Result<Collection, MatchError> {
+    pub fn write_bcicp(&self, dir: impl AsRef<Path>) -> Result<Collection, EvalError> {
         let dir = dir.as_ref();
-        let io_err = |path: &Path, e: std::io::Error| MatchError::Dataset {
+        let io_err = |path: &Path, e: std::io::Error| EvalError::Dataset {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
@@ -288,7 +288,7 @@ impl SyntheticCollection {
             .collect();
         for s in &self.shapes {
             let path = dir.join(format!("{}.off", s.name));
-            io::write_mesh(&path, &s.mesh, None).map_err(|e| MatchError::Dataset {
+            io::write_mesh(&path, &s.mesh, None).map_err(|e| EvalError::Dataset {
                 path: path.clone(),
                 message: e.to_string(),
             })?;
@@ -316,7 +316,7 @@ fn triangulate(
     mesh: &subdivision::QuadMesh,
     rest: &[[f64; 3]],
     symmetry: &[usize],
-) -> Result<Vec<[u32; 3]>, MatchError> {
+) -> Result<Vec<[u32; 3]>, EvalError> {
     let key = |q: [usize; 4]| {
         let mut k = q;
         k.sort_unstable();
@@ -338,10 +338,10 @@ fn triangulate(
         }
         let mirrored = key(q.map(|v| symmetry[v]));
         let g = *index.get(&mirrored).ok_or_else(|| {
-            MatchError::Dimension(format!("synthetic template: quad {f} has no mirror quad"))
+            EvalError::Dimension(format!("synthetic template: quad {f} has no mirror quad"))
         })?;
         if g == f {
-            return Err(MatchError::Dimension(format!(
+            return Err(EvalError::Dimension(format!(
                 "synthetic template: quad {f} is its own mirror image"
             )));
         }

@@ -1,0 +1,396 @@
+//! The functional map from descriptors (spec §1): the minimiser of
+//!
+//! ```text
+//! E(C) = w_d ‖C A − B‖²                       descriptor preservation
+//!      + w_l Σ_ij C_ij² μ_ij                   Laplacian commutativity, μ_ij ∝ (λ_to,i − λ_from,j)²
+//!      + w_c Σ_q ‖C D_from,q − D_to,q C‖²      descriptor commutativity
+//!      + w_o Σ_q ‖C O_from,q − O_to,q C‖²      orientation preservation
+//! ```
+//!
+//! Every term is quadratic in C, so the minimiser solves one linear least-squares problem in
+//! vec(C) (k_to·k_from unknowns), solved exactly here through its normal equations and a dense
+//! Cholesky factorisation — no iterative optimiser, no tolerance.
+//!
+//! Normalisations (each makes the energy invariant to a global scaling of either shape, so the
+//! weights mean the same on every collection): descriptor columns have unit L²(M) norm on their
+//! shape; μ is divided by its Frobenius norm (as pyFM does); the commutativity operators use the
+//! descriptor columns scaled to unit root-mean-square, `D_q = Φᵀ M diag(f_q) Φ`; the orientation
+//! operators are those of [`crate::orientation::orientation_operator`] on the same functions
+//! projected onto the basis.
+
+use asmw_mesh::TriMesh;
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+
+use crate::basis::Basis;
+use crate::error::MatchError;
+use crate::fmap::{a_b, a_bt, at_b, FunctionalMap};
+use crate::orientation::orientation_operator;
+
+/// The weights and sizes of the fit. Defaults measured on FAUST_r, TOSCA_r and the synthetic
+/// collection (README, "Dense maps").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// Basis functions of the `from` shape (columns of C).
+    pub k_from: usize,
+    /// Basis functions of the `to` shape (rows of C).
+    pub k_to: usize,
+    /// w_d, descriptor preservation.
+    pub descriptor_weight: f64,
+    /// w_l, Laplacian commutativity.
+    pub laplacian_weight: f64,
+    /// w_c, descriptor commutativity.
+    pub commutativity_weight: f64,
+    /// w_o, orientation preservation (needs both meshes).
+    pub orientation_weight: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            k_from: 30,
+            k_to: 30,
+            descriptor_weight: 1.0,
+            laplacian_weight: 1e-2,
+            commutativity_weight: 0.1,
+            orientation_weight: 0.0,
+        }
+    }
+}
+
+/// One side of the fit: its eigenbasis, its descriptors (n × p, the same p columns on both
+/// sides) and, for the orientation term, its mesh.
+#[derive(Debug, Clone, Copy)]
+pub struct FitShape<'a> {
+    /// The eigenbasis (isotropic LBO).
+    pub basis: Basis<'a>,
+    /// Descriptors, one row per vertex of the basis.
+    pub descriptors: MatRef<'a, f64>,
+    /// The mesh (required when `orientation_weight > 0`).
+    pub mesh: Option<&'a TriMesh>,
+}
+
+/// The fit's quadratic problem, assembled: the reduced descriptors and operators of both sides.
+/// [`FitProblem::energy`] evaluates E(C) term by term (what the tests check the solve against).
+#[derive(Debug, Clone)]
+pub struct FitProblem {
+    opts: FitOptions,
+    /// A = Φ_fromᵀ M F_from (k_from × p).
+    a: Mat<f64>,
+    /// B = Φ_toᵀ M F_to (k_to × p).
+    b: Mat<f64>,
+    /// μ_ij (k_to × k_from).
+    mu: Mat<f64>,
+    /// (D_from,q, D_to,q).
+    commutators: Vec<(Mat<f64>, Mat<f64>)>,
+    /// (O_from,q, O_to,q).
+    orientations: Vec<(Mat<f64>, Mat<f64>)>,
+}
+
+/// Column `c` of `f`, scaled to unit L²(M) norm (None if it vanishes).
+fn column_scaled(f: MatRef<'_, f64>, c: usize, mass: &[f64], rms: bool) -> Option<Vec<f64>> {
+    let col: Vec<f64> = (0..f.nrows()).map(|i| f[(i, c)]).collect();
+    let sq: f64 = col.iter().zip(mass).map(|(x, m)| m * x * x).sum();
+    let area: f64 = mass.iter().sum();
+    let norm = if rms { (sq / area).sqrt() } else { sq.sqrt() };
+    (norm > 0.0 && norm.is_finite()).then(|| col.iter().map(|x| x / norm).collect())
+}
+
+/// `Φᵀ M diag(f) Φ` (k × k).
+fn multiplication_operator(basis: &Basis<'_>, f: &[f64], k: usize) -> Mat<f64> {
+    let phi = basis.leading(k);
+    let weighted = Mat::from_fn(phi.nrows(), k, |i, c| basis.mass()[i] * f[i] * phi[(i, c)]);
+    at_b(phi, weighted.as_ref())
+}
+
+/// `‖C X − Y C‖²_F`.
+fn commutator_sq(c: MatRef<'_, f64>, x: &Mat<f64>, y: &Mat<f64>) -> f64 {
+    let cx = a_b(c, x.as_ref());
+    let yc = a_b(y.as_ref(), c);
+    let mut s = 0.0;
+    for j in 0..cx.ncols() {
+        for i in 0..cx.nrows() {
+            s += (cx[(i, j)] - yc[(i, j)]).powi(2);
+        }
+    }
+    s
+}
+
+impl FitProblem {
+    /// Projects the descriptors and builds the operators of both sides.
+    pub fn new(
+        from: &FitShape<'_>,
+        to: &FitShape<'_>,
+        opts: &FitOptions,
+    ) -> Result<Self, MatchError> {
+        let (kf, kt) = (opts.k_from, opts.k_to);
+        from.basis.require(kf, "the fit (source side)")?;
+        to.basis.require(kt, "the fit (target side)")?;
+        for (s, side) in [(from, "source"), (to, "target")] {
+            if s.descriptors.nrows() != s.basis.vertex_count() {
+                return Err(MatchError::Dimension(format!(
+                    "{side} descriptors have {} rows for a basis of {} vertices",
+                    s.descriptors.nrows(),
+                    s.basis.vertex_count()
+                )));
+            }
+        }
+        let p = from.descriptors.ncols();
+        if to.descriptors.ncols() != p || p == 0 {
+            return Err(MatchError::Dimension(format!(
+                "descriptors of {} and {} columns",
+                p,
+                to.descriptors.ncols()
+            )));
+        }
+        let weights = [
+            opts.descriptor_weight,
+            opts.laplacian_weight,
+            opts.commutativity_weight,
+            opts.orientation_weight,
+        ];
+        if weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(MatchError::Invalid(format!(
+                "fit weights must be finite and non-negative: {weights:?}"
+            )));
+        }
+        let meshes = match (from.mesh, to.mesh) {
+            (Some(a), Some(b)) => Some((a, b)),
+            _ if opts.orientation_weight > 0.0 => {
+                return Err(MatchError::Invalid(
+                    "the orientation term needs both meshes".into(),
+                ))
+            }
+            _ => None,
+        };
+        // Columns that vanish on either side carry no information and are left out.
+        let mut fa = Vec::new();
+        let mut fb = Vec::new();
+        for c in 0..p {
+            if let (Some(x), Some(y)) = (
+                column_scaled(from.descriptors, c, from.basis.mass(), false),
+                column_scaled(to.descriptors, c, to.basis.mass(), false),
+            ) {
+                fa.push(x);
+                fb.push(y);
+            } else if from.descriptors.col(c).iter().any(|x| !x.is_finite())
+                || to.descriptors.col(c).iter().any(|x| !x.is_finite())
+            {
+                return Err(MatchError::Invalid(format!(
+                    "descriptor column {c} is not finite"
+                )));
+            }
+        }
+        if fa.is_empty() {
+            return Err(MatchError::Invalid(
+                "every descriptor column vanishes".into(),
+            ));
+        }
+        let reduce = |basis: &Basis<'_>, cols: &[Vec<f64>], k: usize| {
+            let phi = basis.leading(k);
+            let weighted = Mat::from_fn(phi.nrows(), cols.len(), |i, q| {
+                basis.mass()[i] * cols[q][i]
+            });
+            at_b(phi, weighted.as_ref())
+        };
+        let a = reduce(&from.basis, &fa, kf);
+        let b = reduce(&to.basis, &fb, kt);
+        let (lf, lt) = (from.basis.values(), to.basis.values());
+        let mut mu = Mat::from_fn(kt, kf, |i, j| (lt[i] - lf[j]).powi(2));
+        let norm = mu.norm_l2();
+        if norm > 0.0 {
+            mu = Mat::from_fn(kt, kf, |i, j| mu[(i, j)] / norm);
+        }
+        let unit_rms = |basis: &Basis<'_>, f: &[f64]| {
+            let area = basis.area();
+            let norm: f64 = f.iter().zip(basis.mass()).map(|(x, m)| m * x * x).sum();
+            let s = (area / norm).sqrt();
+            f.iter().map(|x| x * s).collect::<Vec<f64>>()
+        };
+        let mut commutators = Vec::new();
+        if opts.commutativity_weight > 0.0 {
+            for (x, y) in fa.iter().zip(&fb) {
+                commutators.push((
+                    multiplication_operator(&from.basis, &unit_rms(&from.basis, x), kf),
+                    multiplication_operator(&to.basis, &unit_rms(&to.basis, y), kt),
+                ));
+            }
+        }
+        let mut orientations = Vec::new();
+        if let (Some((ma, mb)), true) = (meshes, opts.orientation_weight > 0.0) {
+            let project = |basis: &Basis<'_>, f: &[f64], k: usize| {
+                let phi = basis.leading(k);
+                let coef: Vec<f64> = (0..k)
+                    .map(|c| {
+                        (0..phi.nrows())
+                            .map(|i| basis.mass()[i] * f[i] * phi[(i, c)])
+                            .sum()
+                    })
+                    .collect();
+                (0..phi.nrows())
+                    .map(|i| (0..k).map(|c| phi[(i, c)] * coef[c]).sum())
+                    .collect::<Vec<f64>>()
+            };
+            for (x, y) in fa.iter().zip(&fb) {
+                let px = project(&from.basis, &unit_rms(&from.basis, x), kf);
+                let py = project(&to.basis, &unit_rms(&to.basis, y), kt);
+                orientations.push((
+                    orientation_operator(ma, &from.basis, &px, kf)?,
+                    orientation_operator(mb, &to.basis, &py, kt)?,
+                ));
+            }
+        }
+        Ok(FitProblem {
+            opts: *opts,
+            a,
+            b,
+            mu,
+            commutators,
+            orientations,
+        })
+    }
+
+    /// E(C), term by term: `[descriptor, Laplacian, commutativity, orientation]`, each already
+    /// multiplied by its weight.
+    pub fn energy_terms(&self, c: MatRef<'_, f64>) -> Result<[f64; 4], MatchError> {
+        let (kt, kf) = (self.opts.k_to, self.opts.k_from);
+        if c.nrows() != kt || c.ncols() != kf {
+            return Err(MatchError::Dimension(format!(
+                "a {}x{} map for a {kt}x{kf} fit",
+                c.nrows(),
+                c.ncols()
+            )));
+        }
+        let ca = a_b(c, self.a.as_ref());
+        let mut d = 0.0;
+        for j in 0..ca.ncols() {
+            for i in 0..kt {
+                d += (ca[(i, j)] - self.b[(i, j)]).powi(2);
+            }
+        }
+        let mut l = 0.0;
+        for j in 0..kf {
+            for i in 0..kt {
+                l += c[(i, j)].powi(2) * self.mu[(i, j)];
+            }
+        }
+        let comm: f64 = self
+            .commutators
+            .iter()
+            .map(|(x, y)| commutator_sq(c, x, y))
+            .sum();
+        let orient: f64 = self
+            .orientations
+            .iter()
+            .map(|(x, y)| commutator_sq(c, x, y))
+            .sum();
+        let o = &self.opts;
+        Ok([
+            o.descriptor_weight * d,
+            o.laplacian_weight * l,
+            o.commutativity_weight * comm,
+            o.orientation_weight * orient,
+        ])
+    }
+
+    /// E(C).
+    pub fn energy(&self, c: MatRef<'_, f64>) -> Result<f64, MatchError> {
+        Ok(self.energy_terms(c)?.iter().sum())
+    }
+
+    /// The orientation operators (O_from,q, O_to,q), empty unless the orientation term is on.
+    pub fn orientation_operators(&self) -> &[(Mat<f64>, Mat<f64>)] {
+        &self.orientations
+    }
+
+    /// Adds `w Σ_q L_qᵀ L_q` to `h`, `L_q vec C = vec(C X_q − Y_q C)`:
+    /// `(Σ X Xᵀ) ⊗ I + I ⊗ (Σ YᵀY) − T − Tᵀ`, `T[(i,j),(i',j')] = Σ_q X_q[j,j'] Y_q[i,i']`.
+    fn add_commutator(&self, h: &mut Mat<f64>, ops: &[(Mat<f64>, Mat<f64>)], w: f64) {
+        if ops.is_empty() || w == 0.0 {
+            return;
+        }
+        let (kt, kf) = (self.opts.k_to, self.opts.k_from);
+        let mut xx = Mat::<f64>::zeros(kf, kf);
+        let mut yy = Mat::<f64>::zeros(kt, kt);
+        let q = ops.len();
+        let mut px = Mat::<f64>::zeros(kf * kf, q);
+        let mut py = Mat::<f64>::zeros(kt * kt, q);
+        for (qi, (x, y)) in ops.iter().enumerate() {
+            xx += a_bt(x.as_ref(), x.as_ref());
+            yy += at_b(y.as_ref(), y.as_ref());
+            for jp in 0..kf {
+                for j in 0..kf {
+                    px[(j + jp * kf, qi)] = x[(j, jp)];
+                }
+            }
+            for ip in 0..kt {
+                for i in 0..kt {
+                    py[(i + ip * kt, qi)] = y[(i, ip)];
+                }
+            }
+        }
+        let cross = a_bt(px.as_ref(), py.as_ref()); // [(j,j'), (i,i')]
+        for jp in 0..kf {
+            for ip in 0..kt {
+                let col = ip + jp * kt;
+                for j in 0..kf {
+                    for i in 0..kt {
+                        let row = i + j * kt;
+                        let mut v = -cross[(j + jp * kf, i + ip * kt)]
+                            - cross[(jp + j * kf, ip + i * kt)];
+                        if i == ip {
+                            v += xx[(j, jp)];
+                        }
+                        if j == jp {
+                            v += yy[(i, ip)];
+                        }
+                        h[(row, col)] += w * v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The exact minimiser of E: the normal equations `H vec C = r` solved by Cholesky.
+    pub fn solve(&self) -> Result<FunctionalMap, MatchError> {
+        let (kt, kf) = (self.opts.k_to, self.opts.k_from);
+        let n = kt * kf;
+        let o = &self.opts;
+        let mut h = Mat::<f64>::zeros(n, n);
+        // Descriptor term: (A Aᵀ) ⊗ I and r = vec(B Aᵀ).
+        let aat = a_bt(self.a.as_ref(), self.a.as_ref());
+        let bat = a_bt(self.b.as_ref(), self.a.as_ref());
+        for jp in 0..kf {
+            for j in 0..kf {
+                let v = o.descriptor_weight * aat[(j, jp)];
+                for i in 0..kt {
+                    h[(i + j * kt, i + jp * kt)] += v;
+                }
+            }
+        }
+        for j in 0..kf {
+            for i in 0..kt {
+                h[(i + j * kt, i + j * kt)] += o.laplacian_weight * self.mu[(i, j)];
+            }
+        }
+        self.add_commutator(&mut h, &self.commutators, o.commutativity_weight);
+        self.add_commutator(&mut h, &self.orientations, o.orientation_weight);
+        let mut rhs = Mat::from_fn(n, 1, |r, _| o.descriptor_weight * bat[(r % kt, r / kt)]);
+        let llt = h.llt(Side::Lower).map_err(|e| {
+            MatchError::Numerical(format!(
+                "the fit's normal equations are singular ({e:?}): raise the Laplacian weight or lower k"
+            ))
+        })?;
+        llt.solve_in_place(rhs.as_mut());
+        FunctionalMap::new(Mat::from_fn(kt, kf, |i, j| rhs[(i + j * kt, 0)]))
+    }
+}
+
+/// The functional map from `from` to `to` fitted to their descriptors (spec §1).
+pub fn fit_functional_map(
+    from: &FitShape<'_>,
+    to: &FitShape<'_>,
+    opts: &FitOptions,
+) -> Result<FunctionalMap, MatchError> {
+    FitProblem::new(from, to, opts)?.solve()
+}

@@ -1,0 +1,60 @@
+//! Farthest-point sampling of vertices (Euclidean, in 3-D), for subsampled refinement of large
+//! meshes.
+
+/// `count` vertex indices spread over `points`: the first is the vertex farthest from the
+/// centroid (deterministic), each next the one farthest from all chosen so far. O(n · count).
+/// Returns every vertex when `count ≥ points.len()`.
+pub fn farthest_points(points: &[[f64; 3]], count: usize) -> Vec<usize> {
+    let n = points.len();
+    if count >= n {
+        return (0..n).collect();
+    }
+    if count == 0 || n == 0 {
+        return Vec::new();
+    }
+    let d2 = |a: [f64; 3], b: [f64; 3]| {
+        (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+    };
+    let mut centroid = [0.0; 3];
+    for p in points {
+        for c in 0..3 {
+            centroid[c] += p[c] / n as f64;
+        }
+    }
+    let first = (0..n)
+        .max_by(|&a, &b| d2(points[a], centroid).total_cmp(&d2(points[b], centroid)))
+        .unwrap_or(0);
+    let mut chosen = Vec::with_capacity(count);
+    let mut dist = vec![f64::INFINITY; n];
+    let mut next = first;
+    for _ in 0..count {
+        chosen.push(next);
+        let p = points[next];
+        let mut best = (0, -1.0);
+        for (v, d) in dist.iter_mut().enumerate() {
+            *d = d.min(d2(points[v], p));
+            if *d > best.1 {
+                best = (v, *d);
+            }
+        }
+        next = best.0;
+    }
+    chosen
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_are_distinct_and_spread() {
+        let pts: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+        let s = farthest_points(&pts, 3);
+        // The ends of the segment first, then its middle.
+        assert_eq!(s.len(), 3);
+        assert!(s[..2].contains(&0) && s[..2].contains(&99));
+        assert!((s[2] as i64 - 49).abs() <= 1);
+        assert_eq!(farthest_points(&pts, 500).len(), 100);
+        assert!(farthest_points(&pts, 0).is_empty());
+    }
+}
