@@ -220,12 +220,7 @@ fn pointwise_step(
 }
 
 /// Builds one side: all rows, or the sampled ones (then without masses).
-fn side<'a>(
-    basis: &Basis<'a>,
-    desc: &Mat<f64>,
-    rows: Option<&[usize]>,
-    k: usize,
-) -> Rows<'a> {
+fn side<'a>(basis: &Basis<'a>, desc: &Mat<f64>, rows: Option<&[usize]>, k: usize) -> Rows<'a> {
     match rows {
         Some(r) => Rows {
             phi: gather_rows(basis.vectors(), r, k),
@@ -271,7 +266,9 @@ pub fn discrete_optimisation(
             "discrete optimisation weights must be finite, non-negative and not all zero: {w:?}"
         )));
     }
-    if fs.ncols() != ft.ncols() || fs.nrows() != bs.vertex_count() || ft.nrows() != bt.vertex_count()
+    if fs.ncols() != ft.ncols()
+        || fs.nrows() != bs.vertex_count()
+        || ft.nrows() != bt.vertex_count()
     {
         return Err(MatchError::Dimension(format!(
             "descriptors {}x{} and {}x{} for shapes of {} and {} vertices",

@@ -27,6 +27,9 @@ use crate::error::MatchError;
 use crate::fmap::{a_b, a_bt, at_b, FunctionalMap};
 use crate::orientation::orientation_operator;
 
+/// The relative ridge added to the normal equations (see [`FitProblem::solve`]).
+pub const RIDGE: f64 = 1e-10;
+
 /// The weights and sizes of the fit. Defaults measured on FAUST_r, TOSCA_r and the synthetic
 /// collection (README, "Dense maps").
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,9 +191,8 @@ impl FitProblem {
         }
         let reduce = |basis: &Basis<'_>, cols: &[Vec<f64>], k: usize| {
             let phi = basis.leading(k);
-            let weighted = Mat::from_fn(phi.nrows(), cols.len(), |i, q| {
-                basis.mass()[i] * cols[q][i]
-            });
+            let weighted =
+                Mat::from_fn(phi.nrows(), cols.len(), |i, q| basis.mass()[i] * cols[q][i]);
             at_b(phi, weighted.as_ref())
         };
         let a = reduce(&from.basis, &fa, kf);
@@ -336,8 +338,8 @@ impl FitProblem {
                 for j in 0..kf {
                     for i in 0..kt {
                         let row = i + j * kt;
-                        let mut v = -cross[(j + jp * kf, i + ip * kt)]
-                            - cross[(jp + j * kf, ip + i * kt)];
+                        let mut v =
+                            -cross[(j + jp * kf, i + ip * kt)] - cross[(jp + j * kf, ip + i * kt)];
                         if i == ip {
                             v += xx[(j, jp)];
                         }
@@ -351,7 +353,9 @@ impl FitProblem {
         }
     }
 
-    /// The exact minimiser of E: the normal equations `H vec C = r` solved by Cholesky.
+    /// The exact minimiser of E: the normal equations `H vec C = r` solved by Cholesky, with a
+    /// ridge of [`RIDGE`] times H's mean diagonal so that directions E leaves free (equal
+    /// eigenvalues, dependent descriptors) get the smallest coefficients instead of a failure.
     pub fn solve(&self) -> Result<FunctionalMap, MatchError> {
         let (kt, kf) = (self.opts.k_to, self.opts.k_from);
         let n = kt * kf;
@@ -375,6 +379,13 @@ impl FitProblem {
         }
         self.add_commutator(&mut h, &self.commutators, o.commutativity_weight);
         self.add_commutator(&mut h, &self.orientations, o.orientation_weight);
+        // A ridge of 1e-10 of the mean diagonal: it changes the minimiser by ~1e-10 where the
+        // energy is definite and picks the smallest C along directions it leaves free (equal
+        // eigenvalues and dependent descriptors, e.g. on a symmetric shape).
+        let ridge = RIDGE * (0..n).map(|i| h[(i, i)]).sum::<f64>() / n as f64;
+        for i in 0..n {
+            h[(i, i)] += ridge.max(f64::MIN_POSITIVE);
+        }
         let mut rhs = Mat::from_fn(n, 1, |r, _| o.descriptor_weight * bat[(r % kt, r / kt)]);
         let llt = h.llt(Side::Lower).map_err(|e| {
             MatchError::Numerical(format!(

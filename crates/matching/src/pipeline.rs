@@ -27,8 +27,8 @@ pub enum Refinement {
     ZoomOut,
     /// ZoomOut started from the fitted functional map.
     FmapZoomOut,
-    /// The discrete optimisation (spec §3) started from the nearest-neighbour map, with the
-    /// descriptors in every pointwise step.
+    /// The discrete optimisation (spec §3) started from the fitted functional map's pointwise
+    /// map, with the descriptors in every pointwise step.
     Discrete,
 }
 
@@ -78,19 +78,20 @@ pub struct PipelineOptions {
     /// The discrete optimisation's terms.
     pub discrete: DiscreteOptions,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
-    /// meshes with fewer vertices are not subsampled).
+    /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
+    /// the same error as every vertex (0.0199 over 8 pairs) at a sixth of the time.
     pub samples: Option<usize>,
 }
 
 impl Default for PipelineOptions {
     fn default() -> Self {
         PipelineOptions {
-            refinement: Refinement::ZoomOut,
+            refinement: Refinement::FmapZoomOut,
             fit: FitOptions::default(),
             fit_recovery: Recovery::Adjoint,
             zoomout: ZoomOutOptions::default(),
             discrete: DiscreteOptions::default(),
-            samples: None,
+            samples: Some(2000),
         }
     }
 }
@@ -236,7 +237,8 @@ pub fn dense_map(
             (r.map, r.fmap)
         }
         Refinement::Discrete => {
-            let init = nearest(&mut stages, &mut lap)?;
+            let c = fitted(&mut stages, &mut lap)?;
+            let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
             let r = discrete_optimisation(
                 &init,
                 (source.descriptors, &bs),

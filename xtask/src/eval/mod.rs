@@ -19,8 +19,8 @@ use asmw_match::{
     PipelineOptions, Refinement, ZoomOutOptions,
 };
 use asmw_mesh::{io, RepairOptions, TriMesh};
-use clap::Parser;
 use asmw_wavelet::Spectrum;
+use clap::Parser;
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -92,9 +92,10 @@ pub struct Args {
     /// Discrete optimisation: descriptor-term weight.
     #[arg(long)]
     discrete_descriptor_weight: Option<f64>,
-    /// Farthest-point samples per shape for the refinements' intermediate iterations.
-    #[arg(long)]
-    samples: Option<usize>,
+    /// Farthest-point samples per shape for the refinements' intermediate iterations (0: every
+    /// vertex).
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
     #[command(flatten)]
     synthetic: SyntheticArgs,
 }
@@ -561,9 +562,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
                 let kind = DescriptorKind::parse(s)
                     .ok_or_else(|| bad_input(format!("unknown descriptor {s:?}")))?;
                 cfgs.iter().position(|c| c.kind == kind).ok_or_else(|| {
-                    bad_input(format!(
-                        "--refine-descriptors {s}: not among --descriptors"
-                    ))
+                    bad_input(format!("--refine-descriptors {s}: not among --descriptors"))
                 })
             })
             .collect::<Result<Vec<_>, _>>()?
@@ -587,7 +586,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             ..ZoomOutOptions::default()
         },
         discrete,
-        samples: a.samples,
+        samples: (a.samples > 0).then_some(a.samples),
         ..PipelineOptions::default()
     };
     Ok(Refinements {
