@@ -1,5 +1,6 @@
-//! `asmw match`: a vertex-to-vertex map between two meshes by nearest neighbours in descriptor
-//! space, one line per source vertex in the files' numbering.
+//! `asmw match`: a vertex-to-vertex map between two meshes — nearest neighbours in descriptor
+//! space, refined by default through functional maps (`--refine`) — one line per source vertex
+//! in the files' numbering.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -7,7 +8,13 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use crate::options::{load_and_describe, Described, DescriptorOpts};
+use asmw_descriptor::{albo_spectra, DescriptorConfig, DescriptorKind};
+use asmw_match::{
+    dense_map, Basis, FitOptions, MapShape, PipelineOptions, Refinement, ZoomOutOptions,
+};
+use asmw_wavelet::Spectrum;
+
+use crate::options::{describe_failure, load_and_describe, Described, DescriptorOpts};
 use crate::{Ctx, Failure};
 
 #[derive(clap::Args, Debug)]
@@ -25,9 +32,31 @@ pub struct MatchArgs {
     /// Write 1-based vertex numbers (MATLAB, the BCICP maps) instead of 0-based.
     #[arg(long)]
     one_based: bool,
-    /// Keep only mutual nearest neighbours (the others are written as NaN).
+    /// Keep only mutual nearest neighbours (the others are written as NaN; implies
+    /// `--refine none`).
     #[arg(long)]
     mutual: bool,
+    /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
+    /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
+    /// fmap-zoomout (ZoomOut from the fitted map; the best measured) or discrete (the discrete
+    /// optimisation with the descriptors in every step).
+    #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]
+    refine: Refinement,
+    /// ZoomOut / discrete optimisation: size of the first functional map.
+    #[arg(long, default_value_t = 20)]
+    k_init: usize,
+    /// ZoomOut / discrete optimisation: size of the last functional map.
+    #[arg(long, default_value_t = 100)]
+    k_final: usize,
+    /// ZoomOut / discrete optimisation: basis functions added per iteration.
+    #[arg(long, default_value_t = 5)]
+    step: usize,
+    /// The functional-map fit's size (k × k).
+    #[arg(long, default_value_t = 30)]
+    k_fit: usize,
+    /// Farthest-point samples per shape for the intermediate iterations (0: every vertex).
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
@@ -61,22 +90,117 @@ pub fn write_map(path: &Path, map: &[Option<usize>], one_based: bool) -> Result<
     out.flush().map_err(err)
 }
 
+/// A borrowed basis of a computed spectrum.
+fn view(s: Option<&Spectrum>) -> Result<Option<Basis<'_>>, Failure> {
+    s.map(|sp| Basis::new(sp.values(), sp.vectors().as_ref(), sp.mass()))
+        .transpose()
+        .map_err(|e| Failure::numerical(e.to_string()))
+}
+
+fn parse_refinement(s: &str) -> Result<Refinement, String> {
+    Refinement::parse(s).ok_or_else(|| {
+        format!("unknown refinement {s:?}: none, fmap, zoomout, fmap-zoomout or discrete")
+    })
+}
+
+/// The isotropic eigenbasis the refinements work in (k pairs, the descriptors' mass rule).
+fn eigenbasis(
+    path: &Path,
+    d: &Described,
+    k: usize,
+    cfg: &DescriptorConfig,
+) -> Result<Spectrum, Failure> {
+    let n = d.loaded.mesh.vertex_count();
+    if k > n {
+        return Err(Failure::input(format!(
+            "{}: the refinement needs {k} eigenpairs of a mesh with {n} vertices; lower --k-final / --k-fit",
+            path.display()
+        )));
+    }
+    let cfg = DescriptorConfig {
+        k,
+        vertex_areas: cfg.vertex_areas,
+        threads: cfg.threads,
+        ..DescriptorConfig::new(DescriptorKind::Hks)
+    };
+    albo_spectra(&d.loaded.mesh, &[(0.0, 0.0)], &cfg)
+        .map_err(|e| describe_failure(path, e))?
+        .pop()
+        .ok_or_else(|| Failure::numerical(format!("{}: no eigenbasis", path.display())))
+}
+
+impl MatchArgs {
+    fn pipeline(&self) -> PipelineOptions {
+        PipelineOptions {
+            refinement: if self.mutual {
+                Refinement::None
+            } else {
+                self.refine
+            },
+            fit: FitOptions {
+                k_from: self.k_fit,
+                k_to: self.k_fit,
+                ..FitOptions::default()
+            },
+            zoomout: ZoomOutOptions {
+                k_init: self.k_init,
+                step: self.step,
+                k_final: self.k_final,
+                ..ZoomOutOptions::default()
+            },
+            samples: (self.samples > 0).then_some(self.samples),
+            ..PipelineOptions::default()
+        }
+    }
+}
+
 pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     let t0 = Instant::now();
     let cfg = args.opts.config()?;
+    let pipeline = args.pipeline();
     let src = load_and_describe(&args.source, &cfg)?;
     let tgt = load_and_describe(&args.target, &cfg)?;
+    let t_basis = Instant::now();
+    let bases = if pipeline.refinement.needs_basis() {
+        let k = args.k_final.max(args.k_fit);
+        Some((
+            eigenbasis(&args.source, &src, k, &cfg)?,
+            eigenbasis(&args.target, &tgt, k, &cfg)?,
+        ))
+    } else {
+        None
+    };
+    let basis_time = t_basis.elapsed();
     let t_match = Instant::now();
     let (s_desc, t_desc) = (
         src.descriptor.values.as_ref(),
         tgt.descriptor.values.as_ref(),
     );
+    let bad = |e: asmw_match::MatchError| Failure::input(e.to_string());
+    let mut stages = Vec::new();
     let nearest: Vec<Option<usize>> = if args.mutual {
-        asmw_match::mutual_nearest(s_desc, t_desc)
+        asmw_match::mutual_nearest(s_desc, t_desc).map_err(bad)?
     } else {
-        asmw_match::nearest_neighbours(s_desc, t_desc).map(|v| v.into_iter().map(Some).collect())
-    }
-    .map_err(|e| Failure::input(e.to_string()))?;
+        let dense = dense_map(
+            &MapShape {
+                mesh: &src.loaded.mesh,
+                basis: view(bases.as_ref().map(|b| &b.0))?,
+                descriptors: s_desc,
+            },
+            &MapShape {
+                mesh: &tgt.loaded.mesh,
+                basis: view(bases.as_ref().map(|b| &b.1))?,
+                descriptors: t_desc,
+            },
+            &pipeline,
+        )
+        .map_err(|e| match e {
+            asmw_match::MatchError::Numerical(_) => Failure::numerical(e.to_string()),
+            _ => Failure::input(e.to_string()),
+        })?;
+        stages = dense.stages;
+        dense.map.into_iter().map(Some).collect()
+    };
     let matching = t_match.elapsed();
     let map = file_map(&src, &tgt, &nearest);
     write_map(&args.out, &map, args.one_based)?;
@@ -95,6 +219,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 "target": args.target.display().to_string(),
                 "out": args.out.display().to_string(),
                 "descriptor": cfg.kind.name(),
+                "refine": pipeline.refinement.name(),
                 "source_vertices": map.len(),
                 "target_vertices": tgt.loaded.report.file_vertex_count,
                 "unmatched_source_vertices": removed,
@@ -102,17 +227,23 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 "one_based": args.one_based,
                 "seconds": {"describe_source": src.descriptor.timings.total.as_secs_f64(),
                             "describe_target": tgt.descriptor.timings.total.as_secs_f64(),
-                            "match": matching.as_secs_f64(), "total": t0.elapsed().as_secs_f64()},
+                            "eigenbases": basis_time.as_secs_f64(),
+                            "match": matching.as_secs_f64(), "total": t0.elapsed().as_secs_f64(),
+                            "stages": stages.iter().map(|(name, d)| json!({"stage": name, "seconds": d.as_secs_f64()})).collect::<Vec<_>>()},
             })
         );
     }
     if !ctx.quiet {
         eprintln!(
-            "{} -> {}: {} source vertices matched by {} to {} target vertices ({:.0}% of the target hit){}; map in {} ({}-based)",
+            "{} -> {}: {} source vertices matched by {}{} to {} target vertices ({:.0}% of the target hit){}; map in {} ({}-based)",
             args.source.display(),
             args.target.display(),
             map.len() - removed,
             cfg.kind.name(),
+            match pipeline.refinement {
+                Refinement::None => String::new(),
+                r => format!(" + {}", r.name()),
+            },
             tgt.loaded.report.file_vertex_count,
             100.0 * coverage,
             if removed > 0 {
@@ -128,11 +259,17 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             if args.one_based { 1 } else { 0 }
         );
         if ctx.verbose {
+            let detail: Vec<String> = stages
+                .iter()
+                .map(|(name, d)| format!("{name} {:.3} s", d.as_secs_f64()))
+                .collect();
             eprintln!(
-                "time: describe source {:.2} s, target {:.2} s, nearest neighbours {:.3} s, total {:.2} s",
+                "time: describe source {:.2} s, target {:.2} s, eigenbases {:.2} s, map {:.3} s ({}), total {:.2} s",
                 src.descriptor.timings.total.as_secs_f64(),
                 tgt.descriptor.timings.total.as_secs_f64(),
+                basis_time.as_secs_f64(),
                 matching.as_secs_f64(),
+                detail.join(", "),
                 t0.elapsed().as_secs_f64()
             );
         }

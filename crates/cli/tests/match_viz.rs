@@ -489,3 +489,98 @@ fn mutual_filter_writes_nan_for_one_sided_matches() {
     assert!(out.status.success());
     assert!(lines(&map).iter().all(|x| x != "NaN"));
 }
+
+/// Mean distance (in space, on the target) from each mapped vertex to its truth, here the
+/// identity (both bodies share one connectivity).
+fn mean_error(map: &[usize], target: &asmw_mesh::TriMesh) -> f64 {
+    let p = target.positions();
+    map.iter()
+        .enumerate()
+        .map(|(v, &t)| {
+            (0..3)
+                .map(|c| (p[v][c] - p[t][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum::<f64>()
+        / map.len() as f64
+}
+
+#[test]
+fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let target = asmw_mesh::io::read_mesh(&b, &Default::default())
+        .unwrap()
+        .mesh;
+    let edge = target.mean_edge_length();
+    let mut errors = Vec::new();
+    for refine in ["none", "fmap", "zoomout", "fmap-zoomout", "discrete"] {
+        let map = dir.path().join(format!("{refine}.txt"));
+        let out = asmw()
+            .arg("match")
+            .arg(&a)
+            .arg(&b)
+            .args(["--refine", refine, "--samples", "800", "--json", "--out"])
+            .arg(&map)
+            .output()
+            .unwrap();
+        common::assert_ok(&out);
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(summary["refine"], refine);
+        let stages = summary["seconds"]["stages"].as_array().unwrap();
+        assert!(!stages.is_empty() && stages.iter().all(|s| s["seconds"].as_f64().unwrap() >= 0.0));
+        let m: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
+        assert_eq!(m.len(), target.vertex_count());
+        errors.push((refine, mean_error(&m, &target) / edge));
+    }
+    eprintln!("mean error in edge lengths: {errors:?}");
+    let raw = errors[0].1;
+    for &(refine, e) in &errors[2..] {
+        // Every ZoomOut-based map is well below the raw one ...
+        assert!(e < 0.8 * raw, "{refine}: {e:.2} edges (raw {raw:.2})");
+    }
+    // ... and the discrete optimisation lands within a fraction of an edge of the truth.
+    assert!(errors[4].1 < 0.5, "discrete: {:.2} edges", errors[4].1);
+    // The default is the fmap-zoomout pipeline.
+    let map = dir.path().join("default.txt");
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(["--samples", "800", "--json", "--out"])
+        .arg(&map)
+        .output()
+        .unwrap();
+    common::assert_ok(&out);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["refine"], "fmap-zoomout");
+}
+
+#[test]
+fn bad_refinement_options_are_one_line_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let map = dir.path().join("m.txt");
+    for extra in [
+        vec!["--refine", "sideways"],
+        vec!["--k-final", "5000"],
+        vec!["--k-init", "0"],
+        vec!["--step", "0"],
+    ] {
+        let out = asmw()
+            .arg("match")
+            .arg(&a)
+            .arg(&b)
+            .args(FAST)
+            .args(&extra)
+            .arg("--out")
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(err.starts_with("asmw: error:"), "{err}");
+    }
+}
