@@ -30,16 +30,20 @@ pub enum Refinement {
     /// The discrete optimisation (spec §3) started from the fitted functional map's pointwise
     /// map, with the descriptors in every pointwise step.
     Discrete,
+    /// `zoomout`, `fmap-zoomout` and `discrete`, keeping the map with the lowest
+    /// [`map_score`] (no ground truth involved).
+    Best,
 }
 
 impl Refinement {
     /// Every pipeline, in the order of the CLI's help.
-    pub const ALL: [Refinement; 5] = [
+    pub const ALL: [Refinement; 6] = [
         Refinement::None,
         Refinement::Fmap,
         Refinement::ZoomOut,
         Refinement::FmapZoomOut,
         Refinement::Discrete,
+        Refinement::Best,
     ];
 
     /// The CLI's name.
@@ -50,6 +54,7 @@ impl Refinement {
             Refinement::ZoomOut => "zoomout",
             Refinement::FmapZoomOut => "fmap-zoomout",
             Refinement::Discrete => "discrete",
+            Refinement::Best => "best",
         }
     }
 
@@ -116,6 +121,58 @@ pub struct DenseMap {
     pub fmap: Option<FunctionalMap>,
     /// Wall time per stage, in order.
     pub stages: Vec<(&'static str, Duration)>,
+    /// For `best`: each candidate's name and [`map_score`], the kept one first.
+    pub candidates: Vec<(&'static str, f64)>,
+}
+
+/// How well a map source → target explains itself, without ground truth (lower is better): the
+/// part of the pulled-back target basis `Π Φ_T` (k_final functions) that the source basis cannot
+/// represent, `(‖Π Φ_T‖²_M − ‖Φ_Sᵀ M Π Φ_T‖²_F) / k` (a seam, where part of a map is flipped,
+/// costs high frequencies), plus the mean squared distance between mapped descriptors (unit-RMS
+/// columns) relative to their mean squared norm (a wholly mirrored map keeps the first term
+/// low but not the second, since ASMWD changes under reflection).
+pub fn map_score(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    map: &[usize],
+    k: usize,
+) -> Result<f64, MatchError> {
+    let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
+    crate::fmap::check_map(map, bt.vertex_count(), bs.vertex_count())?;
+    let k = k.min(bs.len()).min(bt.len());
+    let gathered = crate::fmap::gather_rows(bt.vectors(), map, k);
+    let c = crate::fmap::fit_rows(bs.leading(k), Some(bs.mass()), gathered.as_ref())?;
+    let mass = bs.mass();
+    let mut pulled = 0.0;
+    for j in 0..k {
+        for (v, m) in mass.iter().enumerate() {
+            pulled += m * gathered[(v, j)].powi(2);
+        }
+    }
+    let coupling = (pulled - c.squared_norm_l2()).max(0.0) / k as f64;
+    let (fs, ft) = (source.descriptors, target.descriptors);
+    let area: f64 = mass.iter().sum();
+    let mut dist = 0.0;
+    let mut norm = 0.0;
+    for q in 0..fs.ncols() {
+        let rms = |f: MatRef<'_, f64>, m: &[f64]| {
+            let a: f64 = m.iter().sum();
+            let sq: f64 = (0..f.nrows()).map(|i| m[i] * f[(i, q)].powi(2)).sum();
+            if sq > 0.0 {
+                (a / sq).sqrt()
+            } else {
+                0.0
+            }
+        };
+        let (ss, st) = (rms(fs, mass), rms(ft, bt.mass()));
+        for (v, &t) in map.iter().enumerate() {
+            let (x, y) = (fs[(v, q)] * ss, ft[(t, q)] * st);
+            dist += mass[v] * (x - y).powi(2);
+            norm += mass[v] * x * x;
+        }
+    }
+    let _ = area;
+    Ok(coupling + if norm > 0.0 { dist / norm } else { 0.0 })
 }
 
 fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
@@ -172,7 +229,39 @@ pub fn dense_map(
             map,
             fmap: None,
             stages,
+            candidates: Vec::new(),
         });
+    }
+    if opts.refinement == Refinement::Best {
+        let mut best: Option<DenseMap> = None;
+        let mut scored = Vec::new();
+        for r in [
+            Refinement::FmapZoomOut,
+            Refinement::ZoomOut,
+            Refinement::Discrete,
+        ] {
+            let mut m = dense_map(
+                source,
+                target,
+                &PipelineOptions {
+                    refinement: r,
+                    ..*opts
+                },
+            )?;
+            let score = map_score(source, target, &m.map, opts.zoomout.k_final)?;
+            scored.push((r.name(), score));
+            stages.append(&mut m.stages);
+            if best.as_ref().is_none_or(|b| score < b.candidates[0].1) {
+                m.candidates = vec![(r.name(), score)];
+                best = Some(m);
+            }
+        }
+        let mut b = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
+        let kept = b.candidates[0].0;
+        scored.sort_by_key(|c| c.0 != kept);
+        b.candidates = scored;
+        b.stages = stages;
+        return Ok(b);
     }
     let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
     let samples = match opts.samples {
@@ -207,7 +296,7 @@ pub fn dense_map(
         Ok(c)
     };
     let (map, fmap) = match opts.refinement {
-        Refinement::None => unreachable!("handled above"),
+        Refinement::None | Refinement::Best => unreachable!("handled above"),
         Refinement::Fmap => {
             let c = fitted(&mut stages, &mut lap)?;
             let map = c.pointwise(&bt, &bs, opts.fit_recovery)?;
@@ -255,5 +344,6 @@ pub fn dense_map(
         map,
         fmap: Some(fmap),
         stages,
+        candidates: Vec::new(),
     })
 }

@@ -463,3 +463,69 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let (meshes, _) = bodies();
+    let s = spectrum(&meshes[1], 20);
+    let b = basis(&s);
+    let n = b.vertex_count();
+    // Bases that lie about their sizes or values.
+    assert!(Basis::new(&s.values()[..19], s.vectors().as_ref(), s.mass()).is_err());
+    let bad_mass: Vec<f64> = s.mass().iter().map(|_| -1.0).collect();
+    assert!(Basis::new(s.values(), s.vectors().as_ref(), &bad_mass).is_err());
+    let nan = Mat::from_fn(n, 20, |i, j| if i == 3 && j == 2 { f64::NAN } else { 0.0 });
+    assert!(Basis::new(s.values(), nan.as_ref(), s.mass()).is_err());
+    // Maps out of range or of the wrong length, sizes beyond the basis.
+    let mut map: Vec<usize> = (0..n).collect();
+    assert!(FunctionalMap::from_pointwise(&map[..n - 1], &b, &b, 10, 10).is_err());
+    assert!(FunctionalMap::from_pointwise(&map, &b, &b, 21, 10).is_err());
+    map[5] = n;
+    assert!(FunctionalMap::from_pointwise(&map, &b, &b, 10, 10).is_err());
+    assert!(FunctionalMap::identity(30)
+        .pointwise(&b, &b, Recovery::Direct)
+        .is_err());
+    let bad = ZoomOutOptions {
+        step: 0,
+        ..Default::default()
+    };
+    assert!(zoomout(&FunctionalMap::identity(20), &b, &b, &bad, None).is_err());
+    // Descriptors that do not fit the mesh, a fit with a negative weight.
+    let d = descriptor(&meshes[1], DescriptorKind::Hks);
+    let short = d.as_ref().subrows(0, n - 1);
+    let shape = MapShape {
+        mesh: &meshes[1],
+        basis: Some(b),
+        descriptors: short,
+    };
+    assert!(dense_map(&shape, &shape, &PipelineOptions::default()).is_err());
+    let fs = FitShape {
+        basis: b,
+        descriptors: d.as_ref(),
+        mesh: None,
+    };
+    let neg = FitOptions {
+        k_from: 10,
+        k_to: 10,
+        laplacian_weight: -1.0,
+        ..Default::default()
+    };
+    assert!(FitProblem::new(&fs, &fs, &neg).is_err());
+    let orient = FitOptions {
+        k_from: 10,
+        k_to: 10,
+        orientation_weight: 1.0,
+        ..Default::default()
+    };
+    assert!(
+        FitProblem::new(&fs, &fs, &orient).is_err(),
+        "orientation needs meshes"
+    );
+    // No basis for a refinement that needs one.
+    let no_basis = MapShape {
+        mesh: &meshes[1],
+        basis: None,
+        descriptors: d.as_ref(),
+    };
+    assert!(dense_map(&no_basis, &no_basis, &PipelineOptions::default()).is_err());
+}

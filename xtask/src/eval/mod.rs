@@ -441,6 +441,12 @@ fn match_pair(
             };
             let dense = dense_map(&map_shape(a, ki)?, &map_shape(b, ki)?, &opts)
                 .map_err(|e| e.to_string())?;
+            if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
+                eprintln!(
+                    "{} -> {}: candidates {:?}",
+                    d.source, d.target, dense.candidates
+                );
+            }
             preds.push(la.iter().map(|&v| dense.map[v]).collect());
             partial.push(PairErrors {
                 direct: vec![0.0; la.len()],
