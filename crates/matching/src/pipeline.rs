@@ -175,6 +175,19 @@ pub fn map_score(
     Ok(coupling + if norm > 0.0 { dist / norm } else { 0.0 })
 }
 
+/// Wall time per stage.
+struct Stopwatch {
+    stages: Vec<(&'static str, Duration)>,
+    clock: Instant,
+}
+
+impl Stopwatch {
+    fn lap(&mut self, name: &'static str) {
+        self.stages.push((name, self.clock.elapsed()));
+        self.clock = Instant::now();
+    }
+}
+
 fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
     s.basis.ok_or_else(|| {
         MatchError::Invalid(format!(
@@ -192,11 +205,9 @@ pub fn dense_map(
     target: &MapShape<'_>,
     opts: &PipelineOptions,
 ) -> Result<DenseMap, MatchError> {
-    let mut stages = Vec::new();
-    let mut clock = Instant::now();
-    let mut lap = |name: &'static str, stages: &mut Vec<(&'static str, Duration)>| {
-        stages.push((name, clock.elapsed()));
-        clock = Instant::now();
+    let mut watch = Stopwatch {
+        stages: Vec::new(),
+        clock: Instant::now(),
     };
     for (s, side) in [(source, "source"), (target, "target")] {
         if s.descriptors.nrows() != s.mesh.vertex_count() {
@@ -216,19 +227,17 @@ pub fn dense_map(
             }
         }
     }
-    let nearest = |stages: &mut Vec<(&'static str, Duration)>,
-                   lap: &mut dyn FnMut(&'static str, &mut Vec<(&'static str, Duration)>)|
-     -> Result<Vec<usize>, MatchError> {
+    let nearest = |watch: &mut Stopwatch| -> Result<Vec<usize>, MatchError> {
         let m = nearest_neighbours(source.descriptors, target.descriptors)?;
-        lap("nearest neighbours", stages);
+        watch.lap("nearest neighbours");
         Ok(m)
     };
     if opts.refinement == Refinement::None {
-        let map = nearest(&mut stages, &mut lap)?;
+        let map = nearest(&mut watch)?;
         return Ok(DenseMap {
             map,
             fmap: None,
-            stages,
+            stages: watch.stages,
             candidates: Vec::new(),
         });
     }
@@ -250,7 +259,7 @@ pub fn dense_map(
             )?;
             let score = map_score(source, target, &m.map, opts.zoomout.k_final)?;
             scored.push((r.name(), score));
-            stages.append(&mut m.stages);
+            watch.stages.append(&mut m.stages);
             if best.as_ref().is_none_or(|b| score < b.candidates[0].1) {
                 m.candidates = vec![(r.name(), score)];
                 best = Some(m);
@@ -260,7 +269,7 @@ pub fn dense_map(
         let kept = b.candidates[0].0;
         scored.sort_by_key(|c| c.0 != kept);
         b.candidates = scored;
-        b.stages = stages;
+        b.stages = watch.stages;
         return Ok(b);
     }
     let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
@@ -270,15 +279,13 @@ pub fn dense_map(
                 farthest_points(target.mesh.positions(), s),
                 farthest_points(source.mesh.positions(), s),
             );
-            lap("subsampling", &mut stages);
+            watch.lap("subsampling");
             Some(v)
         }
         _ => None,
     };
     let sub = samples.as_ref().map(|(f, t)| Subsample { from: f, to: t });
-    let fitted = |stages: &mut Vec<(&'static str, Duration)>,
-                  lap: &mut dyn FnMut(&'static str, &mut Vec<(&'static str, Duration)>)|
-     -> Result<FunctionalMap, MatchError> {
+    let fitted = |watch: &mut Stopwatch| -> Result<FunctionalMap, MatchError> {
         let c = fit_functional_map(
             &FitShape {
                 basis: bt,
@@ -292,25 +299,25 @@ pub fn dense_map(
             },
             &opts.fit,
         )?;
-        lap("functional map fit", stages);
+        watch.lap("functional map fit");
         Ok(c)
     };
     let (map, fmap) = match opts.refinement {
         Refinement::None | Refinement::Best => unreachable!("handled above"),
         Refinement::Fmap => {
-            let c = fitted(&mut stages, &mut lap)?;
+            let c = fitted(&mut watch)?;
             let map = c.pointwise(&bt, &bs, opts.fit_recovery)?;
-            lap("pointwise map", &mut stages);
+            watch.lap("pointwise map");
             (map, c)
         }
         Refinement::ZoomOut => {
-            let init = nearest(&mut stages, &mut lap)?;
+            let init = nearest(&mut watch)?;
             let r = zoomout_from_pointwise(&init, &bt, &bs, &opts.zoomout, sub)?;
-            lap("zoomout", &mut stages);
+            watch.lap("zoomout");
             (r.map, r.fmap)
         }
         Refinement::FmapZoomOut => {
-            let c = fitted(&mut stages, &mut lap)?;
+            let c = fitted(&mut watch)?;
             let k0 = opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
             let r = zoomout(
                 &c,
@@ -322,11 +329,11 @@ pub fn dense_map(
                 },
                 sub,
             )?;
-            lap("zoomout", &mut stages);
+            watch.lap("zoomout");
             (r.map, r.fmap)
         }
         Refinement::Discrete => {
-            let c = fitted(&mut stages, &mut lap)?;
+            let c = fitted(&mut watch)?;
             let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
             let r = discrete_optimisation(
                 &init,
@@ -336,14 +343,14 @@ pub fn dense_map(
                 &opts.discrete,
                 samples.as_ref().map(|(f, t)| (t.as_slice(), f.as_slice())),
             )?;
-            lap("discrete optimisation", &mut stages);
+            watch.lap("discrete optimisation");
             (r.map, r.fmap)
         }
     };
     Ok(DenseMap {
         map,
         fmap: Some(fmap),
-        stages,
+        stages: watch.stages,
         candidates: Vec::new(),
     })
 }
