@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use asmw_descriptor::{albo_spectra, DescriptorConfig, DescriptorKind};
+use asmw_descriptor::{lbo_basis, DescriptorConfig};
 use asmw_match::{
     dense_map, Basis, FitOptions, MapShape, PipelineOptions, Refinement, ZoomOutOptions,
 };
@@ -117,16 +117,7 @@ fn eigenbasis(
             path.display()
         )));
     }
-    let cfg = DescriptorConfig {
-        k,
-        vertex_areas: cfg.vertex_areas,
-        threads: cfg.threads,
-        ..DescriptorConfig::new(DescriptorKind::Hks)
-    };
-    albo_spectra(&d.loaded.mesh, &[(0.0, 0.0)], &cfg)
-        .map_err(|e| describe_failure(path, e))?
-        .pop()
-        .ok_or_else(|| Failure::numerical(format!("{}: no eigenbasis", path.display())))
+    lbo_basis(&d.loaded.mesh, k, cfg).map_err(|e| describe_failure(path, e))
 }
 
 impl MatchArgs {

@@ -61,3 +61,30 @@ pub fn albo_spectra(
     }
     Ok(out)
 }
+
+/// The isotropic Laplace–Beltrami eigenbasis (α = 0): `k` pairs with `cfg`'s mass rule and
+/// tolerance — the basis functional maps between shapes are written in.
+///
+/// ```
+/// use asmw_descriptor::{lbo_basis, DescriptorConfig, DescriptorKind};
+/// let mesh = asmw_mesh::primitives::icosphere(2, 1.0)?;
+/// let s = lbo_basis(&mesh, 12, &DescriptorConfig::new(DescriptorKind::Asmwd))?;
+/// assert_eq!(s.len(), 12);
+/// assert!((s.values()[1] - 2.0).abs() < 0.05); // the unit sphere's l = 1: λ = l(l + 1)
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn lbo_basis(
+    mesh: &TriMesh,
+    k: usize,
+    cfg: &DescriptorConfig,
+) -> Result<Spectrum, DescriptorError> {
+    let cfg = DescriptorConfig {
+        k,
+        vertex_areas: cfg.vertex_areas,
+        tol: cfg.tol,
+        ..DescriptorConfig::new(crate::DescriptorKind::Hks)
+    };
+    albo_spectra(mesh, &[(0.0, 0.0)], &cfg)?
+        .pop()
+        .ok_or_else(|| DescriptorError::Config("no eigenbasis".into()))
+}

@@ -19,7 +19,7 @@ pub mod heat;
 pub mod normalise;
 
 pub use angles::{AngleRange, AngleSet};
-pub use basis::albo_spectra;
+pub use basis::{albo_spectra, lbo_basis};
 pub use config::{DescriptorConfig, DescriptorKind};
 pub use describe::{describe, describe_all, Descriptor, Timings};
 pub use error::DescriptorError;

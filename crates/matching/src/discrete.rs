@@ -21,8 +21,9 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 
 use crate::basis::Basis;
+use crate::columns::unit_rms;
 use crate::error::MatchError;
-use crate::fmap::{a_b, a_bt, at_b, check_map, gather_rows, FunctionalMap};
+use crate::fmap::{a_b, a_bt, at_b, check_map, fit_rows, gather_rows, FunctionalMap};
 use crate::nearest::nearest_neighbours;
 use crate::zoomout::ZoomOutOptions;
 
@@ -75,20 +76,6 @@ struct Rows<'a> {
     area: f64,
 }
 
-/// Descriptor columns with unit root-mean-square (zero columns stay zero).
-fn unit_rms(f: MatRef<'_, f64>, mass: &[f64]) -> Mat<f64> {
-    let area: f64 = mass.iter().sum();
-    let mut out = f.to_owned();
-    for c in 0..f.ncols() {
-        let sq: f64 = (0..f.nrows()).map(|i| mass[i] * f[(i, c)].powi(2)).sum();
-        let s = if sq > 0.0 { (area / sq).sqrt() } else { 0.0 };
-        for i in 0..f.nrows() {
-            out[(i, c)] *= s;
-        }
-    }
-    out
-}
-
 /// The bijective fit `argmin ‖Φ_a C − Φ_b[p_ab]‖²_{M_a} + w ‖Φ_a[p_ba] C − Φ_b‖²_{M_b}` (k × k):
 /// C carries functions on b to a and is the pullback of `p_ab`, a → b.
 fn fit_bijective(
@@ -124,8 +111,29 @@ fn fit_bijective(
     Ok(rhs)
 }
 
+/// The descriptors of one side projected onto its first k eigenvectors, `Φ_k (Φ_kᵀ M F)`, or by
+/// least squares on sampled rows (the raw descriptors where the samples cannot carry k
+/// functions).
+fn projected(s: &Rows<'_>, k: usize) -> Mat<f64> {
+    let ph = s.phi.as_ref().subcols(0, k);
+    match fit_rows(ph, s.mass.as_deref(), s.desc.as_ref()) {
+        Ok(coef) => a_b(ph, coef.as_ref()),
+        Err(_) => s.desc.clone(),
+    }
+}
+
+/// Both sides' projected descriptors at size k, when the descriptor term is on.
+fn projections(
+    a: &Rows<'_>,
+    b: &Rows<'_>,
+    k: usize,
+    o: &DiscreteOptions,
+) -> Option<(Mat<f64>, Mat<f64>)> {
+    (o.descriptor_weight > 0.0).then(|| (projected(a, k), projected(b, k)))
+}
+
 /// The pointwise map a → b of one step: `c_ab` carries functions on b to a (pullback of a → b),
-/// `c_ba` the other direction's.
+/// `c_ba` the other direction's; `descriptors` are a's and b's from [`projections`].
 fn pointwise_step(
     a: &Rows<'_>,
     b: &Rows<'_>,
@@ -133,16 +141,17 @@ fn pointwise_step(
     c_ba: MatRef<'_, f64>,
     k: usize,
     o: &DiscreteOptions,
+    descriptors: Option<(&Mat<f64>, &Mat<f64>)>,
 ) -> Result<Vec<usize>, MatchError> {
     let pa = a.phi.as_ref().subcols(0, k);
     let pb = b.phi.as_ref().subcols(0, k);
     let (na, nb) = (pa.nrows(), pb.nrows());
-    let p = a.desc.ncols();
+    let p = descriptors.map_or(0, |(fa, _)| fa.ncols());
     let sk = (k as f64).sqrt();
     let (wo, wb) = (o.coupling_weight, o.bijectivity_weight);
     let wsum = wo * wo + wb * wb;
     let with_lap = o.laplacian_weight > 0.0;
-    let with_desc = o.descriptor_weight > 0.0 && p > 0;
+    let with_desc = descriptors.is_some() && p > 0;
     let dims = k + usize::from(with_lap) * k + usize::from(with_desc) * p + 1;
     let mut query = Mat::<f64>::zeros(na, dims);
     let mut data = Mat::<f64>::zeros(nb, dims);
@@ -182,30 +191,7 @@ fn pointwise_step(
         }
         col += k;
     }
-    if with_desc {
-        let project = |s: &Rows<'_>| {
-            let ph = s.phi.as_ref().subcols(0, k);
-            let coef = match &s.mass {
-                Some(m) => {
-                    let w = Mat::from_fn(ph.nrows(), k, |i, c| m[i] * ph[(i, c)]);
-                    at_b(w.as_ref(), s.desc.as_ref())
-                }
-                None => {
-                    // Least squares on the samples.
-                    let gram = at_b(ph, ph);
-                    let mut r = at_b(ph, s.desc.as_ref());
-                    match gram.llt(Side::Lower) {
-                        Ok(l) => {
-                            l.solve_in_place(r.as_mut());
-                            r
-                        }
-                        Err(_) => return s.desc.clone(),
-                    }
-                }
-            };
-            a_b(ph, coef.as_ref())
-        };
-        let (fa, fb) = (project(a), project(b));
+    if let Some((fa, fb)) = descriptors {
         let s = o.descriptor_weight / (p as f64).sqrt();
         for j in 0..p {
             for i in 0..na {
@@ -307,23 +293,34 @@ pub fn discrete_optimisation(
         let data = a_b(ss.phi.as_ref().subcols(0, k0), c0.as_ref());
         nearest_neighbours(st.phi.as_ref().subcols(0, k0), data.as_ref())?
     };
-    let mut sizes = vec![k0];
-    sizes.extend(schedule.schedule());
-    let mut c_ts = c0.clone();
-    let mut c_st = c0.transpose().to_owned();
-    let mut iterations = 0;
-    for (i, &k) in sizes.iter().enumerate() {
-        c_ts = fit_bijective(&ss, &st, &p_st, &p_ts, k, opts.bijectivity_weight)?;
-        c_st = fit_bijective(&st, &ss, &p_ts, &p_st, k, opts.bijectivity_weight)?;
+    let fit_both = |p_st: &[usize], p_ts: &[usize], k: usize| -> Result<_, MatchError> {
+        Ok((
+            fit_bijective(&ss, &st, p_st, p_ts, k, opts.bijectivity_weight)?,
+            fit_bijective(&st, &ss, p_ts, p_st, k, opts.bijectivity_weight)?,
+        ))
+    };
+    let (mut c_ts, mut c_st) = fit_both(&p_st, &p_ts, k0)?;
+    let mut iterations = 1;
+    let mut k_now = k0;
+    for k in schedule.schedule() {
+        let d = projections(&ss, &st, k_now, opts);
+        let (ds, dt) = match &d {
+            Some((a, b)) => (Some((a, b)), Some((b, a))),
+            None => (None, None),
+        };
+        p_st = pointwise_step(&ss, &st, c_ts.as_ref(), c_st.as_ref(), k_now, opts, ds)?;
+        p_ts = pointwise_step(&st, &ss, c_st.as_ref(), c_ts.as_ref(), k_now, opts, dt)?;
+        (c_ts, c_st) = fit_both(&p_st, &p_ts, k)?;
         iterations += 1;
-        if i + 1 == sizes.len() {
-            break;
-        }
-        p_st = pointwise_step(&ss, &st, c_ts.as_ref(), c_st.as_ref(), k, opts)?;
-        p_ts = pointwise_step(&st, &ss, c_st.as_ref(), c_ts.as_ref(), k, opts)?;
+        k_now = k;
     }
-    let map = pointwise_step(&full_s, &full_t, c_ts.as_ref(), c_st.as_ref(), kf, opts)?;
-    let reverse = pointwise_step(&full_t, &full_s, c_st.as_ref(), c_ts.as_ref(), kf, opts)?;
+    let d = projections(&full_s, &full_t, kf, opts);
+    let (ds, dt) = match &d {
+        Some((a, b)) => (Some((a, b)), Some((b, a))),
+        None => (None, None),
+    };
+    let map = pointwise_step(&full_s, &full_t, c_ts.as_ref(), c_st.as_ref(), kf, opts, ds)?;
+    let reverse = pointwise_step(&full_t, &full_s, c_st.as_ref(), c_ts.as_ref(), kf, opts, dt)?;
     Ok(DiscreteResult {
         map,
         reverse,

@@ -23,8 +23,9 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 
 use crate::basis::Basis;
+use crate::columns::mass_norms;
 use crate::error::MatchError;
-use crate::fmap::{a_b, a_bt, at_b, FunctionalMap};
+use crate::fmap::{a_b, a_bt, at_b, fit_rows, FunctionalMap};
 use crate::orientation::orientation_operator;
 
 /// The relative ridge added to the normal equations (see [`FitProblem::solve`]).
@@ -88,15 +89,6 @@ pub struct FitProblem {
     commutators: Vec<(Mat<f64>, Mat<f64>)>,
     /// (O_from,q, O_to,q).
     orientations: Vec<(Mat<f64>, Mat<f64>)>,
-}
-
-/// Column `c` of `f`, scaled to unit L²(M) norm (None if it vanishes).
-fn column_scaled(f: MatRef<'_, f64>, c: usize, mass: &[f64], rms: bool) -> Option<Vec<f64>> {
-    let col: Vec<f64> = (0..f.nrows()).map(|i| f[(i, c)]).collect();
-    let sq: f64 = col.iter().zip(mass).map(|(x, m)| m * x * x).sum();
-    let area: f64 = mass.iter().sum();
-    let norm = if rms { (sq / area).sqrt() } else { sq.sqrt() };
-    (norm > 0.0 && norm.is_finite()).then(|| col.iter().map(|x| x / norm).collect())
 }
 
 /// `Φᵀ M diag(f) Φ` (k × k).
@@ -167,15 +159,15 @@ impl FitProblem {
             _ => None,
         };
         // Columns that vanish on either side carry no information and are left out.
-        let mut fa = Vec::new();
-        let mut fb = Vec::new();
+        let (na, nb) = (
+            mass_norms(from.descriptors, from.basis.mass()),
+            mass_norms(to.descriptors, to.basis.mass()),
+        );
+        let usable = |n: f64| n > 0.0 && n.is_finite();
+        let mut kept = Vec::new();
         for c in 0..p {
-            if let (Some(x), Some(y)) = (
-                column_scaled(from.descriptors, c, from.basis.mass(), false),
-                column_scaled(to.descriptors, c, to.basis.mass(), false),
-            ) {
-                fa.push(x);
-                fb.push(y);
+            if usable(na[c]) && usable(nb[c]) {
+                kept.push(c);
             } else if from.descriptors.col(c).iter().any(|x| !x.is_finite())
                 || to.descriptors.col(c).iter().any(|x| !x.is_finite())
             {
@@ -184,61 +176,51 @@ impl FitProblem {
                 )));
             }
         }
-        if fa.is_empty() {
+        if kept.is_empty() {
             return Err(MatchError::Invalid(
                 "every descriptor column vanishes".into(),
             ));
         }
-        let reduce = |basis: &Basis<'_>, cols: &[Vec<f64>], k: usize| {
-            let phi = basis.leading(k);
-            let weighted =
-                Mat::from_fn(phi.nrows(), cols.len(), |i, q| basis.mass()[i] * cols[q][i]);
-            at_b(phi, weighted.as_ref())
+        // Unit L²(M) columns on each side.
+        let unit = |f: MatRef<'_, f64>, norms: &[f64]| {
+            Mat::from_fn(f.nrows(), kept.len(), |i, q| {
+                f[(i, kept[q])] / norms[kept[q]]
+            })
         };
-        let a = reduce(&from.basis, &fa, kf);
-        let b = reduce(&to.basis, &fb, kt);
+        let (fa, fb) = (unit(from.descriptors, &na), unit(to.descriptors, &nb));
+        let a = fit_rows(from.basis.leading(kf), Some(from.basis.mass()), fa.as_ref())?;
+        let b = fit_rows(to.basis.leading(kt), Some(to.basis.mass()), fb.as_ref())?;
         let (lf, lt) = (from.basis.values(), to.basis.values());
         let mut mu = Mat::from_fn(kt, kf, |i, j| (lt[i] - lf[j]).powi(2));
         let norm = mu.norm_l2();
         if norm > 0.0 {
             mu = Mat::from_fn(kt, kf, |i, j| mu[(i, j)] / norm);
         }
-        let unit_rms = |basis: &Basis<'_>, f: &[f64]| {
-            let area = basis.area();
-            let norm: f64 = f.iter().zip(basis.mass()).map(|(x, m)| m * x * x).sum();
-            let s = (area / norm).sqrt();
-            f.iter().map(|x| x * s).collect::<Vec<f64>>()
+        // The unit-RMS column q is √area times the unit-L² one.
+        let (ra, rb) = (from.basis.area().sqrt(), to.basis.area().sqrt());
+        let column = |f: &Mat<f64>, q: usize, r: f64| -> Vec<f64> {
+            (0..f.nrows()).map(|i| r * f[(i, q)]).collect()
         };
         let mut commutators = Vec::new();
         if opts.commutativity_weight > 0.0 {
-            for (x, y) in fa.iter().zip(&fb) {
+            for q in 0..kept.len() {
                 commutators.push((
-                    multiplication_operator(&from.basis, &unit_rms(&from.basis, x), kf),
-                    multiplication_operator(&to.basis, &unit_rms(&to.basis, y), kt),
+                    multiplication_operator(&from.basis, &column(&fa, q, ra), kf),
+                    multiplication_operator(&to.basis, &column(&fb, q, rb), kt),
                 ));
             }
         }
         let mut orientations = Vec::new();
         if let (Some((ma, mb)), true) = (meshes, opts.orientation_weight > 0.0) {
-            let project = |basis: &Basis<'_>, f: &[f64], k: usize| {
-                let phi = basis.leading(k);
-                let coef: Vec<f64> = (0..k)
-                    .map(|c| {
-                        (0..phi.nrows())
-                            .map(|i| basis.mass()[i] * f[i] * phi[(i, c)])
-                            .sum()
-                    })
-                    .collect();
-                (0..phi.nrows())
-                    .map(|i| (0..k).map(|c| phi[(i, c)] * coef[c]).sum())
-                    .collect::<Vec<f64>>()
-            };
-            for (x, y) in fa.iter().zip(&fb) {
-                let px = project(&from.basis, &unit_rms(&from.basis, x), kf);
-                let py = project(&to.basis, &unit_rms(&to.basis, y), kt);
+            // The unit-RMS functions projected onto the bases: √area Φ A (and Φ B).
+            let (pa, pb) = (
+                a_b(from.basis.leading(kf), a.as_ref()),
+                a_b(to.basis.leading(kt), b.as_ref()),
+            );
+            for q in 0..kept.len() {
                 orientations.push((
-                    orientation_operator(ma, &from.basis, &px, kf)?,
-                    orientation_operator(mb, &to.basis, &py, kt)?,
+                    orientation_operator(ma, &from.basis, &column(&pa, q, ra), kf)?,
+                    orientation_operator(mb, &to.basis, &column(&pb, q, rb), kt)?,
                 ));
             }
         }

@@ -3,6 +3,7 @@
 //! term) meshes; knows nothing of how descriptors or bases are computed, nor of evaluation.
 
 pub mod basis;
+mod columns;
 pub mod discrete;
 pub mod error;
 pub mod fit;

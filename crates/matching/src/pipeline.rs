@@ -8,6 +8,7 @@ use asmw_mesh::TriMesh;
 use faer::MatRef;
 
 use crate::basis::Basis;
+use crate::columns::unit_rms;
 use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
@@ -150,28 +151,19 @@ pub fn map_score(
         }
     }
     let coupling = (pulled - c.squared_norm_l2()).max(0.0) / k as f64;
-    let (fs, ft) = (source.descriptors, target.descriptors);
-    let area: f64 = mass.iter().sum();
+    let (fs, ft) = (
+        unit_rms(source.descriptors, mass),
+        unit_rms(target.descriptors, bt.mass()),
+    );
     let mut dist = 0.0;
     let mut norm = 0.0;
     for q in 0..fs.ncols() {
-        let rms = |f: MatRef<'_, f64>, m: &[f64]| {
-            let a: f64 = m.iter().sum();
-            let sq: f64 = (0..f.nrows()).map(|i| m[i] * f[(i, q)].powi(2)).sum();
-            if sq > 0.0 {
-                (a / sq).sqrt()
-            } else {
-                0.0
-            }
-        };
-        let (ss, st) = (rms(fs, mass), rms(ft, bt.mass()));
         for (v, &t) in map.iter().enumerate() {
-            let (x, y) = (fs[(v, q)] * ss, ft[(t, q)] * st);
+            let (x, y) = (fs[(v, q)], ft[(t, q)]);
             dist += mass[v] * (x - y).powi(2);
             norm += mass[v] * x * x;
         }
     }
-    let _ = area;
     Ok(coupling + if norm > 0.0 { dist / norm } else { 0.0 })
 }
 
@@ -227,13 +219,9 @@ pub fn dense_map(
             }
         }
     }
-    let nearest = |watch: &mut Stopwatch| -> Result<Vec<usize>, MatchError> {
-        let m = nearest_neighbours(source.descriptors, target.descriptors)?;
-        watch.lap("nearest neighbours");
-        Ok(m)
-    };
     if opts.refinement == Refinement::None {
-        let map = nearest(&mut watch)?;
+        let map = nearest_neighbours(source.descriptors, target.descriptors)?;
+        watch.lap("nearest neighbours");
         return Ok(DenseMap {
             map,
             fmap: None,
@@ -241,116 +229,180 @@ pub fn dense_map(
             candidates: Vec::new(),
         });
     }
+    let mut prepared = Prepared::new(source, target, opts, &mut watch)?;
     if opts.refinement == Refinement::Best {
-        let mut best: Option<DenseMap> = None;
-        let mut scored = Vec::new();
+        let mut best: Option<(Vec<usize>, FunctionalMap, f64)> = None;
+        let mut candidates = Vec::new();
         for r in [
             Refinement::FmapZoomOut,
             Refinement::ZoomOut,
             Refinement::Discrete,
         ] {
-            let mut m = dense_map(
-                source,
-                target,
-                &PipelineOptions {
-                    refinement: r,
-                    ..*opts
-                },
-            )?;
-            let score = map_score(source, target, &m.map, opts.zoomout.k_final)?;
-            scored.push((r.name(), score));
-            watch.stages.append(&mut m.stages);
-            if best.as_ref().is_none_or(|b| score < b.candidates[0].1) {
-                m.candidates = vec![(r.name(), score)];
-                best = Some(m);
+            let (map, fmap) = prepared.run(r, &mut watch)?;
+            let score = map_score(source, target, &map, opts.zoomout.k_final)?;
+            watch.lap("map score");
+            candidates.push((r.name(), score));
+            if best.as_ref().is_none_or(|b| score < b.2) {
+                best = Some((map, fmap, score));
             }
         }
-        let mut b = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
-        let kept = b.candidates[0].0;
-        scored.sort_by_key(|c| c.0 != kept);
-        b.candidates = scored;
-        b.stages = watch.stages;
-        return Ok(b);
+        let (map, fmap, score) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
+        // The kept one first.
+        candidates.sort_by_key(|c| c.1 != score);
+        return Ok(DenseMap {
+            map,
+            fmap: Some(fmap),
+            stages: watch.stages,
+            candidates,
+        });
     }
-    let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
-    let samples = match opts.samples {
-        Some(s) if s < source.mesh.vertex_count() || s < target.mesh.vertex_count() => {
-            let v = (
-                farthest_points(target.mesh.positions(), s),
-                farthest_points(source.mesh.positions(), s),
-            );
-            watch.lap("subsampling");
-            Some(v)
-        }
-        _ => None,
-    };
-    let sub = samples.as_ref().map(|(f, t)| Subsample { from: f, to: t });
-    let fitted = |watch: &mut Stopwatch| -> Result<FunctionalMap, MatchError> {
-        let c = fit_functional_map(
-            &FitShape {
-                basis: bt,
-                descriptors: target.descriptors,
-                mesh: Some(target.mesh),
-            },
-            &FitShape {
-                basis: bs,
-                descriptors: source.descriptors,
-                mesh: Some(source.mesh),
-            },
-            &opts.fit,
-        )?;
-        watch.lap("functional map fit");
-        Ok(c)
-    };
-    let (map, fmap) = match opts.refinement {
-        Refinement::None | Refinement::Best => unreachable!("handled above"),
-        Refinement::Fmap => {
-            let c = fitted(&mut watch)?;
-            let map = c.pointwise(&bt, &bs, opts.fit_recovery)?;
-            watch.lap("pointwise map");
-            (map, c)
-        }
-        Refinement::ZoomOut => {
-            let init = nearest(&mut watch)?;
-            let r = zoomout_from_pointwise(&init, &bt, &bs, &opts.zoomout, sub)?;
-            watch.lap("zoomout");
-            (r.map, r.fmap)
-        }
-        Refinement::FmapZoomOut => {
-            let c = fitted(&mut watch)?;
-            let k0 = opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
-            let r = zoomout(
-                &c,
-                &bt,
-                &bs,
-                &ZoomOutOptions {
-                    k_init: k0,
-                    ..opts.zoomout
-                },
-                sub,
-            )?;
-            watch.lap("zoomout");
-            (r.map, r.fmap)
-        }
-        Refinement::Discrete => {
-            let c = fitted(&mut watch)?;
-            let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
-            let r = discrete_optimisation(
-                &init,
-                (source.descriptors, &bs),
-                (target.descriptors, &bt),
-                &opts.zoomout,
-                &opts.discrete,
-                samples.as_ref().map(|(f, t)| (t.as_slice(), f.as_slice())),
-            )?;
-            watch.lap("discrete optimisation");
-            (r.map, r.fmap)
-        }
-    };
+    let (map, fmap) = prepared.run(opts.refinement, &mut watch)?;
     Ok(DenseMap {
         map,
         fmap: Some(fmap),
         stages: watch.stages,
         candidates: Vec::new(),
     })
+}
+
+/// What every refinement of one pair shares: the bases, the samples and (computed once, when
+/// first needed) the fitted functional map.
+struct Prepared<'s, 'a> {
+    source: &'s MapShape<'a>,
+    target: &'s MapShape<'a>,
+    opts: &'s PipelineOptions,
+    bs: Basis<'a>,
+    bt: Basis<'a>,
+    /// (source samples, target samples).
+    samples: Option<(Vec<usize>, Vec<usize>)>,
+    fitted: Option<FunctionalMap>,
+}
+
+impl<'s, 'a> Prepared<'s, 'a> {
+    fn new(
+        source: &'s MapShape<'a>,
+        target: &'s MapShape<'a>,
+        opts: &'s PipelineOptions,
+        watch: &mut Stopwatch,
+    ) -> Result<Self, MatchError> {
+        let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
+        let samples = match opts.samples {
+            Some(s) if s < source.mesh.vertex_count() || s < target.mesh.vertex_count() => {
+                let v = (
+                    farthest_points(source.mesh.positions(), s),
+                    farthest_points(target.mesh.positions(), s),
+                );
+                watch.lap("subsampling");
+                Some(v)
+            }
+            _ => None,
+        };
+        Ok(Prepared {
+            source,
+            target,
+            opts,
+            bs,
+            bt,
+            samples,
+            fitted: None,
+        })
+    }
+
+    /// The samples as ZoomOut takes them: it runs from the target's functions to the source's.
+    fn subsample(&self) -> Option<Subsample<'_>> {
+        self.samples
+            .as_ref()
+            .map(|(s, t)| Subsample { from: t, to: s })
+    }
+
+    fn nearest(&self, watch: &mut Stopwatch) -> Result<Vec<usize>, MatchError> {
+        let m = nearest_neighbours(self.source.descriptors, self.target.descriptors)?;
+        watch.lap("nearest neighbours");
+        Ok(m)
+    }
+
+    /// The functional map fitted to the descriptors (target functions to the source).
+    fn fitted(&mut self, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
+        if let Some(c) = &self.fitted {
+            return Ok(c.clone());
+        }
+        let c = fit_functional_map(
+            &FitShape {
+                basis: self.bt,
+                descriptors: self.target.descriptors,
+                mesh: Some(self.target.mesh),
+            },
+            &FitShape {
+                basis: self.bs,
+                descriptors: self.source.descriptors,
+                mesh: Some(self.source.mesh),
+            },
+            &self.opts.fit,
+        )?;
+        watch.lap("functional map fit");
+        self.fitted = Some(c.clone());
+        Ok(c)
+    }
+
+    /// One refinement (not `None` or `Best`): the map source → target and its functional map.
+    fn run(
+        &mut self,
+        refinement: Refinement,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        let opts = self.opts;
+        let (bs, bt) = (self.bs, self.bt);
+        Ok(match refinement {
+            Refinement::None | Refinement::Best => {
+                return Err(MatchError::Invalid(format!(
+                    "{} is not a single refinement",
+                    refinement.name()
+                )))
+            }
+            Refinement::Fmap => {
+                let c = self.fitted(watch)?;
+                let map = c.pointwise(&bt, &bs, opts.fit_recovery)?;
+                watch.lap("pointwise map");
+                (map, c)
+            }
+            Refinement::ZoomOut => {
+                let init = self.nearest(watch)?;
+                let r = zoomout_from_pointwise(&init, &bt, &bs, &opts.zoomout, self.subsample())?;
+                watch.lap("zoomout");
+                (r.map, r.fmap)
+            }
+            Refinement::FmapZoomOut => {
+                let c = self.fitted(watch)?;
+                let k0 = opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
+                let r = zoomout(
+                    &c,
+                    &bt,
+                    &bs,
+                    &ZoomOutOptions {
+                        k_init: k0,
+                        ..opts.zoomout
+                    },
+                    self.subsample(),
+                )?;
+                watch.lap("zoomout");
+                (r.map, r.fmap)
+            }
+            Refinement::Discrete => {
+                let c = self.fitted(watch)?;
+                let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
+                let r = discrete_optimisation(
+                    &init,
+                    (self.source.descriptors, &bs),
+                    (self.target.descriptors, &bt),
+                    &opts.zoomout,
+                    &opts.discrete,
+                    self.samples
+                        .as_ref()
+                        .map(|(s, t)| (s.as_slice(), t.as_slice())),
+                )?;
+                watch.lap("discrete optimisation");
+                (r.map, r.fmap)
+            }
+        })
+    }
 }

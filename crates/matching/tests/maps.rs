@@ -2,7 +2,7 @@
 //! independent constructions.
 #![allow(clippy::needless_range_loop)]
 
-use asmw_descriptor::{albo_spectra, describe, DescriptorConfig, DescriptorKind};
+use asmw_descriptor::{describe, lbo_basis, DescriptorConfig, DescriptorKind};
 use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_match::{
     dense_map, discrete_optimisation, farthest_points, orientation_operator, zoomout, Basis,
@@ -28,14 +28,7 @@ fn bodies() -> (Vec<TriMesh>, Vec<usize>) {
 }
 
 fn spectrum(mesh: &TriMesh, k: usize) -> Spectrum {
-    let cfg = DescriptorConfig {
-        k,
-        ..DescriptorConfig::new(DescriptorKind::Hks)
-    };
-    albo_spectra(mesh, &[(0.0, 0.0)], &cfg)
-        .unwrap()
-        .pop()
-        .unwrap()
+    lbo_basis(mesh, k, &DescriptorConfig::new(DescriptorKind::Hks)).unwrap()
 }
 
 fn basis(s: &Spectrum) -> Basis<'_> {

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use asmw_descriptor::{albo_spectra, describe_all, DescriptorConfig, DescriptorKind};
+use asmw_descriptor::{describe_all, lbo_basis, DescriptorConfig, DescriptorKind};
 use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_eval::{evaluate, Collection, HeatGeodesics, PairErrors};
 use asmw_match::{
@@ -328,18 +328,10 @@ fn load_shapes(
             cfgs.len() - missing.len(),
             t.elapsed().as_secs_f64()
         ));
-        let basis = match basis_k {
-            Some(k) => {
-                let cfg = DescriptorConfig {
-                    k,
-                    ..DescriptorConfig::new(DescriptorKind::Hks)
-                };
-                let mut s = albo_spectra(&loaded.mesh, &[(0.0, 0.0)], &cfg)
-                    .map_err(|e| (3, format!("{name}: eigenbasis: {e}")))?;
-                s.pop()
-            }
-            None => None,
-        };
+        let basis = basis_k
+            .map(|k| lbo_basis(&loaded.mesh, k, &cfgs[0]))
+            .transpose()
+            .map_err(|e| (3, format!("{name}: eigenbasis: {e}")))?;
         shapes.insert(
             name.clone(),
             Shape {
