@@ -38,8 +38,9 @@ pub struct MatchArgs {
     mutual: bool,
     /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
-    /// fmap-zoomout (ZoomOut from the fitted map; the best measured) or discrete (the discrete
-    /// optimisation with the descriptors in every step).
+    /// fmap-zoomout (ZoomOut from the fitted map; the best measured), discrete (the discrete
+    /// optimisation with the descriptors in every step) or best (the three ZoomOut-based ones,
+    /// keeping the map with the lowest unsupervised score).
     #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.
@@ -98,9 +99,7 @@ fn view(s: Option<&Spectrum>) -> Result<Option<Basis<'_>>, Failure> {
 }
 
 fn parse_refinement(s: &str) -> Result<Refinement, String> {
-    Refinement::parse(s).ok_or_else(|| {
-        format!("unknown refinement {s:?}: none, fmap, zoomout, fmap-zoomout or discrete")
-    })
+    Refinement::parse(s).ok_or_else(|| format!("unknown refinement {s:?}: {}", Refinement::names()))
 }
 
 /// The isotropic eigenbasis the refinements work in (k pairs, the descriptors' mass rule).

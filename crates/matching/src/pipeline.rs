@@ -59,6 +59,11 @@ impl Refinement {
         }
     }
 
+    /// Every name, comma separated (for messages).
+    pub fn names() -> String {
+        Refinement::ALL.map(Refinement::name).join(", ")
+    }
+
     /// From the CLI's name.
     pub fn parse(s: &str) -> Option<Self> {
         Refinement::ALL.into_iter().find(|r| r.name() == s)

@@ -68,7 +68,7 @@ pub struct Args {
     #[arg(long)]
     area_weighted_delta: bool,
     /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
-    /// separated: fmap, zoomout, fmap-zoomout, discrete (default: none).
+    /// separated: fmap, zoomout, fmap-zoomout, discrete, best (default: none).
     #[arg(long, value_delimiter = ',')]
     refine: Vec<String>,
     /// Descriptors whose maps are refined (default: every evaluated descriptor).
@@ -191,6 +191,20 @@ struct Refinements {
     basis_k: usize,
 }
 
+impl Refinements {
+    /// The (descriptor index, refinement) of refined map `j`: descriptors outer, methods inner,
+    /// the order `match_pair` computes them in.
+    fn slot(&self, j: usize) -> (usize, Refinement) {
+        let m = self.methods.len();
+        (self.descriptors[j / m], self.methods[j % m])
+    }
+}
+
+/// Mean of a pair's errors (0 for none).
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
 /// A pair in one direction.
 #[derive(Clone)]
 struct Directed {
@@ -225,8 +239,9 @@ struct Pending {
     preds: Vec<Vec<usize>>,
     partial: Vec<PairErrors>,
     peers: Vec<(usize, Vec<Option<usize>>)>,
-    /// (descriptor, refinement, seconds) of the entries of `preds`/`partial` after the raw ones.
-    refined: Vec<(usize, usize, f64)>,
+    /// Seconds of each refined map, the entries of `preds`/`partial` after the raw ones, in
+    /// [`Refinements::slot`] order.
+    refined_seconds: Vec<f64>,
 }
 
 pub fn run(args: &[String]) -> ExitCode {
@@ -423,9 +438,9 @@ fn match_pair(
         });
     }
     // Refined maps: the whole source mesh mapped, read at the landmarks.
-    let mut refined = Vec::new();
+    let mut refined_seconds = Vec::new();
     for &ki in &refinements.descriptors {
-        for (ri, &r) in refinements.methods.iter().enumerate() {
+        for &r in &refinements.methods {
             let t = Instant::now();
             let opts = PipelineOptions {
                 refinement: r,
@@ -445,7 +460,7 @@ fn match_pair(
                 symmetric: sb.as_ref().map(|_| vec![0.0; la.len()]),
                 ..Default::default()
             });
-            refined.push((ki, ri, t.elapsed().as_secs_f64()));
+            refined_seconds.push(t.elapsed().as_secs_f64());
         }
     }
     // Peers' maps for this direction, where the archive has one (file numbering → mesh).
@@ -475,7 +490,7 @@ fn match_pair(
         preds,
         partial,
         peers,
-        refined,
+        refined_seconds,
     })
 }
 
@@ -546,7 +561,8 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
         .map(|s| {
             Refinement::parse(s).ok_or_else(|| {
                 bad_input(format!(
-                    "unknown refinement {s:?} (fmap, zoomout, fmap-zoomout, discrete)"
+                    "unknown refinement {s:?} ({})",
+                    Refinement::names()
                 ))
             })
         })
@@ -693,13 +709,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             let line: Vec<String> = cfgs
                 .iter()
                 .zip(&p.partial)
-                .map(|(c, e)| {
-                    format!(
-                        "{} {:.3}",
-                        c.kind.name(),
-                        e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64
-                    )
-                })
+                .map(|(c, e)| format!("{} {:.3}", c.kind.name(), mean(&e.direct)))
                 .collect();
             for ((mi, _), (direct, sym)) in p.peers.iter().zip(errs) {
                 // A peer's missing matches (NaN in its map) are left out.
@@ -716,13 +726,13 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 });
             }
             let mut line = line;
-            for (j, &(ki, ri, secs)) in p.refined.iter().enumerate() {
-                let e = &p.partial[cfgs.len() + j];
+            for (j, &secs) in p.refined_seconds.iter().enumerate() {
+                let (ki, r) = refine.slot(j);
                 line.push(format!(
                     "{}+{} {:.3}",
                     cfgs[ki].kind.name(),
-                    refine.methods[ri].name(),
-                    e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64
+                    r.name(),
+                    mean(&p.partial[cfgs.len() + j].direct)
                 ));
                 refined_seconds[j] += secs;
             }
@@ -755,17 +765,17 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         .collect();
     let refined: Vec<report::RefinedResult> = (0..slots)
         .map(|j| {
-            let (di, ri) = (j / refine.methods.len(), j % refine.methods.len());
-            let c = &cfgs[refine.descriptors[di]];
+            let (ki, r) = refine.slot(j);
+            let c = &cfgs[ki];
             report::RefinedResult {
                 descriptor: c.kind.name().to_string(),
-                method: refine.methods[ri].name().to_string(),
+                method: r.name().to_string(),
                 anisotropic: c.kind.is_anisotropic(),
                 eval: evaluate(&per_refined[j]),
                 seconds_per_pair: refined_seconds[j] / per_refined[j].len().max(1) as f64,
                 worst_pair: per_refined[j]
                     .iter()
-                    .map(|e| e.direct.iter().sum::<f64>() / e.direct.len().max(1) as f64)
+                    .map(|e| mean(&e.direct))
                     .fold(0.0, f64::max),
             }
         })

@@ -110,6 +110,18 @@ fn charts(run: &Run, evals: &[DescriptorResult]) -> Vec<(&'static str, LineChart
     ]
 }
 
+/// `OUT/NAME.png` and `OUT/NAME.svg` of one chart.
+fn write_chart(out: &Path, name: &str, chart: &LineChart) -> Result<(), String> {
+    let png = out.join(format!("{name}.png"));
+    chart
+        .png(640, 440)
+        .and_then(|c| c.write_png(&png))
+        .map_err(|e| e.to_string())?;
+    let svg = out.join(format!("{name}.svg"));
+    let doc = chart.svg(640, 440).map_err(|e| e.to_string())?;
+    std::fs::write(&svg, doc).map_err(|e| format!("{}: {e}", svg.display()))
+}
+
 pub fn write(
     out: &Path,
     run: &Run,
@@ -182,14 +194,7 @@ pub fn write(
     let text = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())?;
     std::fs::write(&path, text).map_err(|e| io(&path, e))?;
     for (name, chart) in charts(run, evals) {
-        let png = out.join(format!("{name}.png"));
-        chart
-            .png(640, 440)
-            .and_then(|c| c.write_png(&png))
-            .map_err(|e| e.to_string())?;
-        let svg = out.join(format!("{name}.svg"));
-        let doc = chart.svg(640, 440).map_err(|e| e.to_string())?;
-        std::fs::write(&svg, doc).map_err(|e| io(&svg, e))?;
+        write_chart(out, name, &chart)?;
     }
     let directions = if run.both_directions {
         format!("both directions ({} directed matches)", run.directed)
@@ -249,14 +254,7 @@ pub fn write(
                 })
                 .collect(),
         };
-        let png = out.join("cqc_refined.png");
-        chart
-            .png(640, 440)
-            .and_then(|c| c.write_png(&png))
-            .map_err(|e| e.to_string())?;
-        let svg = out.join("cqc_refined.svg");
-        let doc = chart.svg(640, 440).map_err(|e| e.to_string())?;
-        std::fs::write(&svg, doc).map_err(|e| io(&svg, e))?;
+        write_chart(out, "cqc_refined", &chart)?;
     }
     if !peers.is_empty() {
         md.push_str("\nPeers' maps (`maps/*.zip`), evaluated by the same code on the pairs they cover:\n\n| method | pairs | mean error | symmetry-tolerant | nearer the mirror | CQC@0.05 |\n|---|---|---|---|---|---|\n");
