@@ -90,7 +90,7 @@ pub struct PipelineOptions {
     pub discrete: DiscreteOptions,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
-    /// the same error as every vertex (0.0199 over 8 pairs) at a sixth of the time.
+    /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
     pub samples: Option<usize>,
 }
 
