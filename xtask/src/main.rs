@@ -15,6 +15,9 @@
 //!   default shape of the README's main command).
 //! - `bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]`: the default ASMWD end to end
 //!   (`asmw describe`, file to .npy) against scipy's eigsh on the same eigenproblems.
+//! - `bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]`: dense
+//!   maps of the default pipeline against pyFM's (its WKS functional map + ZoomOut, and its
+//!   ZoomOut from our ASMWD nearest-neighbour map) on the same pairs, writing `OUT/bench.json`.
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish]
 //!   [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]`: our
 //!   eigensolver against scipy's `eigsh` on the same matrices, one thread and two, with ratios,
@@ -24,6 +27,7 @@
 
 mod bench_describe;
 mod bench_eigs;
+mod bench_maps;
 mod eval;
 mod perturb;
 
@@ -65,13 +69,14 @@ fn main() -> ExitCode {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
         Some("bench-describe") => bench_describe::run(&args[1..]),
+        Some("bench-maps") => bench_maps::run(&args[1..]),
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
         Some("synthetic") => eval::synthetic(&args[1..]),
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]");
             ExitCode::from(2)
         }
     }

@@ -39,8 +39,8 @@ pub struct MatchArgs {
     /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
     /// fmap-zoomout (ZoomOut from the fitted map; the best measured), discrete (the discrete
-    /// optimisation with the descriptors in every step) or best (the three ZoomOut-based ones,
-    /// keeping the map with the lowest unsupervised score).
+    /// optimisation with the descriptors in every step) or best (those three and three more
+    /// from the other direction, keeping the map with the lowest unsupervised score).
     #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.
@@ -55,6 +55,9 @@ pub struct MatchArgs {
     /// The functional-map fit's size (k × k).
     #[arg(long, default_value_t = 30)]
     k_fit: usize,
+    /// The fit's orientation-term weight, relative to the other terms (0: off).
+    #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
+    orientation_weight: f64,
     /// Farthest-point samples per shape for the intermediate iterations (0: every vertex).
     #[arg(long, default_value_t = 2000)]
     samples: usize,
@@ -130,7 +133,8 @@ impl MatchArgs {
             fit: FitOptions {
                 k_from: self.k_fit,
                 k_to: self.k_fit,
-                ..FitOptions::default()
+                orientation_weight: self.orientation_weight,
+                ..PipelineOptions::default().fit
             },
             zoomout: ZoomOutOptions {
                 k_init: self.k_init,

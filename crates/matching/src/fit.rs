@@ -16,7 +16,9 @@
 //! shape; μ is divided by its Frobenius norm (as pyFM does); the commutativity operators use the
 //! descriptor columns scaled to unit root-mean-square, `D_q = Φᵀ M diag(f_q) Φ`; the orientation
 //! operators are those of [`crate::orientation::orientation_operator`] on the same functions
-//! projected onto the basis.
+//! projected onto the basis, scaled (as pyFM does) so that at the identity matrix the orientation
+//! term is w_o times the sum of the other three: w_o is relative, whatever the operators' own
+//! scale (their entries grow like area × λ_k; unscaled, w_o = 1 was 10⁵ times the descriptor term).
 
 use asmw_mesh::TriMesh;
 use faer::linalg::solvers::Solve;
@@ -224,14 +226,34 @@ impl FitProblem {
                 ));
             }
         }
-        Ok(FitProblem {
+        let mut problem = FitProblem {
             opts: *opts,
             a,
             b,
             mu,
             commutators,
-            orientations,
-        })
+            orientations: Vec::new(),
+        };
+        if !orientations.is_empty() {
+            // The orientation energy is relative (as pyFM scales it): at the identity matrix it
+            // equals w_o times the other terms' energy there, so w_o means the same whatever the
+            // operators' own scale (their entries grow like the eigenvalues, area × λ_k).
+            let eye = Mat::<f64>::from_fn(kt, kf, |i, j| if i == j { 1.0 } else { 0.0 });
+            let native: f64 = problem.energy_terms(eye.as_ref())?[..3].iter().sum();
+            let own: f64 = orientations
+                .iter()
+                .map(|(x, y)| commutator_sq(eye.as_ref(), x, y))
+                .sum();
+            if own > 0.0 && native > 0.0 {
+                let s = (native / own).sqrt();
+                for (x, y) in &mut orientations {
+                    *x = &*x * faer::Scale(s);
+                    *y = &*y * faer::Scale(s);
+                }
+            }
+            problem.orientations = orientations;
+        }
+        Ok(problem)
     }
 
     /// E(C), term by term: `[descriptor, Laplacian, commutativity, orientation]`, each already

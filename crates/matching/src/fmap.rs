@@ -223,6 +223,13 @@ impl FunctionalMap {
         })
     }
 
+    /// `Cᵀ`: for an isometry (orthonormal C) the inverse map, `to` functions carried to `from`.
+    pub fn transposed(&self) -> Self {
+        FunctionalMap {
+            matrix: self.matrix.transpose().to_owned(),
+        }
+    }
+
     /// `‖C Cᵀ − I‖_F / √k_to`: zero for an orthonormal map (an isometry's).
     pub fn orthogonality_defect(&self) -> f64 {
         let cct = a_bt(self.matrix.as_ref(), self.matrix.as_ref());

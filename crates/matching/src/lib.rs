@@ -12,6 +12,7 @@ pub mod nearest;
 pub mod orientation;
 pub mod pipeline;
 pub mod sample;
+pub mod score;
 pub mod zoomout;
 
 pub use basis::Basis;
@@ -21,6 +22,7 @@ pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};
 pub use fmap::{FunctionalMap, Recovery};
 pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
 pub use orientation::orientation_operator;
-pub use pipeline::{dense_map, DenseMap, MapShape, PipelineOptions, Refinement};
+pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement};
 pub use sample::farthest_points;
+pub use score::{map_score, stretch};
 pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

@@ -8,13 +8,13 @@ use asmw_mesh::TriMesh;
 use faer::MatRef;
 
 use crate::basis::Basis;
-use crate::columns::unit_rms;
 use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
 use crate::fmap::{FunctionalMap, Recovery};
 use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
+use crate::score::map_score;
 use crate::zoomout::{zoomout, zoomout_from_pointwise, Subsample, ZoomOutOptions};
 
 /// Which pipeline turns descriptors into the map.
@@ -31,8 +31,12 @@ pub enum Refinement {
     /// The discrete optimisation (spec §3) started from the fitted functional map's pointwise
     /// map, with the descriptors in every pointwise step.
     Discrete,
-    /// `zoomout`, `fmap-zoomout` and `discrete`, keeping the map with the lowest
-    /// [`map_score`] (no ground truth involved).
+    /// Six candidates, keeping the one with the lowest [`map_score`] (no ground truth
+    /// involved): `fmap-zoomout`, `zoomout` and `discrete`; ZoomOut from the functional map
+    /// fitted the other way (target → source), transposed; and the other direction's whole
+    /// `fmap-zoomout` and `zoomout`, their final functional maps transposed and read off. A
+    /// pair whose one direction fails is often solved the other way: on 12 hard FAUST_r pairs
+    /// both ways the three one-way candidates give 0.079, all six 0.066.
     Best,
 }
 
@@ -75,12 +79,19 @@ impl Refinement {
     }
 }
 
+/// The pipelines' orientation weight (relative, see [`crate::fit`]): on 12 hard FAUST_r pairs
+/// both ways fmap-zoomout goes from 0.128 (no orientation term) to 0.105 at 1e-3, 0.106 at 3e-3,
+/// 0.109 at 1e-2 and 0.140 at 0.1; on the first 8 pairs it stays at 0.0199.
+pub const ORIENTATION_WEIGHT: f64 = 1e-3;
+
 /// Every option of every pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineOptions {
     /// The pipeline.
     pub refinement: Refinement,
-    /// The functional-map fit (`fmap`, `fmap-zoomout`).
+    /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
+    /// weight defaults to [`ORIENTATION_WEIGHT`] here (0 in [`FitOptions::default`], which may
+    /// have no meshes).
     pub fit: FitOptions,
     /// How the fitted map is read off pointwise (`fmap`).
     pub fit_recovery: Recovery,
@@ -98,7 +109,10 @@ impl Default for PipelineOptions {
     fn default() -> Self {
         PipelineOptions {
             refinement: Refinement::FmapZoomOut,
-            fit: FitOptions::default(),
+            fit: FitOptions {
+                orientation_weight: ORIENTATION_WEIGHT,
+                ..FitOptions::default()
+            },
             fit_recovery: Recovery::Adjoint,
             zoomout: ZoomOutOptions::default(),
             discrete: DiscreteOptions::default(),
@@ -127,49 +141,19 @@ pub struct DenseMap {
     pub fmap: Option<FunctionalMap>,
     /// Wall time per stage, in order.
     pub stages: Vec<(&'static str, Duration)>,
-    /// For `best`: each candidate's name and [`map_score`], the kept one first.
-    pub candidates: Vec<(&'static str, f64)>,
+    /// For `best`: every candidate, the kept one first.
+    pub candidates: Vec<Candidate>,
 }
 
-/// How well a map source → target explains itself, without ground truth (lower is better): the
-/// part of the pulled-back target basis `Π Φ_T` (k_final functions) that the source basis cannot
-/// represent, `(‖Π Φ_T‖²_M − ‖Φ_Sᵀ M Π Φ_T‖²_F) / k` (a seam, where part of a map is flipped,
-/// costs high frequencies), plus the mean squared distance between mapped descriptors (unit-RMS
-/// columns) relative to their mean squared norm (a wholly mirrored map keeps the first term
-/// low but not the second, since ASMWD changes under reflection).
-pub fn map_score(
-    source: &MapShape<'_>,
-    target: &MapShape<'_>,
-    map: &[usize],
-    k: usize,
-) -> Result<f64, MatchError> {
-    let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
-    crate::fmap::check_map(map, bt.vertex_count(), bs.vertex_count())?;
-    let k = k.min(bs.len()).min(bt.len());
-    let gathered = crate::fmap::gather_rows(bt.vectors(), map, k);
-    let c = crate::fmap::fit_rows(bs.leading(k), Some(bs.mass()), gathered.as_ref())?;
-    let mass = bs.mass();
-    let mut pulled = 0.0;
-    for j in 0..k {
-        for (v, m) in mass.iter().enumerate() {
-            pulled += m * gathered[(v, j)].powi(2);
-        }
-    }
-    let coupling = (pulled - c.squared_norm_l2()).max(0.0) / k as f64;
-    let (fs, ft) = (
-        unit_rms(source.descriptors, mass),
-        unit_rms(target.descriptors, bt.mass()),
-    );
-    let mut dist = 0.0;
-    let mut norm = 0.0;
-    for q in 0..fs.ncols() {
-        for (v, &t) in map.iter().enumerate() {
-            let (x, y) = (fs[(v, q)], ft[(t, q)]);
-            dist += mass[v] * (x - y).powi(2);
-            norm += mass[v] * x * x;
-        }
-    }
-    Ok(coupling + if norm > 0.0 { dist / norm } else { 0.0 })
+/// One of `best`'s candidate maps.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// Which refinement made it.
+    pub name: &'static str,
+    /// Its [`map_score`].
+    pub score: f64,
+    /// The map, source → target.
+    pub map: Vec<usize>,
 }
 
 /// Wall time per stage.
@@ -185,7 +169,7 @@ impl Stopwatch {
     }
 }
 
-fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
+pub(crate) fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
     s.basis.ok_or_else(|| {
         MatchError::Invalid(format!(
             "the {side} shape has no eigenbasis (needed by this refinement)"
@@ -236,24 +220,56 @@ pub fn dense_map(
     }
     let mut prepared = Prepared::new(source, target, opts, &mut watch)?;
     if opts.refinement == Refinement::Best {
-        let mut best: Option<(Vec<usize>, FunctionalMap, f64)> = None;
-        let mut candidates = Vec::new();
+        let mut made: Vec<(&'static str, Vec<usize>, FunctionalMap)> = Vec::new();
         for r in [
             Refinement::FmapZoomOut,
             Refinement::ZoomOut,
             Refinement::Discrete,
         ] {
             let (map, fmap) = prepared.run(r, &mut watch)?;
-            let score = map_score(source, target, &map, opts.zoomout.k_final)?;
-            watch.lap("map score");
-            candidates.push((r.name(), score));
-            if best.as_ref().is_none_or(|b| score < b.2) {
-                best = Some((map, fmap, score));
-            }
+            made.push((r.name(), map, fmap));
         }
-        let (map, fmap, score) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
+        {
+            let c = prepared.reverse_fitted(&mut watch)?;
+            let r = prepared.zoomout_from(&c)?;
+            made.push(("reverse-fit", r.map, r.fmap));
+            // The whole reverse direction, transposed.
+            let c = prepared.reverse_fitted(&mut watch)?.transposed();
+            let r = prepared.zoomout_reverse(&c)?.fmap.transposed();
+            let map = r.pointwise(&prepared.bt, &prepared.bs, opts.zoomout.recovery)?;
+            made.push(("reverse-fmap-zoomout", map, r));
+            let init = nearest_neighbours(target.descriptors, source.descriptors)?;
+            let r = zoomout_from_pointwise(
+                &init,
+                &prepared.bs,
+                &prepared.bt,
+                &opts.zoomout,
+                prepared.subsample_reverse(),
+            )?
+            .fmap
+            .transposed();
+            let map = r.pointwise(&prepared.bt, &prepared.bs, opts.zoomout.recovery)?;
+            made.push(("reverse-zoomout", map, r));
+            watch.lap("reverse zoomout");
+        }
+        let mut candidates = Vec::new();
+        let mut best: Option<(usize, f64)> = None;
+        for (i, (name, map, _)) in made.iter().enumerate() {
+            let score = map_score(source, target, map, opts.zoomout.k_final)?;
+            if best.is_none_or(|b| score < b.1) {
+                best = Some((i, score));
+            }
+            candidates.push(Candidate {
+                name,
+                score,
+                map: map.clone(),
+            });
+        }
+        watch.lap("map score");
+        let (i, _) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
+        let (_, map, fmap) = made.swap_remove(i);
         // The kept one first.
-        candidates.sort_by_key(|c| c.1 != score);
+        candidates.swap(0, i);
         return Ok(DenseMap {
             map,
             fmap: Some(fmap),
@@ -281,6 +297,8 @@ struct Prepared<'s, 'a> {
     /// (source samples, target samples).
     samples: Option<(Vec<usize>, Vec<usize>)>,
     fitted: Option<FunctionalMap>,
+    /// The functional map fitted the other way (source functions to the target).
+    reverse: Option<FunctionalMap>,
 }
 
 impl<'s, 'a> Prepared<'s, 'a> {
@@ -310,6 +328,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             bt,
             samples,
             fitted: None,
+            reverse: None,
         })
     }
 
@@ -318,6 +337,27 @@ impl<'s, 'a> Prepared<'s, 'a> {
         self.samples
             .as_ref()
             .map(|(s, t)| Subsample { from: t, to: s })
+    }
+
+    fn subsample_reverse(&self) -> Option<Subsample<'_>> {
+        self.samples
+            .as_ref()
+            .map(|(s, t)| Subsample { from: s, to: t })
+    }
+
+    /// ZoomOut the other way (source functions to the target), from `c` (k_T × k_S).
+    fn zoomout_reverse(&self, c: &FunctionalMap) -> Result<crate::zoomout::Refined, MatchError> {
+        let k0 = self.opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
+        zoomout(
+            c,
+            &self.bs,
+            &self.bt,
+            &ZoomOutOptions {
+                k_init: k0,
+                ..self.opts.zoomout
+            },
+            self.subsample_reverse(),
+        )
     }
 
     fn nearest(&self, watch: &mut Stopwatch) -> Result<Vec<usize>, MatchError> {
@@ -349,6 +389,46 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(c)
     }
 
+    /// The functional map fitted from source functions to the target, transposed: for an
+    /// isometry the same map as [`Prepared::fitted`], but the other direction's least-squares
+    /// problem, which succeeds on different pairs.
+    fn reverse_fitted(&mut self, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
+        if let Some(c) = &self.reverse {
+            return Ok(c.clone());
+        }
+        let c = fit_functional_map(
+            &FitShape {
+                basis: self.bs,
+                descriptors: self.source.descriptors,
+                mesh: Some(self.source.mesh),
+            },
+            &FitShape {
+                basis: self.bt,
+                descriptors: self.target.descriptors,
+                mesh: Some(self.target.mesh),
+            },
+            &self.opts.fit,
+        )?
+        .transposed();
+        watch.lap("reverse functional map fit");
+        self.reverse = Some(c.clone());
+        Ok(c)
+    }
+
+    fn zoomout_from(&self, c: &FunctionalMap) -> Result<crate::zoomout::Refined, MatchError> {
+        let k0 = self.opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
+        zoomout(
+            c,
+            &self.bt,
+            &self.bs,
+            &ZoomOutOptions {
+                k_init: k0,
+                ..self.opts.zoomout
+            },
+            self.subsample(),
+        )
+    }
+
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.
     fn run(
         &mut self,
@@ -378,17 +458,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             }
             Refinement::FmapZoomOut => {
                 let c = self.fitted(watch)?;
-                let k0 = opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
-                let r = zoomout(
-                    &c,
-                    &bt,
-                    &bs,
-                    &ZoomOutOptions {
-                        k_init: k0,
-                        ..opts.zoomout
-                    },
-                    self.subsample(),
-                )?;
+                let r = self.zoomout_from(&c)?;
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }

@@ -522,3 +522,105 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     assert!(dense_map(&no_basis, &no_basis, &PipelineOptions::default()).is_err());
 }
+
+/// Two poses of one body (same connectivity, so the true map is v → v, with bases computed
+/// apart): the orientation term, relative to the others, costs the true map far less than the
+/// map composed with the left-right symmetry, which reverses orientation.
+#[test]
+fn the_orientation_term_prefers_the_true_map_to_its_mirror() {
+    let (meshes, sym) = bodies();
+    let (sa, sb) = (spectrum(&meshes[1], 30), spectrum(&meshes[2], 30));
+    let (ba, bb) = (basis(&sa), basis(&sb));
+    let (da, db) = (
+        descriptor(&meshes[1], DescriptorKind::Asmwd),
+        descriptor(&meshes[2], DescriptorKind::Asmwd),
+    );
+    let id: Vec<usize> = (0..ba.vertex_count()).collect();
+    // from = pose 2, to = pose 1.
+    let c_true = FunctionalMap::from_pointwise(&id, &bb, &ba, 30, 30).unwrap();
+    let c_sym = FunctionalMap::from_pointwise(&sym, &bb, &ba, 30, 30).unwrap();
+    let problem = |w: f64| {
+        FitProblem::new(
+            &FitShape {
+                basis: bb,
+                descriptors: db.as_ref(),
+                mesh: Some(&meshes[2]),
+            },
+            &FitShape {
+                basis: ba,
+                descriptors: da.as_ref(),
+                mesh: Some(&meshes[1]),
+            },
+            &FitOptions {
+                k_from: 30,
+                k_to: 30,
+                orientation_weight: w,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let p = problem(1.0);
+    let (e_true, e_sym) = (
+        p.energy_terms(c_true.matrix()).unwrap()[3],
+        p.energy_terms(c_sym.matrix()).unwrap()[3],
+    );
+    assert!(
+        10.0 * e_true < e_sym,
+        "true {e_true:.3e}, mirror {e_sym:.3e}"
+    );
+    // The weight is relative: at the identity matrix the orientation term is w times the rest.
+    let eye = Mat::<f64>::identity(30, 30);
+    for w in [1e-3, 1.0] {
+        let e = problem(w).energy_terms(eye.as_ref()).unwrap();
+        let rest: f64 = e[..3].iter().sum();
+        assert!((e[3] - w * rest).abs() < 1e-9 * rest, "{e:?} at w = {w}");
+    }
+}
+
+/// The map score's stretch: 1 for the identity and for a scaled copy (scale invariance), above
+/// 1 for a map torn in two (half the body sent to its mirror side), and a bad map is refused.
+#[test]
+fn stretch_is_one_for_an_isometry_and_grows_for_a_torn_map() {
+    let (meshes, sym) = bodies();
+    let mesh = &meshes[1];
+    let d = descriptor(mesh, DescriptorKind::Hks);
+    let scaled = TriMesh::new(
+        mesh.positions()
+            .iter()
+            .map(|p| [3.0 * p[0], 3.0 * p[1], 3.0 * p[2]])
+            .collect(),
+        mesh.triangles().to_vec(),
+    )
+    .unwrap();
+    fn side<'a>(mesh: &'a TriMesh, descriptors: faer::MatRef<'a, f64>) -> MapShape<'a> {
+        MapShape {
+            mesh,
+            basis: None,
+            descriptors,
+        }
+    }
+    let side = |m| side(m, d.as_ref());
+    let n = mesh.vertex_count();
+    let id: Vec<usize> = (0..n).collect();
+    let s_id = asmw_match::stretch(&side(mesh), &side(&scaled), &id).unwrap();
+    assert!((s_id - 1.0).abs() < 1e-12, "{s_id}");
+    // The whole mirror map is an isometry too; a map that is the identity below mid-height and
+    // the mirror above tears the body there.
+    let s_sym = asmw_match::stretch(&side(mesh), &side(mesh), &sym).unwrap();
+    assert!((s_sym - 1.0).abs() < 0.05, "{s_sym}");
+    let mid = mesh.positions().iter().map(|p| p[1]).sum::<f64>() / n as f64;
+    let torn: Vec<usize> = (0..n)
+        .map(|v| {
+            if mesh.positions()[v][1] > mid {
+                sym[v]
+            } else {
+                v
+            }
+        })
+        .collect();
+    let s_torn = asmw_match::stretch(&side(mesh), &side(mesh), &torn).unwrap();
+    assert!(s_torn > 1.2, "{s_torn}");
+    assert!(asmw_match::stretch(&side(mesh), &side(mesh), &id[1..]).is_err());
+    assert!(asmw_match::stretch(&side(mesh), &side(mesh), &vec![n; n]).is_err());
+}

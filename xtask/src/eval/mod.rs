@@ -86,8 +86,8 @@ pub struct Args {
     /// Functional-map fit: basis size.
     #[arg(long, default_value_t = 30)]
     k_fit: usize,
-    /// Functional-map fit: orientation-term weight.
-    #[arg(long, default_value_t = 0.0)]
+    /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
+    #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
     /// Discrete optimisation: descriptor-term weight.
     #[arg(long)]
@@ -374,6 +374,28 @@ fn map_shape(s: &Shape, ki: usize) -> Result<MapShape<'_>, String> {
     })
 }
 
+/// For `ASMW_EVAL_CANDIDATES=1` (choosing `best`'s score): a candidate map's Euclidean landmark
+/// error / √area (a quick stand-in for the geodesic one) and the fraction of target vertices it
+/// hits.
+fn diagnose(b: &TriMesh, map: &[usize], truth: &[(usize, usize)]) -> (f64, f64) {
+    let pb = b.positions();
+    let d = |p: [f64; 3], q: [f64; 3]| {
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    };
+    let scale = b.total_area().sqrt();
+    let err = truth
+        .iter()
+        .map(|&(s, t)| d(pb[map[s]], pb[t]) / scale)
+        .sum::<f64>()
+        / truth.len().max(1) as f64;
+    let mut hit = vec![false; b.vertex_count()];
+    for &t in map {
+        hit[t] = true;
+    }
+    let cover = hit.iter().filter(|&&h| h).count() as f64 / hit.len().max(1) as f64;
+    (err, cover)
+}
+
 /// Predictions, ranks and descriptor distances of one directed pair.
 fn match_pair(
     d: &Directed,
@@ -449,10 +471,16 @@ fn match_pair(
             let dense = dense_map(&map_shape(a, ki)?, &map_shape(b, ki)?, &opts)
                 .map_err(|e| e.to_string())?;
             if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
-                eprintln!(
-                    "{} -> {}: candidates {:?}",
-                    d.source, d.target, dense.candidates
-                );
+                for c in &dense.candidates {
+                    let (err, cover) = diagnose(&b.mesh, &c.map, &truth);
+                    let stretch =
+                        asmw_match::stretch(&map_shape(a, ki)?, &map_shape(b, ki)?, &c.map)
+                            .map_err(|e| e.to_string())?;
+                    eprintln!(
+                        "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3}",
+                        d.source, d.target, c.name, c.score, err, stretch, cover
+                    );
+                }
             }
             preds.push(la.iter().map(|&v| dense.map[v]).collect());
             partial.push(PairErrors {
@@ -591,7 +619,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             k_from: a.k_fit,
             k_to: a.k_fit,
             orientation_weight: a.orientation_weight,
-            ..FitOptions::default()
+            ..PipelineOptions::default().fit
         },
         zoomout: ZoomOutOptions {
             k_init: a.k_init,

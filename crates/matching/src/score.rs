@@ -1,0 +1,86 @@
+//! Unsupervised map quality: how well a map explains itself without ground truth, the
+//! criterion by which `best` keeps one of its candidates.
+
+use crate::columns::unit_rms;
+use crate::error::MatchError;
+use crate::pipeline::MapShape;
+
+/// How well a map source → target explains itself, without ground truth (lower is better):
+/// `(coupling + descriptors) × stretch`, where
+/// - coupling is the part of the pulled-back target basis `Π Φ_T` (k functions) that the
+///   source basis cannot represent, `(‖Π Φ_T‖²_M − ‖Φ_Sᵀ M Π Φ_T‖²_F) / k` (a seam, where part
+///   of a map is flipped, costs high frequencies);
+/// - descriptors is the mean squared distance between mapped descriptors (unit-RMS columns)
+///   relative to their mean squared norm (a wholly mirrored map keeps the other two low but not
+///   this one, since ASMWD changes under reflection);
+/// - stretch is [`stretch`], the pulled-back target coordinates' edge energy relative to the
+///   source's (1 for an isometry; a torn or folded map stretches edges across the tear).
+pub fn map_score(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    map: &[usize],
+    k: usize,
+) -> Result<f64, MatchError> {
+    let (bs, bt) = (
+        crate::pipeline::basis(source, "source")?,
+        crate::pipeline::basis(target, "target")?,
+    );
+    crate::fmap::check_map(map, bt.vertex_count(), bs.vertex_count())?;
+    let k = k.min(bs.len()).min(bt.len());
+    let gathered = crate::fmap::gather_rows(bt.vectors(), map, k);
+    let c = crate::fmap::fit_rows(bs.leading(k), Some(bs.mass()), gathered.as_ref())?;
+    let mass = bs.mass();
+    let mut pulled = 0.0;
+    for j in 0..k {
+        for (v, m) in mass.iter().enumerate() {
+            pulled += m * gathered[(v, j)].powi(2);
+        }
+    }
+    let coupling = (pulled - c.squared_norm_l2()).max(0.0) / k as f64;
+    let (fs, ft) = (
+        unit_rms(source.descriptors, mass),
+        unit_rms(target.descriptors, bt.mass()),
+    );
+    let mut dist = 0.0;
+    let mut norm = 0.0;
+    for q in 0..fs.ncols() {
+        for (v, &t) in map.iter().enumerate() {
+            let (x, y) = (fs[(v, q)], ft[(t, q)]);
+            dist += mass[v] * (x - y).powi(2);
+            norm += mass[v] * x * x;
+        }
+    }
+    let descriptors = if norm > 0.0 { dist / norm } else { 0.0 };
+    Ok((coupling + descriptors) * stretch(source, target, map)?)
+}
+
+/// `Σ_edges |x_T(π i) − x_T(π j)|² / Σ_edges |x_S(i) − x_S(j)|²`, times `area_S / area_T` so
+/// that it is invariant to scaling either shape: the Dirichlet energy of the map's coordinate
+/// functions relative to the identity's, with the edges of the source mesh (each interior edge
+/// counted twice, once per face). Close to 1 for a near-isometry; a map torn at a seam pays the
+/// squared length of every edge across it.
+pub fn stretch(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    map: &[usize],
+) -> Result<f64, MatchError> {
+    crate::fmap::check_map(map, target.mesh.vertex_count(), source.mesh.vertex_count())?;
+    let (ps, pt) = (source.mesh.positions(), target.mesh.positions());
+    let sq = |p: [f64; 3], q: [f64; 3]| {
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
+    };
+    let (mut mapped, mut own) = (0.0, 0.0);
+    for t in source.mesh.triangles() {
+        for (i, j) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let (i, j) = (i as usize, j as usize);
+            mapped += sq(pt[map[i]], pt[map[j]]);
+            own += sq(ps[i], ps[j]);
+        }
+    }
+    let (area_s, area_t) = (source.mesh.total_area(), target.mesh.total_area());
+    Ok(if own > 0.0 && area_t > 0.0 {
+        mapped / own * area_s / area_t
+    } else {
+        1.0
+    })
+}

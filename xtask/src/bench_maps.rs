@@ -1,0 +1,494 @@
+//! `cargo xtask bench-maps`: dense maps on the same pairs through our pipeline and pyFM's, in
+//! one run. Both sides get their eigenbases and descriptors untimed; the seconds are from those
+//! to the final pointwise map (our `dense_map`; pyFM's fit + ZoomOut + read-off). The errors are
+//! the evaluation's: heat-method geodesics at every ground-truth landmark, over √area.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+use asmw_descriptor::{describe, lbo_basis, DescriptorConfig, DescriptorKind};
+use asmw_eval::dataset::Collection;
+use asmw_eval::geodesic::HeatGeodesics;
+use asmw_match::{dense_map, nearest_neighbours, Basis, MapShape, PipelineOptions};
+use asmw_mesh::{io, RepairOptions, TriMesh};
+use asmw_wavelet::Spectrum;
+use faer::Mat;
+use serde_json::json;
+
+struct Shape {
+    mesh: TriMesh,
+    descriptors: Mat<f64>,
+    basis: Spectrum,
+    /// Ground-truth landmarks in mesh numbering (None where repair removed the file vertex).
+    landmarks: Vec<Option<usize>>,
+}
+
+/// One method's maps, one per directed pair, and their seconds.
+#[derive(Default)]
+struct Method {
+    maps: Vec<Vec<usize>>,
+    seconds: Vec<f64>,
+    errors: Vec<f64>,
+}
+
+struct Args {
+    dataset: PathBuf,
+    pairs: usize,
+    out: PathBuf,
+    peer: bool,
+    both: bool,
+}
+
+fn usage(msg: &str) -> ExitCode {
+    eprintln!(
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]"
+    );
+    ExitCode::from(2)
+}
+
+fn parse(args: &[String]) -> Result<Args, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut a = Args {
+        dataset: root.join("../shared/datasets/FAUST_r"),
+        pairs: 8,
+        out: PathBuf::from("results-bench-maps"),
+        peer: true,
+        both: false,
+    };
+    let mut it = args.iter();
+    while let Some(x) = it.next() {
+        match x.as_str() {
+            "--dataset" => a.dataset = it.next().ok_or("--dataset needs a folder")?.into(),
+            "--out" => a.out = it.next().ok_or("--out needs a folder")?.into(),
+            "--pairs" => {
+                a.pairs = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|&n| n > 0)
+                    .ok_or("--pairs needs a positive integer")?
+            }
+            "--no-peer" => a.peer = false,
+            "--both-directions" => a.both = true,
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(a)
+}
+
+/// The CPU's model name and widest SIMD level, from /proc/cpuinfo.
+pub(crate) fn cpu() -> (String, &'static str) {
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let model = info
+        .lines()
+        .find_map(|l| l.strip_prefix("model name"))
+        .map(|l| l.trim_start_matches([' ', '\t', ':']).to_string())
+        .unwrap_or_else(|| "unknown CPU".into());
+    let flags: BTreeSet<&str> = info
+        .lines()
+        .find_map(|l| l.strip_prefix("flags"))
+        .map(|l| l.split_whitespace().collect())
+        .unwrap_or_default();
+    let simd = if flags.contains("avx512f") {
+        "AVX-512"
+    } else if flags.contains("avx2") {
+        "AVX2"
+    } else {
+        "SSE"
+    };
+    (model, simd)
+}
+
+fn load(collection: &Collection, name: &str, k: usize) -> Result<Shape, String> {
+    let path = collection.mesh_path(name);
+    let loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(|e| e.to_string())?;
+    let to_mesh = loaded.report.file_to_mesh();
+    let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
+    let descriptors = describe(&loaded.mesh, &cfg)
+        .map_err(|e| format!("{name}: {e}"))?
+        .values;
+    let basis = lbo_basis(&loaded.mesh, k, &cfg).map_err(|e| format!("{name}: {e}"))?;
+    let landmarks = collection
+        .landmarks(name)
+        .map_err(|e| e.to_string())?
+        .into_iter()
+        .map(|v| to_mesh.get(v).copied().flatten().map(|x| x as usize))
+        .collect();
+    Ok(Shape {
+        mesh: loaded.mesh,
+        descriptors,
+        basis,
+        landmarks,
+    })
+}
+
+fn map_shape(s: &Shape) -> Result<MapShape<'_>, String> {
+    Ok(MapShape {
+        mesh: &s.mesh,
+        basis: Some(
+            Basis::new(s.basis.values(), s.basis.vectors().as_ref(), s.basis.mass())
+                .map_err(|e| e.to_string())?,
+        ),
+        descriptors: s.descriptors.as_ref(),
+    })
+}
+
+/// pyFM's maps (wks, asmwd) for every directed pair, or why not.
+fn peer(
+    out: &Path,
+    names: &[String],
+    directed: &[(String, String)],
+    nn: &[Vec<usize>],
+    shapes: &HashMap<String, Shape>,
+) -> Result<(Method, Method), String> {
+    let dir = out.join("meshes");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut job_shapes = serde_json::Map::new();
+    for n in names {
+        let p = dir.join(format!("{n}.off"));
+        io::write_mesh(&p, &shapes[n].mesh, None).map_err(|e| e.to_string())?;
+        job_shapes.insert(n.clone(), json!({ "mesh": p }));
+    }
+    let pairs: Vec<_> = directed
+        .iter()
+        .zip(nn)
+        .map(|((s, t), m)| json!({"source": s, "target": t, "nn": m}))
+        .collect();
+    let job = out.join("pyfm_job.json");
+    let result = out.join("pyfm_maps.json");
+    std::fs::write(
+        &job,
+        serde_json::to_vec(&json!({"shapes": job_shapes, "pairs": pairs})).unwrap_or_default(),
+    )
+    .map_err(|e| format!("{}: {e}", job.display()))?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/pyfm_maps.py");
+    let status = Command::new("python3")
+        .arg(&script)
+        .arg(&job)
+        .arg(&result)
+        .env("OPENBLAS_NUM_THREADS", "2")
+        .env("OMP_NUM_THREADS", "2")
+        .status()
+        .map_err(|e| format!("cannot run python3: {e}"))?;
+    match status.code() {
+        Some(0) => {}
+        Some(3) => return Err("pyFM is not installed (pip install pyfmaps): peer skipped".into()),
+        _ => return Err(format!("{} failed ({status})", script.display())),
+    }
+    let v: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(&result).map_err(|e| format!("{}: {e}", result.display()))?,
+    )
+    .map_err(|e| e.to_string())?;
+    let mut wks = Method::default();
+    let mut asmwd = Method::default();
+    let got = v["pairs"].as_array().ok_or("pyFM wrote no pairs")?;
+    if got.len() != directed.len() {
+        return Err(format!(
+            "pyFM wrote {} of {} pairs",
+            got.len(),
+            directed.len()
+        ));
+    }
+    for (p, (_, t)) in got.iter().zip(directed) {
+        for (m, key) in [(&mut wks, "wks"), (&mut asmwd, "asmwd")] {
+            let map: Vec<usize> = p[key]["map"]
+                .as_array()
+                .ok_or("pyFM wrote no map")?
+                .iter()
+                .map(|x| x.as_u64().map(|x| x as usize))
+                .collect::<Option<_>>()
+                .ok_or("pyFM wrote a bad map")?;
+            if let Some(&bad) = map.iter().find(|&&x| x >= shapes[t].mesh.vertex_count()) {
+                return Err(format!("pyFM mapped to vertex {bad} of {t}"));
+            }
+            m.maps.push(map);
+            m.seconds
+                .push(p[key]["seconds"].as_f64().unwrap_or(f64::NAN));
+        }
+    }
+    Ok((wks, asmwd))
+}
+
+/// Fills every method's mean error per directed pair: one heat-method field per distinct target
+/// landmark, shared by every pair into that target.
+fn errors(
+    directed: &[(String, String)],
+    shapes: &HashMap<String, Shape>,
+    methods: &mut [&mut Method],
+) -> Result<(), String> {
+    for m in methods.iter_mut() {
+        m.errors = vec![0.0; directed.len()];
+    }
+    let mut by_target: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    for (i, (_, t)) in directed.iter().enumerate() {
+        by_target.entry(t).or_default().push(i);
+    }
+    for (t, pairs) in by_target {
+        let target = &shapes[t];
+        let geo = HeatGeodesics::new(&target.mesh, 1.0).map_err(|e| e.to_string())?;
+        let scale = target.mesh.total_area().sqrt();
+        let truth: Vec<Vec<(usize, usize)>> = pairs
+            .iter()
+            .map(|&i| {
+                let s = &shapes[&directed[i].0];
+                s.landmarks
+                    .iter()
+                    .zip(&target.landmarks)
+                    .filter_map(|(a, b)| Some(((*a)?, (*b)?)))
+                    .collect()
+            })
+            .collect();
+        let sources: Vec<usize> = truth
+            .iter()
+            .flatten()
+            .map(|&(_, b)| b)
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let index: HashMap<usize, usize> =
+            sources.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+        let mut sums = vec![vec![0.0; pairs.len()]; methods.len()];
+        for chunk in sources.chunks(256) {
+            let fields = {
+                use rayon::prelude::*;
+                chunk
+                    .par_chunks(64)
+                    .map(|c| geo.distances(c))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(|e| e.to_string())?
+            };
+            let fields: Vec<&Vec<f64>> = fields.iter().flatten().collect();
+            let base = index[&chunk[0]];
+            for (pi, (&i, tr)) in pairs.iter().zip(&truth).enumerate() {
+                for &(a, b) in tr {
+                    let j = index[&b];
+                    if j < base || j >= base + chunk.len() {
+                        continue;
+                    }
+                    let field = fields[j - base];
+                    for (mi, m) in methods.iter().enumerate() {
+                        sums[mi][pi] += field[m.maps[i][a]] / scale;
+                    }
+                }
+            }
+        }
+        for (pi, (&i, tr)) in pairs.iter().zip(&truth).enumerate() {
+            for (mi, m) in methods.iter_mut().enumerate() {
+                m.errors[i] = sums[mi][pi] / tr.len().max(1) as f64;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+fn summary(m: &Method, directed: &[(String, String)]) -> serde_json::Value {
+    let (worst, at) =
+        m.errors
+            .iter()
+            .enumerate()
+            .fold((0.0f64, 0), |b, (i, &e)| if e > b.0 { (e, i) } else { b });
+    json!({
+        "mean_geodesic_error": mean(&m.errors),
+        "worst_pair_error": worst,
+        "worst_pair": directed.get(at).map(|(s, t)| format!("{s} -> {t}")),
+        "pairs_above_0.06": m.errors.iter().filter(|&&e| e > 0.06).count(),
+        "seconds_per_pair": mean(&m.seconds),
+        "errors": m.errors,
+        "seconds": m.seconds,
+    })
+}
+
+pub(crate) fn run(args: &[String]) -> ExitCode {
+    let a = match parse(args) {
+        Ok(a) => a,
+        Err(e) => return usage(&e),
+    };
+    let collection = match Collection::open(&a.dataset) {
+        Ok(c) if !c.pairs.is_empty() => c,
+        Ok(_) => return usage(&format!("{}: no pairs", a.dataset.display())),
+        Err(e) => {
+            eprintln!("bench-maps: {e} (the datasets folder is ../shared/datasets; --dataset DIR for another)");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&a.out) {
+        eprintln!("bench-maps: {}: {e}", a.out.display());
+        return ExitCode::FAILURE;
+    }
+    let mut directed = Vec::new();
+    for p in collection.pairs.iter().take(a.pairs) {
+        directed.push((p.source.clone(), p.target.clone()));
+        if a.both {
+            directed.push((p.target.clone(), p.source.clone()));
+        }
+    }
+    let names: Vec<String> = directed
+        .iter()
+        .flat_map(|(s, t)| [s.clone(), t.clone()])
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let opts = PipelineOptions::default();
+    let k = opts.zoomout.k_final.max(opts.fit.k_from);
+    let mut shapes = HashMap::new();
+    for (i, n) in names.iter().enumerate() {
+        let t = Instant::now();
+        match load(&collection, n, k) {
+            Ok(s) => {
+                eprintln!(
+                    "shapes [{}/{}] {n}: ASMWD and {k} eigenpairs ({:.1} s)",
+                    i + 1,
+                    names.len(),
+                    t.elapsed().as_secs_f64()
+                );
+                shapes.insert(n.clone(), s);
+            }
+            Err(e) => {
+                eprintln!("bench-maps: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let mut ours = Method::default();
+    let mut nn = Vec::new();
+    for (i, (s, t)) in directed.iter().enumerate() {
+        let result = map_shape(&shapes[s]).and_then(|ms| {
+            let mt = map_shape(&shapes[t])?;
+            let n =
+                nearest_neighbours(ms.descriptors, mt.descriptors).map_err(|e| e.to_string())?;
+            let clock = Instant::now();
+            let d = dense_map(&ms, &mt, &opts).map_err(|e| e.to_string())?;
+            Ok((n, d.map, clock.elapsed().as_secs_f64()))
+        });
+        match result {
+            Ok((n, map, secs)) => {
+                eprintln!(
+                    "ours [{}/{}] {s} -> {t}: {secs:.2} s",
+                    i + 1,
+                    directed.len()
+                );
+                nn.push(n);
+                ours.maps.push(map);
+                ours.seconds.push(secs);
+            }
+            Err(e) => {
+                eprintln!("bench-maps: {s} -> {t}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let peers = if a.peer {
+        match peer(&a.out, &names, &directed, &nn, &shapes) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("note: {e}");
+                None
+            }
+        }
+    } else {
+        eprintln!("note: peer disabled (--no-peer)");
+        None
+    };
+    let mut nn_method = Method {
+        maps: nn,
+        seconds: vec![0.0; directed.len()],
+        errors: Vec::new(),
+    };
+    let result = match peers {
+        Some((mut wks, mut asmwd)) => errors(
+            &directed,
+            &shapes,
+            &mut [&mut ours, &mut nn_method, &mut wks, &mut asmwd],
+        )
+        .map(|_| Some((wks, asmwd))),
+        None => errors(&directed, &shapes, &mut [&mut ours, &mut nn_method]).map(|_| None),
+    };
+    let peers = match result {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("bench-maps: geodesics: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let (model, simd) = cpu();
+    let threads = rayon::current_num_threads();
+    let mut bench = json!({
+        "dataset": collection.name,
+        "pairs": a.pairs.min(collection.pairs.len()),
+        "directed_pairs": directed.len(),
+        "both_directions": a.both,
+        "cpu": model,
+        "simd": simd,
+        "threads": threads,
+        "pipeline": opts.refinement.name(),
+        "ours": summary(&ours, &directed),
+        "nearest_neighbours": {"mean_geodesic_error": mean(&nn_method.errors)},
+        "directed": directed.iter().map(|(s, t)| format!("{s} -> {t}")).collect::<Vec<_>>(),
+    });
+    println!(
+        "{} pairs of {} ({}), {model} ({simd}), {threads} threads; seconds per pair from \
+         descriptors and eigenbases to the final pointwise map",
+        directed.len(),
+        collection.name,
+        if a.both {
+            "both directions"
+        } else {
+            "one direction"
+        }
+    );
+    println!(
+        "{:<34} {:>10} {:>10} {:>8} {:>10} {:>12}",
+        "pipeline", "mean err", "worst", ">0.06", "s / pair", "pyFM / ours"
+    );
+    let line = |name: &str, m: &Method, ratio: Option<f64>| {
+        let worst = m.errors.iter().copied().fold(0.0, f64::max);
+        println!(
+            "{:<34} {:>10.4} {:>10.3} {:>8} {:>10.2} {:>12}",
+            name,
+            mean(&m.errors),
+            worst,
+            m.errors.iter().filter(|&&e| e > 0.06).count(),
+            mean(&m.seconds),
+            ratio.map(|r| format!("{r:.1}x")).unwrap_or_default()
+        );
+    };
+    println!(
+        "{:<34} {:>10.4}",
+        "ASMWD nearest neighbours",
+        mean(&nn_method.errors)
+    );
+    line(
+        &format!("ours: ASMWD {}", opts.refinement.name()),
+        &ours,
+        None,
+    );
+    if let Some((wks, asmwd)) = &peers {
+        let r = |m: &Method| mean(&m.seconds) / mean(&ours.seconds).max(1e-12);
+        line("pyFM: WKS fmap + ZoomOut", wks, Some(r(wks)));
+        line("pyFM: ZoomOut from ASMWD NN map", asmwd, Some(r(asmwd)));
+        bench["pyfm_wks"] = summary(wks, &directed);
+        bench["pyfm_asmwd"] = summary(asmwd, &directed);
+    } else {
+        bench["pyfm_wks"] = serde_json::Value::Null;
+        bench["pyfm_asmwd"] = serde_json::Value::Null;
+    }
+    let path = a.out.join("bench.json");
+    match serde_json::to_string_pretty(&bench)
+        .map_err(|e| e.to_string())
+        .and_then(|s| std::fs::write(&path, s).map_err(|e| e.to_string()))
+    {
+        Ok(()) => {
+            eprintln!("wrote {}", path.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("bench-maps: {}: {e}", path.display());
+            ExitCode::FAILURE
+        }
+    }
+}
