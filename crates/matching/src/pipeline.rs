@@ -311,9 +311,9 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
         let samples = match opts.samples {
             Some(s) if s < source.mesh.vertex_count() || s < target.mesh.vertex_count() => {
-                let v = (
-                    farthest_points(source.mesh.positions(), s),
-                    farthest_points(target.mesh.positions(), s),
+                let v = rayon::join(
+                    || farthest_points(source.mesh.positions(), s),
+                    || farthest_points(target.mesh.positions(), s),
                 );
                 watch.lap("subsampling");
                 Some(v)

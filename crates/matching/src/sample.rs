@@ -24,20 +24,35 @@ pub fn farthest_points(points: &[[f64; 3]], count: usize) -> Vec<usize> {
     let first = (0..n)
         .max_by(|&a, &b| d2(points[a], centroid).total_cmp(&d2(points[b], centroid)))
         .unwrap_or(0);
+    // Coordinates apart, and the min and the argmax as separate passes, so that both vectorise.
+    let (xs, ys, zs): (Vec<f64>, Vec<f64>, Vec<f64>) =
+        points.iter().map(|p| (p[0], p[1], p[2])).fold(
+            (
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+            ),
+            |(mut a, mut b, mut c), (x, y, z)| {
+                a.push(x);
+                b.push(y);
+                c.push(z);
+                (a, b, c)
+            },
+        );
     let mut chosen = Vec::with_capacity(count);
     let mut dist = vec![f64::INFINITY; n];
     let mut next = first;
     for _ in 0..count {
         chosen.push(next);
-        let p = points[next];
-        let mut best = (0, -1.0);
-        for (v, d) in dist.iter_mut().enumerate() {
-            *d = d.min(d2(points[v], p));
-            if *d > best.1 {
-                best = (v, *d);
-            }
+        let [px, py, pz] = points[next];
+        for (((d, &x), &y), &z) in dist.iter_mut().zip(&xs).zip(&ys).zip(&zs) {
+            let e = (x - px) * (x - px) + (y - py) * (y - py) + (z - pz) * (z - pz);
+            *d = d.min(e);
         }
-        next = best.0;
+        let far = dist.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // The first vertex at that distance (chosen vertices are at 0, so never again while
+        // any other remains).
+        next = dist.iter().position(|&d| d == far).unwrap_or(0);
     }
     chosen
 }

@@ -1,0 +1,74 @@
+//! `cargo xtask bench-maps` end to end on a small synthetic collection without the peer: the
+//! refined maps beat nearest neighbours, bench.json carries what the README reports, and bad
+//! input is exit 2.
+
+use std::process::Command;
+
+fn xtask() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+}
+
+#[test]
+fn bench_maps_without_the_peer_on_a_synthetic_collection() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("synthetic");
+    let o = xtask()
+        .args([
+            "synthetic",
+            "--subjects",
+            "1",
+            "--poses",
+            "3",
+            "--levels",
+            "2",
+            "--out",
+        ])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("bench");
+    let o = xtask()
+        .args([
+            "bench-maps",
+            "--pairs",
+            "2",
+            "--both-directions",
+            "--no-peer",
+            "--dataset",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("peer disabled"), "{err}");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("ours: ASMWD fmap-zoomout"), "{table}");
+    let bench: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(bench["pairs"], 2);
+    assert_eq!(bench["directed_pairs"], 4);
+    assert!(bench["pyfm_wks"].is_null() && bench["pyfm_asmwd"].is_null());
+    assert!(!bench["cpu"].as_str().unwrap().is_empty());
+    let ours = bench["ours"]["mean_geodesic_error"].as_f64().unwrap();
+    let nn = bench["nearest_neighbours"]["mean_geodesic_error"]
+        .as_f64()
+        .unwrap();
+    assert!(ours.is_finite() && ours < nn, "ours {ours}, nearest {nn}");
+    assert_eq!(bench["ours"]["errors"].as_array().unwrap().len(), 4);
+    assert!(bench["ours"]["seconds_per_pair"].as_f64().unwrap() > 0.0);
+
+    for args in [
+        vec!["bench-maps", "--dataset", "/nonexistent/collection"],
+        vec!["bench-maps", "--pairs", "0"],
+        vec!["bench-maps", "--frobnicate"],
+    ] {
+        let o = xtask().args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
