@@ -152,6 +152,10 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     let t0 = Instant::now();
     let cfg = args.opts.config()?;
     let pipeline = args.pipeline();
+    // Bad refinement options are refused before the descriptors are computed.
+    pipeline
+        .check()
+        .map_err(|e| Failure::input(e.to_string()))?;
     let src = load_and_describe(&args.source, &cfg)?;
     let tgt = load_and_describe(&args.target, &cfg)?;
     let t_basis = Instant::now();

@@ -583,4 +583,27 @@ fn bad_refinement_options_are_one_line_with_exit_2() {
         assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
         assert!(err.starts_with("asmw: error:"), "{err}");
     }
+    // Options are checked before any mesh is read or described: with a target that does not
+    // exist, the message is still about the schedule.
+    for extra in [
+        vec!["--k-init", "0"],
+        vec!["--step", "0"],
+        vec!["--orientation-weight=-1"],
+    ] {
+        let out = asmw()
+            .arg("match")
+            .arg(&a)
+            .arg(dir.path().join("missing.off"))
+            .args(&extra)
+            .arg("--out")
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !err.contains("missing.off") && (err.contains("schedule") || err.contains("weight")),
+            "{extra:?}: {err}"
+        );
+    }
 }

@@ -219,12 +219,17 @@ impl FitProblem {
                 a_b(from.basis.leading(kf), a.as_ref()),
                 a_b(to.basis.leading(kt), b.as_ref()),
             );
-            for q in 0..kept.len() {
-                orientations.push((
-                    orientation_operator(ma, &from.basis, &column(&pa, q, ra), kf)?,
-                    orientation_operator(mb, &to.basis, &column(&pb, q, rb), kt)?,
-                ));
-            }
+            // One descriptor per task: each operator is a serial loop over the faces.
+            use rayon::prelude::*;
+            orientations = (0..kept.len())
+                .into_par_iter()
+                .map(|q| {
+                    Ok((
+                        orientation_operator(ma, &from.basis, &column(&pa, q, ra), kf)?,
+                        orientation_operator(mb, &to.basis, &column(&pb, q, rb), kt)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, MatchError>>()?;
         }
         let mut problem = FitProblem {
             opts: *opts,

@@ -121,6 +121,45 @@ impl Default for PipelineOptions {
     }
 }
 
+impl PipelineOptions {
+    /// Checks what can be checked before any descriptor or basis exists (so that a command can
+    /// refuse bad options before the expensive part): ZoomOut's schedule, the fit's sizes and
+    /// weights, the number of samples.
+    pub fn check(&self) -> Result<(), MatchError> {
+        if self.refinement == Refinement::None {
+            return Ok(());
+        }
+        self.zoomout.check_schedule()?;
+        let f = &self.fit;
+        if f.k_from == 0 || f.k_to == 0 {
+            return Err(MatchError::Invalid(format!(
+                "the functional-map fit's size {} x {} must be positive",
+                f.k_to, f.k_from
+            )));
+        }
+        let d = &self.discrete;
+        for (name, w) in [
+            ("descriptor", f.descriptor_weight),
+            ("Laplacian", f.laplacian_weight),
+            ("commutativity", f.commutativity_weight),
+            ("orientation", f.orientation_weight),
+            ("discrete descriptor", d.descriptor_weight),
+        ] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(MatchError::Invalid(format!(
+                    "the {name} weight is {w}: weights are finite and >= 0"
+                )));
+            }
+        }
+        if self.samples == Some(0) {
+            return Err(MatchError::Invalid(
+                "0 samples: give a positive number, or None for every vertex".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One side of a dense map.
 #[derive(Debug, Clone, Copy)]
 pub struct MapShape<'a> {
@@ -186,6 +225,7 @@ pub fn dense_map(
     target: &MapShape<'_>,
     opts: &PipelineOptions,
 ) -> Result<DenseMap, MatchError> {
+    opts.check()?;
     let mut watch = Stopwatch {
         stages: Vec::new(),
         clock: Instant::now(),

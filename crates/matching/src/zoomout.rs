@@ -33,14 +33,20 @@ impl Default for ZoomOutOptions {
 }
 
 impl ZoomOutOptions {
-    /// Checks the schedule against the bases.
-    pub(crate) fn check(&self, from: &Basis<'_>, to: &Basis<'_>) -> Result<(), MatchError> {
+    /// Checks the schedule alone: 0 < k_init ≤ k_final and step > 0.
+    pub fn check_schedule(&self) -> Result<(), MatchError> {
         if self.step == 0 || self.k_init == 0 || self.k_init > self.k_final {
             return Err(MatchError::Invalid(format!(
                 "ZoomOut schedule k_init = {}, step = {}, k_final = {}: need 0 < k_init <= k_final and step > 0",
                 self.k_init, self.step, self.k_final
             )));
         }
+        Ok(())
+    }
+
+    /// Checks the schedule against the bases.
+    pub(crate) fn check(&self, from: &Basis<'_>, to: &Basis<'_>) -> Result<(), MatchError> {
+        self.check_schedule()?;
         from.require(self.k_final, "ZoomOut's k_final (source side)")?;
         to.require(self.k_final, "ZoomOut's k_final (target side)")
     }
