@@ -98,7 +98,7 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
     write_descriptor(&args.out, &d, csv)?;
     let write = t_write.elapsed();
     let n_file = d.loaded.report.file_vertex_count;
-    let removed = n_file - d.loaded.mesh.vertex_count();
+    let removed = d.loaded.report.removed_vertex_count();
     let t = &d.descriptor.timings;
     let ms = |t: std::time::Duration| t.as_secs_f64() * 1e3;
     if args.json {

@@ -15,15 +15,20 @@ pub struct InfoArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
-    /// Accept non-manifold edges and vertices (reported as warnings).
+    /// Leave non-manifold edges and vertices as they are (reported as warnings) instead of
+    /// splitting them.
     #[arg(long)]
     allow_non_manifold: bool,
 }
 
 pub fn run(args: &InfoArgs) -> Result<(), Failure> {
-    let opts = RepairOptions {
-        allow_non_manifold: args.allow_non_manifold,
-        ..Default::default()
+    let opts = if args.allow_non_manifold {
+        RepairOptions {
+            allow_non_manifold: true,
+            ..RepairOptions::strict()
+        }
+    } else {
+        crate::repair_options()
     };
     let loaded = read_mesh(&args.mesh, &opts).map_err(Failure::input)?;
     let m = &loaded.mesh;

@@ -37,8 +37,25 @@ struct Cli {
     /// Print stage timings and details on stderr.
     #[arg(long, short, global = true)]
     verbose: bool,
+    /// Check meshes, do not change their topology: refuse non-manifold and non-orientable
+    /// meshes (by default they are split and cut, and every repair is reported).
+    #[arg(long, global = true)]
+    strict: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+/// `--strict`, set once before any command runs.
+static STRICT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// How every command repairs what it reads: [`RepairOptions::default`] (split, cut, report),
+/// or with `--strict` [`RepairOptions::strict`].
+pub fn repair_options() -> asmw_mesh::RepairOptions {
+    if STRICT.load(std::sync::atomic::Ordering::Relaxed) {
+        asmw_mesh::RepairOptions::strict()
+    } else {
+        asmw_mesh::RepairOptions::default()
+    }
 }
 
 /// What every subcommand is told about output.
@@ -137,6 +154,7 @@ fn main() -> ExitCode {
         quiet: cli.quiet,
         verbose: cli.verbose,
     };
+    STRICT.store(cli.strict, std::sync::atomic::Ordering::Relaxed);
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),

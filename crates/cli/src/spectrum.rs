@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use asmw_eigs::{EigenSolver, EigsConfig, Mass, RefineSolves, Target, Threads};
 use asmw_mesh::io::read_mesh;
-use asmw_mesh::{CurvatureFrames, CurvatureOptions, RepairOptions, VertexAreas};
+use asmw_mesh::{CurvatureFrames, CurvatureOptions, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 
 use crate::{npy, Failure};
@@ -65,7 +65,7 @@ enum Refine {
 
 pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
-    let loaded = read_mesh(&args.mesh, &RepairOptions::default()).map_err(Failure::input)?;
+    let loaded = read_mesh(&args.mesh, &crate::repair_options()).map_err(Failure::input)?;
     let mesh = &loaded.mesh;
     let t_load = t0.elapsed();
     let albo = Albo::new(args.alpha, args.theta).map_err(Failure::input)?;
@@ -165,11 +165,9 @@ pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
         "largest relative residual |B phi - lambda A phi| / (|B|_1 |phi|): {:.2e}",
         pairs.max_relative_residual()
     );
-    if loaded.report.file_vertex_count != mesh.vertex_count() {
-        eprintln!(
-            "note: {} vertices removed by repair have NaN rows",
-            loaded.report.file_vertex_count - mesh.vertex_count()
-        );
+    let removed = loaded.report.removed_vertex_count();
+    if removed > 0 {
+        eprintln!("note: {removed} vertices removed by repair have NaN rows");
     }
     Ok(())
 }

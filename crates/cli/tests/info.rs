@@ -57,7 +57,20 @@ fn every_broken_fixture_exits_2_with_one_line_naming_the_file() {
         if !name.starts_with("broken_") {
             continue;
         }
-        let out = asmw().arg("info").arg(&path).output().unwrap();
+        // Topological defects are repaired by default: refused only with --strict.
+        let topology = [
+            "broken_mobius.off",
+            "broken_nonmanifold_edge.off",
+            "broken_nonmanifold_vertex.off",
+        ];
+        if topology.contains(&name.as_str()) {
+            asmw().arg("info").arg(&path).assert().success();
+        }
+        let out = asmw()
+            .args(["--strict", "info"])
+            .arg(&path)
+            .output()
+            .unwrap();
         assert_eq!(out.status.code(), Some(2), "{name}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.lines().count(), 1, "{name}: {err}");
@@ -73,7 +86,7 @@ fn every_broken_fixture_exits_2_with_one_line_naming_the_file() {
 #[test]
 fn allow_non_manifold_turns_the_error_into_a_warning() {
     let f = fixture("broken_nonmanifold_edge.off");
-    asmw().arg("info").arg(&f).assert().code(2);
+    asmw().args(["--strict", "info"]).arg(&f).assert().code(2);
     let out = asmw()
         .args(["info", "--json", "--allow-non-manifold"])
         .arg(&f)

@@ -132,7 +132,7 @@ pub enum MeshErrorKind {
     #[error("mesh is empty: {0}")]
     Empty(String),
     /// An edge shared by more than two faces.
-    #[error("non-manifold edge ({v0}, {v1}) shared by {faces} faces")]
+    #[error("non-manifold edge ({v0}, {v1}) shared by {faces} faces (refused by --strict / RepairOptions::strict(); without it the edge's faces are split onto their own vertex copies)")]
     NonManifoldEdge {
         /// First vertex (file numbering).
         v0: u32,
@@ -142,7 +142,7 @@ pub enum MeshErrorKind {
         faces: usize,
     },
     /// A vertex whose incident faces form more than one fan.
-    #[error("non-manifold vertex {vertex}: its faces form {fans} separate fans")]
+    #[error("non-manifold vertex {vertex}: its faces form {fans} separate fans (refused by --strict / RepairOptions::strict(); without it each fan gets its own copy of the vertex)")]
     NonManifoldVertex {
         /// Vertex (file numbering).
         vertex: u32,
@@ -150,7 +150,7 @@ pub enum MeshErrorKind {
         fans: usize,
     },
     /// A connected component that cannot be oriented consistently (Möbius strip, Klein bottle).
-    #[error("component {component} (containing face {face}) is not orientable")]
+    #[error("component {component} (containing face {face}) is not orientable (refused by --strict / RepairOptions::strict(); without it the component is cut where orientation cannot be made consistent)")]
     NonOrientable {
         /// Component number.
         component: usize,

@@ -7,9 +7,10 @@
 //!   [`RawMesh::repair`] turns it into a [`TriMesh`] with a [`RepairReport`]: out-of-range indices
 //!   and non-finite coordinates are errors; repeated-index, zero-area and duplicate faces and
 //!   unreferenced vertices are removed (with [`RepairReport::original_vertex`] mapping back to
-//!   the file); non-manifold edges and vertices are errors unless
-//!   [`RepairOptions::allow_non_manifold`]; orientation is made consistent per component and
-//!   closed components face outward; components and boundary loops are counted.
+//!   the file); non-manifold edges and vertices are split and non-orientable components cut
+//!   (each fan of faces gets its own copy of a vertex, every copy mapping back to its file
+//!   vertex; [`RepairOptions::strict`] refuses them instead); orientation is made consistent per
+//!   component and closed components face outward; components and boundary loops are counted.
 //! - [`geometry`](crate::geometry) adds face areas and normals, corner angles and cotangents,
 //!   vertex normals, edge lengths and lumped vertex areas ([`VertexAreas`]).
 //! - [`CurvatureFrames`] gives the per-face frames `(V_M, V_m, n)` the anisotropic operator
@@ -36,6 +37,7 @@ mod mesh;
 pub mod primitives;
 mod raw;
 pub mod repair;
+mod split;
 mod subdivision;
 
 pub use curvature::{CurvatureFrames, CurvatureOptions, VertexCurvatures};

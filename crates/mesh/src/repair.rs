@@ -11,8 +11,14 @@ use crate::raw::RawMesh;
 /// What validation may do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RepairOptions {
-    /// Go on (with a warning) when an edge has more than two faces or a vertex more than one fan.
-    /// Default: `false`, such meshes are refused.
+    /// Split non-manifold edges and vertices (each fan of faces gets its own copy of the vertex;
+    /// faces beyond the second on an edge go to their own copies) and cut non-orientable
+    /// components along the edges where orientation cannot be made consistent (the vertices
+    /// there duplicated). Every copy maps back to its file vertex. Default: `true`; `false`
+    /// ([`RepairOptions::strict`]) refuses such meshes.
+    pub split_topology: bool,
+    /// With `split_topology` off: go on (with a warning, the mesh left non-manifold) when an
+    /// edge has more than two faces or a vertex more than one fan, instead of refusing.
     pub allow_non_manifold: bool,
     /// Flip closed components whose signed volume is negative. Default: `true`.
     pub orient_outward: bool,
@@ -21,8 +27,21 @@ pub struct RepairOptions {
 impl Default for RepairOptions {
     fn default() -> Self {
         RepairOptions {
+            split_topology: true,
             allow_non_manifold: false,
             orient_outward: true,
+        }
+    }
+}
+
+impl RepairOptions {
+    /// Check, do not change the topology: non-manifold and non-orientable meshes are refused
+    /// (the CLI's `--strict`). Degenerate, duplicate and unreferenced elements are still removed
+    /// and orientation still made consistent.
+    pub fn strict() -> Self {
+        RepairOptions {
+            split_topology: false,
+            ..Default::default()
         }
     }
 }
@@ -43,6 +62,25 @@ pub enum Repair {
         /// How many triangles.
         count: usize,
         /// The first such face.
+        first_face: u32,
+    },
+    /// Non-manifold edges and vertices split: each fan of faces got its own copy of a vertex.
+    SplitNonManifold {
+        /// Edges that had more than two faces.
+        edges: usize,
+        /// Vertices split (bow-ties and the ends of those edges).
+        vertices: usize,
+        /// Vertex copies added.
+        copies: usize,
+        /// The first vertex split (file numbering).
+        first_vertex: u32,
+    },
+    /// Non-orientable components cut along edges where orientation could not be made
+    /// consistent, the vertices there duplicated.
+    CutNonOrientable {
+        /// Edges cut.
+        edges: usize,
+        /// A face next to the first cut (file numbering).
         first_face: u32,
     },
     /// Faces with the same three vertices as an earlier face, removed.
@@ -89,6 +127,19 @@ impl fmt::Display for Repair {
             Repair::DuplicateFaces { count, first_face } => write!(
                 f,
                 "removed {count} duplicate triangle(s) (first: face {first_face})"
+            ),
+            Repair::SplitNonManifold {
+                edges,
+                vertices,
+                copies,
+                first_vertex,
+            } => write!(
+                f,
+                "split {vertices} non-manifold vertex/vertices ({edges} edge(s) with more than two faces), {copies} vertex copies added in all, one per extra fan of faces (first: vertex {first_vertex}; outputs keep the file's numbering, the copy in the largest fan speaking for the file vertex)"
+            ),
+            Repair::CutNonOrientable { edges, first_face } => write!(
+                f,
+                "cut a non-orientable component along {edges} edge(s) where orientation could not be made consistent, duplicating the vertices there (first: next to face {first_face})"
             ),
             Repair::UnreferencedVertices {
                 count,
@@ -183,13 +234,21 @@ pub struct RepairReport {
 }
 
 impl RepairReport {
-    /// For each file vertex, its mesh vertex, or `None` if it was removed.
+    /// For each file vertex, its mesh vertex, or `None` if it was removed. A file vertex split
+    /// into copies (non-manifold or along a non-orientable cut) is represented by the copy in
+    /// its largest fan of faces, which is always its first copy in mesh order.
     pub fn file_to_mesh(&self) -> Vec<Option<u32>> {
         let mut map = vec![None; self.file_vertex_count];
         for (m, &f) in self.original_vertex.iter().enumerate() {
-            map[f as usize] = Some(m as u32);
+            map[f as usize].get_or_insert(m as u32);
         }
         map
+    }
+
+    /// File vertices with no mesh vertex (removed as unreferenced). Copies made by splitting
+    /// add mesh vertices, so this is not the difference of the two counts.
+    pub fn removed_vertex_count(&self) -> usize {
+        self.file_to_mesh().iter().filter(|m| m.is_none()).count()
     }
 
     /// All repairs and warnings as sentences.
@@ -384,6 +443,34 @@ impl RawMesh {
             .collect();
         drop(keep);
         let nf = triangles.len();
+        let mut positions = positions;
+
+        // 2b. Non-manifold and non-orientable parts: split into copies of their vertices.
+        if opts.split_topology {
+            let mut copy_of = Vec::new();
+            let split = crate::split::split_defects(&mut triangles, positions.len(), &mut copy_of)?;
+            for &c in &copy_of {
+                positions.push(positions[c as usize]);
+                original_vertex.push(original_vertex[c as usize]);
+            }
+            let file = |v: Option<u32>| v.map_or(0, |v| original_vertex[v as usize]);
+            if split.non_manifold_vertices > 0 || split.non_manifold_edges > 0 {
+                repairs.push(Repair::SplitNonManifold {
+                    edges: split.non_manifold_edges,
+                    vertices: split.non_manifold_vertices,
+                    copies: split.copies,
+                    first_vertex: file(split.first_vertex),
+                });
+            }
+            if split.cut_edges > 0 {
+                repairs.push(Repair::CutNonOrientable {
+                    edges: split.cut_edges,
+                    first_face: split
+                        .first_cut_face
+                        .map_or(0, |f| original_face[f as usize]),
+                });
+            }
+        }
 
         // 3. Edges.
         let (edges, edge_faces, edge_face_count, mut face_edges) = build_edges(&triangles);
@@ -590,6 +677,12 @@ impl RawMesh {
         let mut coincident_first = [0u32; 2];
         let mut run_start = 0;
         for i in 1..keyed.len() {
+            // Copies made by splitting share their vertex's position by construction.
+            let copies = original_vertex[keyed[i].1 as usize]
+                == original_vertex[keyed[run_start].1 as usize];
+            if keyed[i].0 == keyed[run_start].0 && copies {
+                continue;
+            }
             if keyed[i].0 == keyed[run_start].0 {
                 if coincident.count == 0 {
                     coincident_first = [
@@ -636,13 +729,13 @@ impl RawMesh {
     }
 }
 
-type EdgeTables = (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>);
+pub(crate) type EdgeTables = (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>);
 
 /// Unique edges, their first two faces, their face counts, and each face's edges.
 ///
 /// Half-edges are bucketed by their smaller vertex (a counting sort), then each small bucket is
 /// sorted by the larger vertex: linear time in practice.
-fn build_edges(triangles: &[[u32; 3]]) -> EdgeTables {
+pub(crate) fn build_edges(triangles: &[[u32; 3]]) -> EdgeTables {
     let nf = triangles.len();
     let nv = triangles
         .iter()

@@ -17,8 +17,9 @@ fn load(name: &str) -> io::LoadedMesh {
         .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
+/// The error `name` gives under `RepairOptions::strict()` (topology checked, not changed).
 fn error_kind(name: &str) -> MeshErrorKind {
-    let err = io::read_mesh(fixture(name), &RepairOptions::default())
+    let err = io::read_mesh(fixture(name), &RepairOptions::strict())
         .expect_err(&format!("{name} should not load"));
     assert_eq!(
         err.file.as_deref(),
@@ -232,7 +233,7 @@ fn error_messages_name_file_and_line() {
 fn non_manifold_allowed_goes_on_with_a_warning() {
     let opts = RepairOptions {
         allow_non_manifold: true,
-        ..Default::default()
+        ..RepairOptions::strict()
     };
     let m = io::read_mesh(fixture("broken_nonmanifold_edge.off"), &opts).unwrap();
     assert!(m
