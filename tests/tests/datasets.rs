@@ -1,4 +1,5 @@
-//! Every mesh of ../shared/datasets loads, with the vertex and face counts of its OFF header.
+//! Every mesh of ../shared/datasets loads, with the vertex and face counts of its OFF header,
+//! and needs no repair by default that it did not need under `RepairOptions::strict()`.
 //! Skips (with a message) where the datasets are absent. `ASMW_DATASETS` overrides the folder.
 
 use std::path::PathBuf;
@@ -50,6 +51,12 @@ fn every_dataset_mesh_loads_with_its_header_counts() {
             let (nv, nf) = header_counts(&text);
             let loaded =
                 io::read_mesh(&path, &RepairOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+            // No repair it did not need before the topology repairs existed: the default and
+            // the strict reading agree (the same repairs, the same mesh).
+            let strict =
+                io::read_mesh(&path, &RepairOptions::strict()).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(loaded.report, strict.report, "{}", path.display());
+            assert_eq!(loaded.mesh, strict.mesh, "{}", path.display());
             assert_eq!(loaded.report.file_vertex_count, nv, "{}", path.display());
             assert_eq!(loaded.report.file_face_count, nf, "{}", path.display());
             assert!(loaded.mesh.vertex_count() <= nv && loaded.mesh.vertex_count() > nv / 2);

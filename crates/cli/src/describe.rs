@@ -107,6 +107,8 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
             json!({
                 "file": mesh.display().to_string(),
                 "out": args.out.display().to_string(),
+                "repairs": d.loaded.report.repairs.iter().map(|r| r.to_string()).collect::<Vec<_>>(),
+                "warnings": d.loaded.report.messages(),
                 "descriptor": cfg.kind.name(),
                 "rows": n_file,
                 "columns": d.descriptor.values.ncols(),

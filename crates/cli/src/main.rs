@@ -58,6 +58,29 @@ pub fn repair_options() -> asmw_mesh::RepairOptions {
     }
 }
 
+/// `--quiet`, set once before any command runs (for [`load_mesh`]'s repair report).
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Repair sentences of the meshes read so far, printed when the command succeeds (a failing
+/// command prints its one error line only).
+static REPAIRS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Reads and repairs a mesh as every command does ([`repair_options`]); each repair and warning
+/// becomes one sentence on stderr (`FILE: …`) when the command has succeeded, unless `--quiet`.
+pub fn load_mesh(path: &std::path::Path) -> Result<asmw_mesh::io::LoadedMesh, Failure> {
+    let loaded = asmw_mesh::io::read_mesh(path, &repair_options()).map_err(Failure::input)?;
+    if let Ok(mut r) = REPAIRS.lock() {
+        r.extend(
+            loaded
+                .report
+                .messages()
+                .into_iter()
+                .map(|m| format!("{}: {m}", path.display())),
+        );
+    }
+    Ok(loaded)
+}
+
 /// What every subcommand is told about output.
 pub struct Ctx {
     /// No summaries on stderr.
@@ -155,6 +178,7 @@ fn main() -> ExitCode {
         verbose: cli.verbose,
     };
     STRICT.store(cli.strict, std::sync::atomic::Ordering::Relaxed);
+    QUIET.store(cli.quiet, std::sync::atomic::Ordering::Relaxed);
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),
@@ -163,7 +187,14 @@ fn main() -> ExitCode {
         Command::Viz(cmd) => viz::run(&cmd, &ctx),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => {
+            if !QUIET.load(std::sync::atomic::Ordering::Relaxed) {
+                for m in REPAIRS.lock().map(|r| r.clone()).unwrap_or_default() {
+                    eprintln!("{m}");
+                }
+            }
+            ExitCode::SUCCESS
+        }
         Err(f) => {
             // One line, whatever the message holds.
             eprintln!("asmw: error: {}", f.message.replace('\n', " "));

@@ -215,6 +215,9 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             json!({
                 "source": args.source.display().to_string(),
                 "target": args.target.display().to_string(),
+                "repairs": {"source": src.loaded.report.repairs.iter().map(|r| r.to_string()).collect::<Vec<_>>(),
+                            "target": tgt.loaded.report.repairs.iter().map(|r| r.to_string()).collect::<Vec<_>>()},
+                "warnings": {"source": src.loaded.report.messages(), "target": tgt.loaded.report.messages()},
                 "out": args.out.display().to_string(),
                 "descriptor": cfg.kind.name(),
                 "refine": pipeline.refinement.name(),

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use asmw_descriptor::{
     describe, AngleRange, Descriptor, DescriptorConfig, DescriptorError, DescriptorKind,
 };
-use asmw_mesh::io::{read_mesh, LoadedMesh};
+use asmw_mesh::io::LoadedMesh;
 use asmw_mesh::RepairReport;
 
 use crate::Failure;
@@ -124,7 +124,7 @@ pub fn mesh_vertex(report: &RepairReport, path: &Path, v: usize) -> Result<usize
 /// Loads (with repair) and describes a mesh file.
 pub fn load_and_describe(path: &Path, cfg: &DescriptorConfig) -> Result<Described, Failure> {
     let t = Instant::now();
-    let loaded = read_mesh(path, &crate::repair_options()).map_err(Failure::input)?;
+    let loaded = crate::load_mesh(path)?;
     let load_time = t.elapsed();
     let descriptor = describe(&loaded.mesh, cfg).map_err(|e| describe_failure(path, e))?;
     Ok(Described {

@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use asmw_eigs::{EigenSolver, EigsConfig, Mass, RefineSolves, Target, Threads};
-use asmw_mesh::io::read_mesh;
 use asmw_mesh::{CurvatureFrames, CurvatureOptions, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 
@@ -65,7 +64,7 @@ enum Refine {
 
 pub fn run(args: &SpectrumArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
-    let loaded = read_mesh(&args.mesh, &crate::repair_options()).map_err(Failure::input)?;
+    let loaded = crate::load_mesh(&args.mesh)?;
     let mesh = &loaded.mesh;
     let t_load = t0.elapsed();
     let albo = Albo::new(args.alpha, args.theta).map_err(Failure::input)?;

@@ -71,6 +71,18 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
                 ],
                 out("png"),
             ),
+            (
+                vec![
+                    "viz".into(),
+                    "wavelet".into(),
+                    "--vertex".into(),
+                    "3".into(),
+                    "--k".into(),
+                    "40".into(),
+                    "--out".into(),
+                ],
+                out("wavelet.png"),
+            ),
         ];
         for (args, target) in &runs {
             let mut cmd = asmw();
@@ -115,6 +127,19 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
                 assert!(o.status.success(), "{name} --strict {args:?}: {err}");
             }
         }
+        // The repair is reported: a sentence on stderr, and in --json.
+        let o = asmw()
+            .arg("describe")
+            .arg(&mesh)
+            .args(["--k", "40", "--json", "--out"])
+            .arg(out("npy"))
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(phrase), "{name}: {err}");
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(v["repairs"].to_string().contains(phrase), "{name}: {v}");
         // Outputs in the file's numbering: one descriptor row and one spectrum row per file
         // vertex, every value finite (no vertex lost or left without mass by the split).
         let csv = std::fs::read_to_string(out("csv")).unwrap();
@@ -186,5 +211,30 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
             String::from_utf8_lossy(&o.stderr)
         );
         assert_eq!(std::fs::read_to_string(&map).unwrap().lines().count(), n);
+        // And the map is shown as any other.
+        let o = asmw()
+            .args(["viz", "map"])
+            .arg(&mesh)
+            .arg(&mesh)
+            .arg(&map)
+            .arg("--out")
+            .arg(out("map.png"))
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let o = asmw()
+            .args(["--strict", "viz", "map"])
+            .arg(&mesh)
+            .arg(&mesh)
+            .arg(&map)
+            .arg("--out")
+            .arg(out("strict.map.png"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(if refused { 2 } else { 0 }), "{name}");
     }
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use asmw_mesh::io::{read_mesh, write_ply, LoadedMesh, PlyEncoding};
+use asmw_mesh::io::{write_ply, LoadedMesh, PlyEncoding};
 use asmw_mesh::TriMesh;
 use asmw_viz::{render_views, Canvas, Colormap, RenderOptions, Rgb, View};
 use faer::Mat;
@@ -421,8 +421,8 @@ fn transfer(
 
 fn map(a: &MapArgs, ctx: &Ctx) -> Result<(), Failure> {
     format(&a.picture.out)?;
-    let src = read_mesh(&a.source, &crate::repair_options()).map_err(Failure::input)?;
-    let tgt = read_mesh(&a.target, &crate::repair_options()).map_err(Failure::input)?;
+    let src = crate::load_mesh(&a.source)?;
+    let tgt = crate::load_mesh(&a.target)?;
     let m = read_map(
         &a.map,
         a.one_based,

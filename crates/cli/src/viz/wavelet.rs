@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use asmw_descriptor::{albo_spectra, DescriptorConfig, DescriptorKind};
-use asmw_mesh::io::{read_mesh, write_ply, PlyEncoding};
+use asmw_mesh::io::{write_ply, PlyEncoding};
 use asmw_viz::{render_views, Canvas, Colormap, RenderOptions, View};
 use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet};
 use serde_json::json;
@@ -58,7 +58,7 @@ pub fn run(a: &WaveletArgs, ctx: &Ctx) -> Result<(), Failure> {
             a.scale, a.scales
         )));
     }
-    let loaded = read_mesh(&a.mesh, &crate::repair_options()).map_err(Failure::input)?;
+    let loaded = crate::load_mesh(&a.mesh)?;
     let v = mesh_vertex(&loaded.report, &a.mesh, a.vertex)?;
     let cfg = DescriptorConfig {
         k: a.k,
