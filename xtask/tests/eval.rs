@@ -181,3 +181,46 @@ fn perturbation_study_small() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `--strict` refuses a collection with a non-manifold mesh (one line, exit 2, naming the file
+/// and the flag); by default the mesh is split and its repair reported.
+#[test]
+fn strict_refuses_a_non_manifold_collection() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("bowties");
+    std::fs::create_dir_all(&data).unwrap();
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/defect_bowtie.off");
+    for name in ["a.off", "b.off"] {
+        std::fs::copy(&fixture, data.join(name)).unwrap();
+    }
+    let o = xtask()
+        .args([
+            "eval",
+            "--strict",
+            "--descriptors",
+            "hks",
+            "--k",
+            "30",
+            "--dataset",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let last = err.trim_end().lines().last().unwrap_or("");
+    assert!(last.contains("a.off") && last.contains("--strict"), "{err}");
+    let o = xtask()
+        .args(["eval", "--descriptors", "hks", "--k", "30", "--dataset"])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.path().join("out2"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("split 1 non-manifold vertex"), "{err}");
+}

@@ -52,6 +52,10 @@ pub struct Args {
     /// Compute every descriptor afresh and store nothing.
     #[arg(long)]
     no_cache: bool,
+    /// Refuse non-manifold and non-orientable meshes instead of splitting and cutting them
+    /// (`RepairOptions::strict()`).
+    #[arg(long)]
+    strict: bool,
     /// Match source → target only (default: both directions of every pair).
     #[arg(long)]
     one_direction: bool,
@@ -299,6 +303,7 @@ fn load_shapes(
     cfgs: &[DescriptorConfig],
     cache: &Cache,
     basis_k: Option<usize>,
+    repair: &RepairOptions,
 ) -> Result<HashMap<String, Shape>, Failure> {
     let mut progress = Progress::new("descriptors", names.len() as u64);
     let mut shapes = HashMap::new();
@@ -309,8 +314,11 @@ fn load_shapes(
         // One read: the bytes key the cache and are parsed here.
         let format = io::Format::from_path(&path).map_err(bad_input)?;
         let loaded = io::parse(&bytes, format)
-            .and_then(|raw| raw.repair(&RepairOptions::default()))
+            .and_then(|raw| raw.repair(repair))
             .map_err(|e| bad_input(e.in_file(&path)))?;
+        for m in loaded.report.messages() {
+            eprintln!("{}: {m}", path.display());
+        }
         let n = loaded.mesh.vertex_count();
         let keys: Vec<String> = cfgs.iter().map(|c| cache::key(&bytes, c)).collect();
         let mut got: Vec<Option<cache::Entry>> = keys.iter().map(|k| cache.get(k, n)).collect();
@@ -675,6 +683,11 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         &cfgs,
         &cache,
         (!refine.methods.is_empty()).then_some(refine.basis_k),
+        &if a.strict {
+            RepairOptions::strict()
+        } else {
+            RepairOptions::default()
+        },
     )?;
     // Directed pairs, grouped by target so each target's distance fields are computed once.
     let mut by_target: BTreeMap<String, Vec<Directed>> = BTreeMap::new();
