@@ -98,13 +98,20 @@ struct Row {
     errors: Vec<f64>,
 }
 
+/// Reads and repairs a mesh, reporting each repair on stderr.
+fn read(path: &std::path::Path) -> Result<io::LoadedMesh, Failure> {
+    let m = io::read_mesh(path, &RepairOptions::default()).map_err(|e| (2, e.to_string()))?;
+    for message in m.report.messages() {
+        eprintln!("{}: {message}", path.display());
+    }
+    Ok(m)
+}
+
 /// The first shapes of a BCICP collection's pairs, each with up to two partners as its
 /// near-isometric copies (the correspondence known at the landmarks only).
 fn bcicp_originals(a: &Args, dir: &std::path::Path) -> Result<Vec<Original>, Failure> {
     let c = asmw_eval::Collection::open(dir).map_err(|e| (2, e.to_string()))?;
-    let load = |name: &str| {
-        io::read_mesh(c.mesh_path(name), &RepairOptions::default()).map_err(|e| (2, e.to_string()))
-    };
+    let load = |name: &str| read(&c.mesh_path(name));
     let mut out: Vec<Original> = Vec::new();
     for p in &c.pairs {
         let known = out.iter().any(|o| o.name == p.source);
@@ -184,8 +191,7 @@ fn originals(a: &Args) -> Result<Vec<Original>, Failure> {
             .iter()
             .take(a.shapes)
             .map(|f| {
-                let m =
-                    io::read_mesh(f, &RepairOptions::default()).map_err(|e| (2, e.to_string()))?;
+                let m = read(f)?;
                 Ok(Original {
                     name: f
                         .file_stem()
