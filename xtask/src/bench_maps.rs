@@ -103,6 +103,9 @@ pub(crate) fn cpu() -> (String, &'static str) {
 fn load(collection: &Collection, name: &str, k: usize) -> Result<Shape, String> {
     let path = collection.mesh_path(name);
     let loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(|e| e.to_string())?;
+    for m in loaded.report.messages() {
+        eprintln!("{}: {m}", path.display());
+    }
     let to_mesh = loaded.report.file_to_mesh();
     let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
     let descriptors = describe(&loaded.mesh, &cfg)
