@@ -15,7 +15,7 @@ use crate::fmap::{FunctionalMap, Recovery};
 use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
 use crate::score::map_score;
-use crate::zoomout::{zoomout, zoomout_from_pointwise, Subsample, ZoomOutOptions};
+use crate::zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};
 
 /// Which pipeline turns descriptors into the map.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -270,12 +270,12 @@ pub fn dense_map(
             made.push((r.name(), map, fmap));
         }
         {
-            let c = prepared.reverse_fitted(&mut watch)?;
-            let r = prepared.zoomout_from(&c)?;
+            use Direction::{Forward, Reverse};
+            let c = prepared.fitted(Reverse, &mut watch)?;
+            let r = prepared.zoomout(&c.transposed(), Forward)?;
             made.push(("reverse-fit", r.map, r.fmap));
             // The whole reverse direction, transposed.
-            let c = prepared.reverse_fitted(&mut watch)?.transposed();
-            let r = prepared.zoomout_reverse(&c)?.fmap.transposed();
+            let r = prepared.zoomout(&c, Reverse)?.fmap.transposed();
             let map = r.pointwise(&prepared.bt, &prepared.bs, opts.zoomout.recovery)?;
             made.push(("reverse-fmap-zoomout", map, r));
             let init = nearest_neighbours(target.descriptors, source.descriptors)?;
@@ -284,7 +284,7 @@ pub fn dense_map(
                 &prepared.bs,
                 &prepared.bt,
                 &opts.zoomout,
-                prepared.subsample_reverse(),
+                prepared.subsample(Reverse),
             )?
             .fmap
             .transposed();
@@ -341,6 +341,15 @@ struct Prepared<'s, 'a> {
     reverse: Option<FunctionalMap>,
 }
 
+/// Which way a functional map runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Direction {
+    /// Target functions to the source: the pointwise map source → target.
+    Forward,
+    /// Source functions to the target: the pointwise map target → source.
+    Reverse,
+}
+
 impl<'s, 'a> Prepared<'s, 'a> {
     fn new(
         source: &'s MapShape<'a>,
@@ -372,32 +381,22 @@ impl<'s, 'a> Prepared<'s, 'a> {
         })
     }
 
-    /// The samples as ZoomOut takes them: it runs from the target's functions to the source's.
-    fn subsample(&self) -> Option<Subsample<'_>> {
-        self.samples
-            .as_ref()
-            .map(|(s, t)| Subsample { from: t, to: s })
+    /// `(from, to)` of a functional map in direction `d` (Forward: target functions to the
+    /// source, whose pointwise map is source → target).
+    fn sides(&self, d: Direction) -> ((&MapShape<'a>, Basis<'a>), (&MapShape<'a>, Basis<'a>)) {
+        let (s, t) = ((self.source, self.bs), (self.target, self.bt));
+        match d {
+            Direction::Forward => (t, s),
+            Direction::Reverse => (s, t),
+        }
     }
 
-    fn subsample_reverse(&self) -> Option<Subsample<'_>> {
-        self.samples
-            .as_ref()
-            .map(|(s, t)| Subsample { from: s, to: t })
-    }
-
-    /// ZoomOut the other way (source functions to the target), from `c` (k_T × k_S).
-    fn zoomout_reverse(&self, c: &FunctionalMap) -> Result<crate::zoomout::Refined, MatchError> {
-        let k0 = self.opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
-        zoomout(
-            c,
-            &self.bs,
-            &self.bt,
-            &ZoomOutOptions {
-                k_init: k0,
-                ..self.opts.zoomout
-            },
-            self.subsample_reverse(),
-        )
+    /// The samples as ZoomOut takes them in direction `d`.
+    fn subsample(&self, d: Direction) -> Option<Subsample<'_>> {
+        self.samples.as_ref().map(|(s, t)| match d {
+            Direction::Forward => Subsample { from: t, to: s },
+            Direction::Reverse => Subsample { from: s, to: t },
+        })
     }
 
     fn nearest(&self, watch: &mut Stopwatch) -> Result<Vec<usize>, MatchError> {
@@ -406,66 +405,48 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(m)
     }
 
-    /// The functional map fitted to the descriptors (target functions to the source).
-    fn fitted(&mut self, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
-        if let Some(c) = &self.fitted {
+    /// The functional map fitted to the descriptors in direction `d` (computed once each).
+    /// Fitted the other way and transposed, it is for an isometry the same map, but the other
+    /// direction's least-squares problem, which succeeds on different pairs.
+    fn fitted(&mut self, d: Direction, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
+        let slot = match d {
+            Direction::Forward => &self.fitted,
+            Direction::Reverse => &self.reverse,
+        };
+        if let Some(c) = slot {
             return Ok(c.clone());
         }
-        let c = fit_functional_map(
-            &FitShape {
-                basis: self.bt,
-                descriptors: self.target.descriptors,
-                mesh: Some(self.target.mesh),
-            },
-            &FitShape {
-                basis: self.bs,
-                descriptors: self.source.descriptors,
-                mesh: Some(self.source.mesh),
-            },
-            &self.opts.fit,
-        )?;
-        watch.lap("functional map fit");
-        self.fitted = Some(c.clone());
+        let ((from, bf), (to, bt)) = self.sides(d);
+        let shape = |s: &MapShape<'a>, basis| FitShape {
+            basis,
+            descriptors: s.descriptors,
+            mesh: Some(s.mesh),
+        };
+        let c = fit_functional_map(&shape(from, bf), &shape(to, bt), &self.opts.fit)?;
+        watch.lap(match d {
+            Direction::Forward => "functional map fit",
+            Direction::Reverse => "reverse functional map fit",
+        });
+        match d {
+            Direction::Forward => self.fitted = Some(c.clone()),
+            Direction::Reverse => self.reverse = Some(c.clone()),
+        }
         Ok(c)
     }
 
-    /// The functional map fitted from source functions to the target, transposed: for an
-    /// isometry the same map as [`Prepared::fitted`], but the other direction's least-squares
-    /// problem, which succeeds on different pairs.
-    fn reverse_fitted(&mut self, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
-        if let Some(c) = &self.reverse {
-            return Ok(c.clone());
-        }
-        let c = fit_functional_map(
-            &FitShape {
-                basis: self.bs,
-                descriptors: self.source.descriptors,
-                mesh: Some(self.source.mesh),
-            },
-            &FitShape {
-                basis: self.bt,
-                descriptors: self.target.descriptors,
-                mesh: Some(self.target.mesh),
-            },
-            &self.opts.fit,
-        )?
-        .transposed();
-        watch.lap("reverse functional map fit");
-        self.reverse = Some(c.clone());
-        Ok(c)
-    }
-
-    fn zoomout_from(&self, c: &FunctionalMap) -> Result<crate::zoomout::Refined, MatchError> {
+    /// ZoomOut in direction `d` from `c` (its leading k_init block).
+    fn zoomout(&self, c: &FunctionalMap, d: Direction) -> Result<Refined, MatchError> {
+        let ((_, from), (_, to)) = self.sides(d);
         let k0 = self.opts.zoomout.k_init.min(c.k_from()).min(c.k_to());
         zoomout(
             c,
-            &self.bt,
-            &self.bs,
+            &from,
+            &to,
             &ZoomOutOptions {
                 k_init: k0,
                 ..self.opts.zoomout
             },
-            self.subsample(),
+            self.subsample(d),
         )
     }
 
@@ -485,25 +466,31 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 )))
             }
             Refinement::Fmap => {
-                let c = self.fitted(watch)?;
+                let c = self.fitted(Direction::Forward, watch)?;
                 let map = c.pointwise(&bt, &bs, opts.fit_recovery)?;
                 watch.lap("pointwise map");
                 (map, c)
             }
             Refinement::ZoomOut => {
                 let init = self.nearest(watch)?;
-                let r = zoomout_from_pointwise(&init, &bt, &bs, &opts.zoomout, self.subsample())?;
+                let r = zoomout_from_pointwise(
+                    &init,
+                    &bt,
+                    &bs,
+                    &opts.zoomout,
+                    self.subsample(Direction::Forward),
+                )?;
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }
             Refinement::FmapZoomOut => {
-                let c = self.fitted(watch)?;
-                let r = self.zoomout_from(&c)?;
+                let c = self.fitted(Direction::Forward, watch)?;
+                let r = self.zoomout(&c, Direction::Forward)?;
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }
             Refinement::Discrete => {
-                let c = self.fitted(watch)?;
+                let c = self.fitted(Direction::Forward, watch)?;
                 let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
                 let r = discrete_optimisation(
                     &init,
