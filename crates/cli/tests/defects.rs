@@ -84,21 +84,31 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
                 out("wavelet.png"),
             ),
         ];
-        for (args, target) in &runs {
+        // `asmw [--strict] COMMAND [SUBCOMMAND] MESH ARGS… [OUT]`.
+        let command = |args: &[String], strict: bool, target: Option<&PathBuf>| {
             let mut cmd = asmw();
+            if strict {
+                cmd.arg("--strict");
+            }
             cmd.arg(&args[0]);
             if args[0] == "viz" {
                 cmd.arg(&args[1]).arg(&mesh).args(&args[2..]);
             } else {
                 cmd.arg(&mesh).args(&args[1..]);
             }
-            if args[0] != "info" {
-                cmd.arg(target);
+            if let Some(t) = target {
+                cmd.arg(t);
             }
-            let o = cmd.output().unwrap();
+            cmd
+        };
+        for (args, target) in &runs {
+            let info = args[0] == "info";
+            let o = command(args, false, (!info).then_some(target))
+                .output()
+                .unwrap();
             let err = String::from_utf8_lossy(&o.stderr);
             assert!(o.status.success(), "{name} {args:?}: {err}");
-            if args[0] == "info" {
+            if info {
                 let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
                 let repairs = v["repairs"].to_string();
                 assert!(repairs.contains(phrase), "{name}: {repairs}");
@@ -106,17 +116,9 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
                 assert!(target.exists(), "{name} {args:?}");
             }
             // The same command with --strict.
-            let mut strict = asmw();
-            strict.arg("--strict").arg(&args[0]);
-            if args[0] == "viz" {
-                strict.arg(&args[1]).arg(&mesh).args(&args[2..]);
-            } else {
-                strict.arg(&mesh).args(&args[1..]);
-            }
-            if args[0] != "info" {
-                let ext = target.extension().unwrap().to_string_lossy().to_string();
-                strict.arg(dir.path().join(format!("strict.{ext}")));
-            }
+            let ext = target.extension().unwrap().to_string_lossy().to_string();
+            let strict_out = dir.path().join(format!("strict.{ext}"));
+            let mut strict = command(args, true, (!info).then_some(&strict_out));
             let o = strict.output().unwrap();
             let err = String::from_utf8_lossy(&o.stderr);
             if refused {

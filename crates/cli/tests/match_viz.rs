@@ -562,45 +562,40 @@ fn bad_refinement_options_are_one_line_with_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = common::bodies(dir.path());
     let map = dir.path().join("m.txt");
+    let run = |target: &std::path::Path, extra: &[&str]| {
+        let out = asmw()
+            .arg("match")
+            .arg(&a)
+            .arg(target)
+            .args(FAST)
+            .args(extra)
+            .arg("--out")
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(err.starts_with("asmw: error:"), "{err}");
+        err
+    };
     for extra in [
         vec!["--refine", "sideways"],
         vec!["--k-final", "5000"],
         vec!["--k-init", "0"],
         vec!["--step", "0"],
     ] {
-        let out = asmw()
-            .arg("match")
-            .arg(&a)
-            .arg(&b)
-            .args(FAST)
-            .args(&extra)
-            .arg("--out")
-            .arg(&map)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{extra:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
-        assert!(err.starts_with("asmw: error:"), "{err}");
+        run(&b, &extra);
     }
     // Options are checked before any mesh is read or described: with a target that does not
     // exist, the message is still about the schedule.
+    let missing = dir.path().join("missing.off");
     for extra in [
         vec!["--k-init", "0"],
         vec!["--step", "0"],
         vec!["--orientation-weight=-1"],
     ] {
-        let out = asmw()
-            .arg("match")
-            .arg(&a)
-            .arg(dir.path().join("missing.off"))
-            .args(&extra)
-            .arg("--out")
-            .arg(&map)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{extra:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = run(&missing, &extra);
         assert!(
             !err.contains("missing.off") && (err.contains("schedule") || err.contains("weight")),
             "{extra:?}: {err}"
