@@ -17,10 +17,9 @@ fn the_accurate_preset_repairs_the_outliers_of_a_tosca_spectrum() {
         return;
     };
     let path = dir.join("TOSCA_r_iso/centaur4.off");
-    let Ok(loaded) = io::read_mesh(&path, &RepairOptions::default()) else {
-        eprintln!("skipped: {} not readable", path.display());
-        return;
-    };
+    // The folder is there: a missing or unreadable file is a failure, not a skip.
+    let loaded = io::read_mesh(&path, &RepairOptions::default())
+        .unwrap_or_else(|e| panic!("the datasets folder exists but {e}"));
     let mesh = &loaded.mesh;
     let frames = CurvatureFrames::compute(mesh, &CurvatureOptions::default());
     let b = AlboAssembler::new(mesh, &frames)

@@ -76,16 +76,24 @@ proptest! {
 fn fuzz_corpus_replays_without_panics() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/fuzz");
     let mut replayed = 0;
-    for (target, format) in [
-        ("off", Some(Format::Off)),
-        ("obj", Some(Format::Obj)),
-        ("ply", Some(Format::Ply)),
-        ("repair", None),
+    // The corpus the repository carries (2,395 files on 2026-12-17): every target's folder
+    // must be there with at least this many inputs.
+    for (target, format, least) in [
+        ("off", Some(Format::Off), 400),
+        ("obj", Some(Format::Obj), 400),
+        ("ply", Some(Format::Ply), 500),
+        ("repair", None, 900),
     ] {
-        let Ok(entries) = std::fs::read_dir(root.join(target)) else {
-            continue;
-        };
-        for e in entries.flatten() {
+        let entries: Vec<_> = std::fs::read_dir(root.join(target))
+            .unwrap_or_else(|e| panic!("fixtures/fuzz/{target}: {e}"))
+            .flatten()
+            .collect();
+        assert!(
+            entries.len() >= least,
+            "fixtures/fuzz/{target} holds {} inputs, fewer than the {least} it carries",
+            entries.len()
+        );
+        for e in entries {
             let bytes = std::fs::read(e.path()).unwrap();
             match format {
                 Some(f) => {
@@ -103,5 +111,5 @@ fn fuzz_corpus_replays_without_panics() {
             replayed += 1;
         }
     }
-    assert!(replayed >= 10, "only {replayed} corpus files");
+    assert!(replayed >= 2200, "only {replayed} corpus files");
 }

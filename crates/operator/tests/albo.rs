@@ -330,8 +330,19 @@ fn mass_matrix_rules_and_faer_form() {
         s.as_faer().compute_nnz(),
         mesh.vertex_count() + 2 * mesh.edge_count()
     );
-    assert_eq!(
-        s.get(0, 0),
-        s.values()[s.values().iter().position(|&x| x == s.get(0, 0)).unwrap()]
-    );
+    // `get` against the independent FEM assembly, every entry (zeros outside the pattern
+    // included), and zero outside the matrix.
+    let reference = fem_assembly(&mesh, &fr, 10.0, 0.0);
+    let n = mesh.vertex_count();
+    let scale = reference.amax();
+    for j in 0..n {
+        for i in 0..n {
+            let (got, want) = (s.get(i, j), reference[(i, j)]);
+            assert!(
+                (got - want).abs() <= 1e-10 * scale,
+                "get({i}, {j}) = {got}, FEM {want}"
+            );
+        }
+    }
+    assert_eq!((s.get(n, 0), s.get(0, n)), (0.0, 0.0));
 }
