@@ -320,10 +320,59 @@ fn round_trip_every_format_exactly() {
 #[test]
 fn ply_colours_are_written() {
     let mesh = primitives::icosphere(1, 1.0).unwrap();
-    let colors = vec![[1u8, 2, 3]; mesh.vertex_count()];
+    let colors: Vec<[u8; 3]> = (0..mesh.vertex_count())
+        .map(|v| [v as u8, (7 * v) as u8, (13 * v + 5) as u8])
+        .collect();
     let bytes = io::encode(&mesh, Format::Ply, Some(&colors)).unwrap();
-    let text = String::from_utf8_lossy(&bytes);
-    assert!(text.contains("property uchar red"));
+    // Read the colours back with a reader of our own: the header's vertex properties, then
+    // the binary little-endian vertex records.
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let header = String::from_utf8_lossy(&bytes[..end]).to_string();
+    let mut props: Vec<(String, usize)> = Vec::new();
+    let mut in_vertex = false;
+    let mut count = 0;
+    for line in header.lines() {
+        let t: Vec<&str> = line.split_whitespace().collect();
+        match t.as_slice() {
+            ["element", "vertex", n] => {
+                in_vertex = true;
+                count = n.parse().unwrap();
+            }
+            ["element", ..] => in_vertex = false,
+            ["property", ty, name] if in_vertex => {
+                let size = match *ty {
+                    "double" | "float64" => 8,
+                    "float" | "float32" | "int" | "uint" => 4,
+                    "uchar" | "uint8" | "char" => 1,
+                    other => panic!("type {other}"),
+                };
+                props.push((name.to_string(), size));
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(count, mesh.vertex_count());
+    let record: usize = props.iter().map(|p| p.1).sum();
+    let offset = |name: &str| {
+        let i = props.iter().position(|p| p.0 == name).unwrap();
+        props[..i].iter().map(|p| p.1).sum::<usize>()
+    };
+    let (r, g, b) = (offset("red"), offset("green"), offset("blue"));
+    for (v, c) in colors.iter().enumerate() {
+        let at = end + v * record;
+        assert_eq!(
+            [bytes[at + r], bytes[at + g], bytes[at + b]],
+            *c,
+            "vertex {v}"
+        );
+    }
+    // And the geometry reads back through the crate's own reader.
+    let raw = io::parse(&bytes, Format::Ply).unwrap();
+    assert_eq!(raw.positions, mesh.positions());
     assert!(io::encode(&mesh, Format::Ply, Some(&colors[1..])).is_err());
 }
 
