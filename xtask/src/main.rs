@@ -49,9 +49,18 @@ pub(crate) fn task<T: clap::Parser>(
     let parsed = T::try_parse_from(std::iter::once(name.to_string()).chain(args.iter().cloned()));
     let a = match parsed {
         Ok(a) => a,
+        Err(e) if e.use_stderr() => {
+            // A usage error is one line, as every failure.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("{name}: {first} (see --help)");
+            return ExitCode::from(2);
+        }
         Err(e) => {
+            // --help and --version.
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return ExitCode::SUCCESS;
         }
     };
     match body(&a) {

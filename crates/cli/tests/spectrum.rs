@@ -68,7 +68,14 @@ fn values_vectors_and_timings() {
     assert!(v.windows(2).all(|w| w[0] <= w[1]));
     assert!(v[0].abs() < 1e-8);
     // l = 1, 2, 3 of the unit sphere: 2, 6, 12 (to discretisation error).
-    assert!(v[1..4].iter().all(|x| (x - 2.0).abs() < 0.05), "{v:?}");
+    // Multiplicities 2l + 1: indices 1..4, 4..9 and 9..16.
+    for (l, range) in [(1.0, 1..4), (2.0, 4..9), (3.0, 9..16)] {
+        let exact: f64 = l * (l + 1.0);
+        assert!(
+            v[range].iter().all(|x| (x - exact).abs() < 0.025 * exact),
+            "l = {l}: {v:?}"
+        );
+    }
     let (rows, cols, data) = read_npy(&vectors);
     assert_eq!((rows, cols), (n + 1, 16));
     // The unreferenced file vertex n has a NaN row; the others are finite.
