@@ -10,6 +10,10 @@ fn asmw() -> Command {
 
 const FAST: [&str; 2] = ["--k", "40"];
 
+/// How far (in mean edge lengths) the default map between the two test bodies may land from
+/// the truth.
+const ACCURACY_EDGES: f64 = 0.5;
+
 fn lines(path: &std::path::Path) -> Vec<String> {
     std::fs::read_to_string(path)
         .unwrap()
@@ -46,6 +50,17 @@ fn match_writes_one_line_per_source_vertex_in_file_numbering() {
     let zero: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
     assert_eq!(zero.len(), n);
     assert!(zero.iter().all(|&t| t < n));
+    // The two bodies share one connectivity, so the truth is the identity: the default map
+    // lands within half an edge length of it (0.09 measured on 2026-12-17).
+    let target = asmw_mesh::io::read_mesh(&b, &Default::default())
+        .unwrap()
+        .mesh;
+    let edges = mean_error(&zero, &target) / target.mean_edge_length();
+    eprintln!("default map: mean error {edges:.3} edge lengths");
+    assert!(
+        edges < ACCURACY_EDGES,
+        "{edges:.2} edge lengths from the truth"
+    );
     // Matching a shape to itself is the identity; 1-based output is the same map plus one.
     let one = dir.path().join("one.txt");
     let out = asmw()

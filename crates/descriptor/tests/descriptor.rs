@@ -53,6 +53,37 @@ fn dimensions_labels_and_column_scaling() {
             "{kind:?}"
         );
         assert_eq!(d.columns.len(), 48);
+        // The labels name every column, once each, in the documented layout.
+        let distinct: std::collections::BTreeSet<&String> = d.columns.iter().collect();
+        assert_eq!(distinct.len(), 48, "{kind:?}: {:?}", d.columns);
+        let expected: Vec<String> = match kind {
+            // 8 angles θ_l = lπ/8 × (scaling function, 5 wavelets), α = 10.
+            DescriptorKind::Asmwd => (0..48)
+                .map(|c| {
+                    let theta = (c / 6) as f64 * std::f64::consts::PI / 8.0;
+                    let what = match c % 6 {
+                        0 => "S".to_string(),
+                        j => format!("W{j}"),
+                    };
+                    format!("a10_t{theta:.4}_{what}")
+                })
+                .collect(),
+            DescriptorKind::Ahks => (0..48)
+                .map(|c| {
+                    let theta = (c / 6) as f64 * std::f64::consts::PI / 8.0;
+                    format!("AHKS_t{theta:.4}_{}", c % 6)
+                })
+                .collect(),
+            DescriptorKind::Hks => (0..48).map(|c| format!("HKS_{c}")).collect(),
+            DescriptorKind::Wks => (0..48).map(|c| format!("WKS_{c}")).collect(),
+            DescriptorKind::Sgws => (0..48)
+                .map(|c| match c {
+                    0 => "SGWS_S".to_string(),
+                    c => format!("SGWS_W{c}"),
+                })
+                .collect(),
+        };
+        assert_eq!(d.columns, expected, "{kind:?}");
         assert!(d.values.col_iter().all(|c| c.iter().all(|x| x.is_finite())));
         // Unit area-weighted RMS per column.
         let mass = mesh.vertex_areas(VertexAreas::MixedVoronoi);

@@ -41,6 +41,8 @@ fn plane_geodesics_are_euclidean() {
     );
     eprintln!("plane: mean {mean:.4} max {max:.4}");
     assert!(mean < 0.02, "mean relative error {mean}");
+    // The worst vertex too (measured 2026-12-17: plane 0.055, sphere 0.063, cylinder 0.084).
+    assert!(max < 0.08, "max relative error {max}");
 }
 
 #[test]
@@ -64,6 +66,8 @@ fn sphere_geodesics_are_great_circles() {
     );
     eprintln!("sphere: mean {mean:.4} max {max:.4}");
     assert!(mean < 0.02, "mean relative error {mean}");
+    // The worst vertex too (measured 2026-12-17: plane 0.055, sphere 0.063, cylinder 0.084).
+    assert!(max < 0.09, "max relative error {max}");
 }
 
 #[test]
@@ -86,6 +90,8 @@ fn cylinder_geodesics_unroll() {
     );
     eprintln!("cylinder: mean {mean:.4} max {max:.4}");
     assert!(mean < 0.02, "mean relative error {mean}");
+    // The worst vertex too (measured 2026-12-17: plane 0.055, sphere 0.063, cylinder 0.084).
+    assert!(max < 0.12, "max relative error {max}");
 }
 
 /// ../shared/datasets/FAUST_r, if present.
