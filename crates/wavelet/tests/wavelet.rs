@@ -228,3 +228,90 @@ fn bad_inputs_are_errors() {
     assert!(t.wavelet_at(Some(9), 0).is_err());
     assert!(t.wavelet_at(None, 5).is_err());
 }
+
+/// The scales sit where the kernel design puts them: the finest wavelet peaks (g's maximum at
+/// x = 1) at λ_max, the coarsest at λ_min / 2, and the scaling function is 1.2/e at 0 and
+/// negligible (e^{-39}) from λ_min on. One scale is the coarsest.
+#[test]
+fn kernel_values_at_the_ends_of_the_scale_range() {
+    let spectrum = Spectrum::new(vec![0.0, 60.0], faer::Mat::identity(2, 2), vec![1.0; 2]).unwrap();
+    let set = ScaleSet {
+        count: 4,
+        e_low: 30.0,
+        lambda_max: LambdaMax::LargestComputed,
+    };
+    let s = set.resolve(&spectrum).unwrap();
+    let g = |x: f64| MexicanHat.g(x);
+    let (j, e) = (s.t.len() - 1, std::f64::consts::E);
+    assert!((g(s.t[j] * s.lambda_max) - 1.0 / e).abs() < 1e-15);
+    assert!((g(s.t[0] * 0.5 * s.lambda_min) - 1.0 / e).abs() < 1e-15);
+    assert!((g(s.t[0] * s.lambda_min) - 2.0 / (e * e)).abs() < 1e-15);
+    // g is largest at x = 1: the finest scale's kernel is below its peak on both sides.
+    assert!(g(s.t[j] * 0.9 * s.lambda_max) < 1.0 / e && g(s.t[j] * 1.1 * s.lambda_max) < 1.0 / e);
+    assert!((MexicanHat.h(0.0, s.lambda_min) - 1.2 / e).abs() < 1e-15);
+    assert!(MexicanHat.h(s.lambda_min, s.lambda_min) < 1e-16);
+    let one = ScaleSet { count: 1, ..set }.resolve(&spectrum).unwrap();
+    assert_eq!(one.t, vec![2.0 / one.lambda_min]);
+    // A fixed λ_max overrides the spectrum's.
+    let fixed = ScaleSet {
+        lambda_max: LambdaMax::Fixed(10.0),
+        ..set
+    }
+    .resolve(&spectrum)
+    .unwrap();
+    assert_eq!(fixed.lambda_max, 10.0);
+    assert!((fixed.t[j] - 0.1).abs() < 1e-15);
+}
+
+/// The transform is linear: W(a f + b g) = a W(f) + b W(g), scaling coefficients included,
+/// and its inverse too.
+#[test]
+fn the_transform_is_linear() {
+    let mesh = primitives::icosphere(2, 1.0).unwrap();
+    let fr = CurvatureFrames::compute(&mesh, &CurvatureOptions::default());
+    let s = spectrum(&mesh, &fr, 0.0, 0.0, 30);
+    let t = Asmwt::new(&s, MexicanHat, &ScaleSet::default()).unwrap();
+    let n = mesh.vertex_count();
+    let f: Vec<f64> = mesh
+        .positions()
+        .iter()
+        .map(|p| p[0] + p[1] * p[2])
+        .collect();
+    let g: Vec<f64> = mesh
+        .positions()
+        .iter()
+        .map(|p| (3.0 * p[1]).sin())
+        .collect();
+    let (a, b) = (1.7, -0.6);
+    let h: Vec<f64> = (0..n).map(|v| a * f[v] + b * g[v]).collect();
+    let (cf, cg, ch) = (
+        t.forward(&f).unwrap(),
+        t.forward(&g).unwrap(),
+        t.forward(&h).unwrap(),
+    );
+    let scale = ch
+        .scaling
+        .iter()
+        .chain(ch.wavelet.iter().flatten())
+        .map(|x| x.abs())
+        .fold(0.0, f64::max);
+    for v in 0..n {
+        let d = (ch.scaling[v] - (a * cf.scaling[v] + b * cg.scaling[v])).abs();
+        assert!(d < 1e-12 * scale, "vertex {v}: {d:e} of {scale:e}");
+        for j in 0..ch.wavelet.len() {
+            let want = a * cf.wavelet[j][v] + b * cg.wavelet[j][v];
+            assert!(
+                (ch.wavelet[j][v] - want).abs() < 1e-12 * scale,
+                "scale {j} vertex {v}"
+            );
+        }
+    }
+    let (rf, rg, rh) = (
+        t.inverse(&cf).unwrap(),
+        t.inverse(&cg).unwrap(),
+        t.inverse(&ch).unwrap(),
+    );
+    for v in 0..n {
+        assert!((rh[v] - (a * rf[v] + b * rg[v])).abs() < 1e-10);
+    }
+}
