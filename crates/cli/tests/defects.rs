@@ -160,26 +160,32 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
             .map(|r| r.split(',').map(|x| x.parse().unwrap()).collect())
             .collect();
         let map = out("map");
-        let o = asmw()
-            .arg("match")
-            .arg(&mesh)
-            .arg(&mesh)
-            .args(["--k", "40", "--refine", "none", "--out"])
-            .arg(&map)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let lines: Vec<usize> = std::fs::read_to_string(&map)
-            .unwrap()
-            .lines()
-            .map(|l| l.trim().parse().unwrap())
-            .collect();
-        assert_eq!(lines.len(), n, "{name}");
-        for (i, &j) in lines.iter().enumerate() {
+        // The shape onto itself with `extra` options: the map's lines, one per file vertex.
+        let self_match = |extra: &[&str]| -> Vec<usize> {
+            let o = asmw()
+                .arg("match")
+                .arg(&mesh)
+                .arg(&mesh)
+                .args(["--k", "40"])
+                .args(extra)
+                .arg("--out")
+                .arg(&map)
+                .output()
+                .unwrap();
+            assert!(
+                o.status.success(),
+                "{name} {extra:?}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let lines: Vec<usize> = std::fs::read_to_string(&map)
+                .unwrap()
+                .lines()
+                .map(|l| l.trim().parse().unwrap())
+                .collect();
+            assert_eq!(lines.len(), n, "{name} {extra:?}");
+            lines
+        };
+        for (i, &j) in self_match(&["--refine", "none"]).iter().enumerate() {
             let d: f64 = desc[i]
                 .iter()
                 .zip(&desc[j])
@@ -189,30 +195,7 @@ fn every_command_repairs_defects_by_default_and_refuses_them_with_strict() {
             assert!(d <= 1e-12 * norm.max(1e-300), "{name}: {i} -> {j}");
         }
         // The default dense map runs on the repaired meshes too.
-        let o = asmw()
-            .arg("match")
-            .arg(&mesh)
-            .arg(&mesh)
-            .args([
-                "--k",
-                "40",
-                "--k-final",
-                "30",
-                "--k-fit",
-                "10",
-                "--k-init",
-                "10",
-                "--out",
-            ])
-            .arg(&map)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        assert_eq!(std::fs::read_to_string(&map).unwrap().lines().count(), n);
+        self_match(&["--k-final", "30", "--k-fit", "10", "--k-init", "10"]);
         // And the map is shown as any other.
         let o = asmw()
             .args(["viz", "map"])
