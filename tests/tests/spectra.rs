@@ -42,6 +42,31 @@ fn the_accurate_preset_repairs_the_outliers_of_a_tosca_spectrum() {
     );
     assert!(accurate.repaired_pairs >= 1, "no repair");
     assert!(r <= 2e-15, "largest relative residual {r:.2e}");
+    // The same claim recomputed independently of the solver's own figures: ‖Bφ − λMφ‖₂ /
+    // (‖B‖₁ ‖φ‖₂) from the stiffness matrix, the masses and the returned pairs.
+    let sparse = b.as_faer();
+    let (cp, vals) = (sparse.symbolic().col_ptr(), sparse.val());
+    let b_norm = (0..b.dim())
+        .map(|j| vals[cp[j]..cp[j + 1]].iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let n = b.dim();
+    let mut worst = 0.0f64;
+    for (i, &lambda) in accurate.values.iter().enumerate() {
+        let phi: Vec<f64> = (0..n).map(|v| accurate.vectors[(v, i)]).collect();
+        let mut y = vec![0.0; n];
+        b.apply(&phi, &mut y);
+        let res = (0..n)
+            .map(|v| (y[v] - lambda * mass.diagonal()[v] * phi[v]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let norm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
+        worst = worst.max(res / (b_norm * norm));
+    }
+    eprintln!("centaur4: independently recomputed residual {worst:.2e}");
+    assert!(
+        worst <= 2e-15,
+        "recomputed largest relative residual {worst:.2e}"
+    );
     for (a, p) in accurate.values.iter().zip(&plain.values) {
         assert!((a - p).abs() <= 1e-9 * p.abs().max(1e-6), "{a} vs {p}");
     }

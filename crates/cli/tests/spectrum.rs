@@ -195,3 +195,65 @@ fn polish_is_on_by_default_and_refinement_can_be_forced() {
         assert!((a - b).abs() <= 1e-8 * b.abs().max(1.0), "{a} vs {b}");
     }
 }
+
+/// The residual `asmw spectrum` prints, and its claim (< 1e-13 with the default polish),
+/// recomputed independently from the written values and vectors: ‖Bφ − λMφ‖₂ / (‖B‖₁ ‖φ‖₂)
+/// with the stiffness and masses assembled here.
+#[test]
+fn the_printed_residual_is_recomputed_from_the_written_pairs() {
+    use asmw_mesh::{CurvatureFrames, CurvatureOptions, VertexAreas};
+    use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh_file, n) = sphere_file(dir.path());
+    let (values, vectors) = (dir.path().join("v.txt"), dir.path().join("v.npy"));
+    let out = asmw()
+        .arg("spectrum")
+        .arg(&mesh_file)
+        .args(["--k", "30", "--values"])
+        .arg(&values)
+        .arg("--vectors")
+        .arg(&vectors)
+        .output()
+        .unwrap();
+    common::assert_ok(&out);
+    let printed = printed_residual(&String::from_utf8(out.stderr).unwrap());
+    let lambda: Vec<f64> = std::fs::read_to_string(&values)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    let (rows, k, data) = read_npy(&vectors);
+    assert_eq!((rows, k), (n + 1, 30));
+    // The file's first n vertices are the icosphere's, in its order.
+    let mesh = asmw_mesh::primitives::icosphere(3, 1.0).unwrap();
+    let frames = CurvatureFrames::compute(&mesh, &CurvatureOptions::default());
+    let b = AlboAssembler::new(&mesh, &frames)
+        .unwrap()
+        .stiffness(&Albo::isotropic());
+    let mass = MassMatrix::new(&mesh, VertexAreas::MixedVoronoi);
+    let sparse = b.as_faer();
+    let (cp, vals) = (sparse.symbolic().col_ptr(), sparse.val());
+    let b_norm = (0..n)
+        .map(|j| vals[cp[j]..cp[j + 1]].iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for (i, &l) in lambda.iter().enumerate() {
+        let phi: Vec<f64> = (0..n).map(|v| data[v * k + i]).collect();
+        let mut y = vec![0.0; n];
+        b.apply(&phi, &mut y);
+        let res = (0..n)
+            .map(|v| (y[v] - l * mass.diagonal()[v] * phi[v]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let norm = phi.iter().map(|x| x * x).sum::<f64>().sqrt();
+        worst = worst.max(res / (b_norm * norm));
+    }
+    eprintln!("printed {printed:.2e}, recomputed {worst:.2e}");
+    assert!(worst < 1e-13, "recomputed residual {worst:.2e}");
+    // The printed figure is the residual of the pairs written (to its printed precision, and
+    // the values' 17 digits).
+    assert!(
+        (worst - printed).abs() <= 0.1 * printed.max(1e-16),
+        "printed {printed:.2e}, recomputed {worst:.2e}"
+    );
+}
