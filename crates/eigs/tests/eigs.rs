@@ -94,7 +94,15 @@ fn contracts(
             p2 += pairs.vectors[(i, j)].powi(2);
         }
         worst = worst.max(r2.sqrt() / (dense_diag * p2.sqrt()));
-        assert!((r2.sqrt() - pairs.residuals[j]).abs() <= 1e-9 * dense_diag * p2.sqrt() + 1e-14);
+        // The reported residual is the residual of the returned vector: equal to a few percent
+        // of itself, or to the rounding floor of the recomputation (‖B‖ ‖φ‖ ε · 100).
+        let floor = 100.0 * f64::EPSILON * dense_diag * p2.sqrt();
+        assert!(
+            (r2.sqrt() - pairs.residuals[j]).abs() <= 0.05 * pairs.residuals[j] + floor,
+            "pair {j}: recomputed {:.3e}, reported {:.3e}",
+            r2.sqrt(),
+            pairs.residuals[j]
+        );
     }
     (orth, worst)
 }
