@@ -993,6 +993,11 @@ impl EigenSolver {
         // of orthogonal (W only adds small parts). Were it not, the repaired pairs would stand:
         // still Rayleigh–Ritz pairs with their own quotients and residuals.
         if !better && fix.undo_in_place(run.vectors.as_mut(), par).is_some() {
+            // The restored vectors equal the discarded-repair's input to rounding only: report
+            // their own quotients and residuals, never the figures of vectors no longer there.
+            let (values, res) = rayleigh_pairs(b, mass, run.vectors.as_ref(), par);
+            let vectors = std::mem::replace(&mut run.vectors, Mat::zeros(0, 0));
+            (run.values, run.vectors, run.residuals) = sorted(values, vectors, res);
             return run;
         }
         // Ascending already (Rayleigh–Ritz order); a rounding-level swap of near-equal values
