@@ -96,38 +96,36 @@ fn orientation_cuts(
     (0..edges.len()).filter(|&e| cut[e]).collect()
 }
 
-/// Fans per vertex when corners are joined across every two-face (or first-two-faces) edge not
-/// in `skip`.
-fn fan_roots(
+/// The corner `3f + k` of face `f` at vertex `v`.
+fn corner(triangles: &[[u32; 3]], f: usize, v: u32) -> usize {
+    let t = triangles[f];
+    3 * f + (0..3).find(|&k| t[k] == v).unwrap_or(0)
+}
+
+/// Corners joined into fans across every two-face (or first-two-faces) edge not in `skip`,
+/// leaving `detached` corners (if any) joined to nothing.
+fn join_fans(
     triangles: &[[u32; 3]],
-    nv: usize,
     edges: &[[u32; 2]],
     edge_faces: &[[u32; 2]],
     counts: &[u32],
     skip: &[bool],
-) -> Vec<u32> {
-    let nf = triangles.len();
-    let corner = |f: usize, v: u32| -> usize {
-        let t = triangles[f];
-        3 * f + (0..3).find(|&k| t[k] == v).unwrap_or(0)
-    };
-    let mut fans = DisjointSets::new(3 * nf);
+    detached: Option<&[bool]>,
+) -> DisjointSets {
+    let mut fans = DisjointSets::new(3 * triangles.len());
     for e in 0..edges.len() {
         if counts[e] < 2 || skip[e] {
             continue;
         }
         let [f, g] = edge_faces[e].map(|f| f as usize);
         for v in edges[e] {
-            fans.union(corner(f, v) as u32, corner(g, v) as u32);
+            let (cf, cg) = (corner(triangles, f, v), corner(triangles, g, v));
+            if detached.is_none_or(|d| !d[cf] && !d[cg]) {
+                fans.union(cf as u32, cg as u32);
+            }
         }
     }
-    let mut k = vec![0u32; nv];
-    for c in 0..3 * nf {
-        if fans.find(c as u32) == c as u32 {
-            k[triangles[c / 3][c % 3] as usize] += 1;
-        }
-    }
-    k
+    fans
 }
 
 /// Splits vertices until every edge has at most two faces, every vertex one fan and every
@@ -159,10 +157,6 @@ pub(crate) fn split_defects(
         for &e in &cuts {
             is_cut[e] = true;
         }
-        let corner = |f: usize, v: u32| -> usize {
-            let t = triangles[f];
-            3 * f + (0..3).find(|&k| t[k] == v).unwrap_or(0)
-        };
         if round > 0 && !(crowded.is_empty() && cuts.is_empty()) {
             // The same defects again: detach the later faces' corners on them.
             let mut faces_of: Vec<Vec<usize>> = vec![Vec::new(); edges.len()];
@@ -180,39 +174,32 @@ pub(crate) fn split_defects(
             for &e in crowded.iter().chain(&cuts) {
                 let [a, b] = edges[e];
                 for &f in faces_of[e].iter().skip(if is_cut[e] { 1 } else { 2 }) {
-                    detached[corner(f, a)] = true;
-                    detached[corner(f, b)] = true;
+                    detached[corner(triangles, f, a)] = true;
+                    detached[corner(triangles, f, b)] = true;
                 }
             }
         }
         if round == 0 {
-            let k = fan_roots(
-                triangles,
-                nv,
-                &edges,
-                &edge_faces,
-                &counts,
-                &vec![false; edges.len()],
-            );
-            report.non_manifold_vertices = k.iter().filter(|&&k| k > 1).count();
-            report.first_vertex = k.iter().position(|&k| k > 1).map(|v| v as u32);
-        }
-        let mut fans = DisjointSets::new(3 * nf);
-        for e in 0..edges.len() {
-            if counts[e] < 2 || is_cut[e] {
-                continue;
-            }
-            let [f, g] = edge_faces[e].map(|f| f as usize);
-            if f == g {
-                continue;
-            }
-            for v in edges[e] {
-                let (cf, cg) = (corner(f, v), corner(g, v));
-                if !detached[cf] && !detached[cg] {
-                    fans.union(cf as u32, cg as u32);
+            // Before any cut: the vertices whose faces form several fans.
+            let none = vec![false; edges.len()];
+            let mut all = join_fans(triangles, &edges, &edge_faces, &counts, &none, None);
+            let mut roots = vec![0u32; nv];
+            for c in 0..3 * nf {
+                if all.find(c as u32) == c as u32 {
+                    roots[triangles[c / 3][c % 3] as usize] += 1;
                 }
             }
+            report.non_manifold_vertices = roots.iter().filter(|&&k| k > 1).count();
+            report.first_vertex = roots.iter().position(|&k| k > 1).map(|v| v as u32);
         }
+        let mut fans = join_fans(
+            triangles,
+            &edges,
+            &edge_faces,
+            &counts,
+            &is_cut,
+            Some(&detached),
+        );
         // Fans per vertex: (vertex, root) → corners.
         let mut by_vertex: Vec<Vec<(u32, u32)>> = vec![Vec::new(); nv];
         for c in 0..3 * nf {
