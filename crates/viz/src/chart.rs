@@ -83,6 +83,36 @@ fn label(v: f64) -> String {
     }
 }
 
+/// The chart's regions in pixels (plot rectangle, legend from `right`) and its texts as drawn.
+struct Layout {
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+    title: String,
+    y_label: String,
+    x_label: String,
+    /// Legend names, shortened to the legend's width.
+    names: Vec<String>,
+    /// How many series the legend has rows for.
+    shown: usize,
+}
+
+/// `s` shortened with ".." to at most `room` pixels at `scale` (empty when not even that fits).
+fn fit(s: &str, room: f64, scale: u32) -> String {
+    if Canvas::text_width(s, scale) as f64 <= room {
+        return s.to_string();
+    }
+    let glyph = (8 * scale.max(1)) as f64;
+    let keep = (room / glyph).floor() as usize;
+    if keep < 3 {
+        return String::new();
+    }
+    let mut out: String = s.chars().take(keep - 2).collect();
+    out.push_str("..");
+    out
+}
+
 impl LineChart {
     fn check(&self, width: u32, height: u32) -> Result<(), VizError> {
         let ok = |r: (f64, f64)| r.0.is_finite() && r.1.is_finite() && r.1 > r.0;
@@ -100,19 +130,45 @@ impl LineChart {
         Ok(())
     }
 
-    fn draw(&self, s: &mut dyn Surface, width: u32, height: u32) {
-        let legend_w = self
+    /// Where everything goes: the legend takes at most 35 % of the width and the rows that fit,
+    /// texts are shortened to the room they have.
+    fn layout(&self, width: u32, height: u32) -> Layout {
+        let (w, h) = (width as f64, height as f64);
+        let legend_room = (0.35 * w).floor();
+        let names: Vec<String> = self
             .series
             .iter()
-            .map(|x| Canvas::text_width(&x.name, 1) as f64)
+            .map(|x| fit(&x.name, legend_room - 44.0, 1))
+            .collect();
+        let legend_w = names
+            .iter()
+            .map(|n| Canvas::text_width(n, 1) as f64)
             .fold(0.0, f64::max)
             + 44.0;
-        let (left, right, top, bottom) = (
-            56.0,
-            width as f64 - legend_w - 12.0,
-            40.0,
-            height as f64 - 40.0,
-        );
+        let (left, right, top, bottom) = (56.0, w - legend_w - 12.0, 40.0, h - 40.0);
+        // Rows 18 pixels apart from top + 10; the last row says how many did not fit.
+        let rows = ((bottom - top - 10.0) / 18.0).floor().max(1.0) as usize + 1;
+        let shown = if names.len() <= rows {
+            names.len()
+        } else {
+            rows - 1
+        };
+        Layout {
+            left,
+            right,
+            top,
+            bottom,
+            title: fit(&self.title, w - 8.0, 2),
+            y_label: fit(&self.y_label, w - left - 4.0, 1),
+            x_label: fit(&self.x_label, right - left, 1),
+            names,
+            shown,
+        }
+    }
+
+    fn draw(&self, s: &mut dyn Surface, width: u32, height: u32) {
+        let l = self.layout(width, height);
+        let (left, right, top, bottom) = (l.left, l.right, l.top, l.bottom);
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
         let px = |x: f64| left + (x.clamp(x0, x1) - x0) / (x1 - x0) * (right - left);
@@ -129,23 +185,17 @@ impl LineChart {
         }
         s.line((left, bottom), (right, bottom), INK, 1.0, false);
         s.line((left, top), (left, bottom), INK, 1.0, false);
-        s.text(
-            width as f64 / 2.0,
-            13.0,
-            &self.title,
-            INK,
-            Anchor::Middle,
-            2,
-        );
-        s.text(left, top - 10.0, &self.y_label, INK, Anchor::Start, 1);
+        s.text(width as f64 / 2.0, 13.0, &l.title, INK, Anchor::Middle, 2);
+        s.text(left, top - 10.0, &l.y_label, INK, Anchor::Start, 1);
         s.text(
             (left + right) / 2.0,
             bottom + 28.0,
-            &self.x_label,
+            &l.x_label,
             INK,
             Anchor::Middle,
             1,
         );
+        let lx = right + 14.0;
         for (i, series) in self.series.iter().enumerate() {
             for w in series.points.windows(2) {
                 s.line(
@@ -156,10 +206,20 @@ impl LineChart {
                     series.dashed,
                 );
             }
-            let ly = top + 10.0 + 18.0 * i as f64;
-            let lx = right + 14.0;
-            s.line((lx, ly), (lx + 24.0, ly), series.color, 2.0, series.dashed);
-            s.text(lx + 30.0, ly, &series.name, INK, Anchor::Start, 1);
+            if i < l.shown {
+                let ly = top + 10.0 + 18.0 * i as f64;
+                s.line((lx, ly), (lx + 24.0, ly), series.color, 2.0, series.dashed);
+                s.text(lx + 30.0, ly, &l.names[i], INK, Anchor::Start, 1);
+            }
+        }
+        if l.shown < self.series.len() {
+            let ly = top + 10.0 + 18.0 * l.shown as f64;
+            let more = fit(
+                &format!("+{} more", self.series.len() - l.shown),
+                width as f64 - lx - 4.0,
+                1,
+            );
+            s.text(lx, ly, &more, INK, Anchor::Start, 1);
         }
     }
 
@@ -225,5 +285,146 @@ mod tests {
             ..chart.clone()
         };
         assert!(bad.svg(400, 300).is_err());
+    }
+}
+
+#[cfg(test)]
+mod layout {
+    //! Layout bounds: every mark inside the picture, curves inside the plot rectangle, the legend
+    //! clear of the plot, whatever the names, ranges and sizes.
+
+    use super::*;
+
+    type Point = (f64, f64);
+
+    #[derive(Default)]
+    struct Recorder {
+        lines: Vec<(Point, Point, Rgb)>,
+        /// (left, right, centre y, text)
+        texts: Vec<(f64, f64, f64, String)>,
+    }
+
+    impl Surface for Recorder {
+        fn line(&mut self, a: Point, b: Point, c: Rgb, _w: f64, _d: bool) {
+            self.lines.push((a, b, c));
+        }
+        fn text(&mut self, x: f64, y: f64, s: &str, _c: Rgb, anchor: Anchor, scale: u32) {
+            let w = Canvas::text_width(s, scale) as f64;
+            let x0 = match anchor {
+                Anchor::Start => x,
+                Anchor::Middle => x - w / 2.0,
+                Anchor::End => x - w,
+            };
+            self.texts.push((x0, x0 + w, y, s.to_string()));
+        }
+    }
+
+    fn chart(names: &[String], title: &str) -> LineChart {
+        LineChart {
+            title: title.into(),
+            x_label: "geodesic error normalised by the square root of the area".into(),
+            y_label: "fraction of correspondences within the error".into(),
+            x_range: (0.0, 0.25),
+            y_range: (0.0, 1.0),
+            series: names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| Series {
+                    name: n.clone(),
+                    // Points beyond both ranges: the curve must be clipped to the plot.
+                    points: vec![(-1.0, -0.5), (0.1, 0.5 + 0.01 * i as f64), (9.0, 3.0)],
+                    color: [10 + i as u8, 0, 200],
+                    dashed: i % 2 == 1,
+                })
+                .collect(),
+        }
+    }
+
+    fn check(c: &LineChart, width: u32, height: u32) {
+        let mut r = Recorder::default();
+        c.draw(&mut r, width, height);
+        let l = c.layout(width, height);
+        let (w, h) = (width as f64, height as f64);
+        let what = format!("{width}x{height}, {} series", c.series.len());
+        let inside = |p: (f64, f64)| p.0 >= 0.0 && p.0 <= w && p.1 >= 0.0 && p.1 <= h;
+        for (a, b, _) in &r.lines {
+            assert!(inside(*a) && inside(*b), "{what}: line {a:?}-{b:?}");
+        }
+        for (x0, x1, y, s) in &r.texts {
+            assert!(
+                *x0 >= 0.0 && *x1 <= w && *y - 4.0 >= 0.0 && *y + 4.0 <= h,
+                "{what}: text {s:?} at [{x0}, {x1}] x {y}"
+            );
+        }
+        // The plot keeps most of the picture.
+        assert!(
+            l.right - l.left >= 0.3 * w && l.bottom - l.top >= 0.3 * h,
+            "{what}: plot [{}, {}] x [{}, {}]",
+            l.left,
+            l.right,
+            l.top,
+            l.bottom
+        );
+        let in_plot =
+            |p: (f64, f64)| p.0 >= l.left && p.0 <= l.right && p.1 >= l.top && p.1 <= l.bottom;
+        for (i, s) in c.series.iter().enumerate() {
+            let marks: Vec<_> = r.lines.iter().filter(|x| x.2 == s.color).collect();
+            let curve = marks
+                .iter()
+                .filter(|x| in_plot(x.0) && in_plot(x.1))
+                .count();
+            let swatches = marks
+                .iter()
+                .filter(|x| x.0 .0 > l.right && x.1 .0 > l.right)
+                .count();
+            // Every segment is either in the plot or the legend's swatch; one swatch per row.
+            assert_eq!(curve, s.points.len() - 1, "{what}: series {i} curve");
+            assert_eq!(
+                swatches,
+                usize::from(i < l.shown),
+                "{what}: series {i} swatch"
+            );
+            assert_eq!(marks.len(), curve + swatches, "{what}: series {i} strays");
+        }
+        // Legend texts are right of the plot and never overlap one another; the titles and
+        // axis labels do not run into the legend or off the picture.
+        let legend: Vec<_> = r
+            .texts
+            .iter()
+            .filter(|t| l.names.contains(&t.3) || t.3.starts_with('+'))
+            .collect();
+        assert_eq!(
+            legend.len(),
+            l.shown + usize::from(l.shown < c.series.len()),
+            "{what}"
+        );
+        for (a, b) in legend.iter().zip(legend.iter().skip(1)) {
+            assert!(
+                a.0 > l.right && b.2 - a.2 >= 9.0,
+                "{what}: {:?} / {:?}",
+                a.3,
+                b.3
+            );
+        }
+        let x_label = r.texts.iter().find(|t| t.3 == l.x_label).unwrap();
+        assert!(
+            x_label.1 <= l.right + 1e-9,
+            "{what}: x label runs into the legend"
+        );
+    }
+
+    #[test]
+    fn marks_stay_inside_the_picture_and_curves_inside_the_plot() {
+        let short: Vec<String> = ["ASMWD", "WKS", "HKS"].map(String::from).to_vec();
+        check(&chart(&short, "CQC"), 480, 360);
+        check(&chart(&short, "CQC"), 200, 150);
+        let long: Vec<String> = (0..3)
+            .map(|i| format!("ASMWD with every refinement and a very long legend name {i}"))
+            .collect();
+        check(&chart(&long, "CQC"), 400, 300);
+        let title = "Cumulative quality curves on every pair of the collection, both directions";
+        check(&chart(&short, title), 400, 300);
+        let many: Vec<String> = (0..40).map(|i| format!("method {i}")).collect();
+        check(&chart(&many, "CMC"), 480, 360);
     }
 }

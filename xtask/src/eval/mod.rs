@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use asmw_descriptor::{describe_all, lbo_basis, DescriptorConfig, DescriptorKind};
 use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
-use asmw_eval::{evaluate, Collection, HeatGeodesics, PairErrors};
+use asmw_eval::{evaluate, Collection, HeatGeodesics, Pair, PairErrors};
 use asmw_match::{
     dense_map, nearest_and_true_ranks, Basis, DiscreteOptions, FitOptions, MapShape,
     PipelineOptions, Refinement, ZoomOutOptions,
@@ -530,6 +530,31 @@ fn match_pair(
     })
 }
 
+/// Directed pairs, grouped by target so each target's distance fields are computed once: each
+/// pair `(a, b)` is matched a → b (errors measured on b) and, with `both`, b → a (on a).
+fn directed_by_target(pairs: &[Pair], both: bool) -> BTreeMap<String, Vec<Directed>> {
+    let mut by_target: BTreeMap<String, Vec<Directed>> = BTreeMap::new();
+    for p in pairs {
+        by_target
+            .entry(p.target.clone())
+            .or_default()
+            .push(Directed {
+                source: p.source.clone(),
+                target: p.target.clone(),
+            });
+        if both {
+            by_target
+                .entry(p.source.clone())
+                .or_default()
+                .push(Directed {
+                    source: p.target.clone(),
+                    target: p.source.clone(),
+                });
+        }
+    }
+    by_target
+}
+
 /// Fills the geodesic errors of every pending pair of one target shape: one heat-method
 /// distance field per distinct target vertex among all their true and symmetric landmarks.
 fn fill_geodesics(
@@ -689,26 +714,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             RepairOptions::default()
         },
     )?;
-    // Directed pairs, grouped by target so each target's distance fields are computed once.
-    let mut by_target: BTreeMap<String, Vec<Directed>> = BTreeMap::new();
-    for p in &pairs {
-        by_target
-            .entry(p.target.clone())
-            .or_default()
-            .push(Directed {
-                source: p.source.clone(),
-                target: p.target.clone(),
-            });
-        if !a.one_direction {
-            by_target
-                .entry(p.source.clone())
-                .or_default()
-                .push(Directed {
-                    source: p.target.clone(),
-                    target: p.source.clone(),
-                });
-        }
-    }
+    let by_target = directed_by_target(&pairs, !a.one_direction);
     let directed_count: usize = by_target.values().map(Vec::len).sum();
     let methods = collection.peer_methods();
     let mut per_kind: Vec<Vec<PairErrors>> = vec![Vec::new(); cfgs.len()];
@@ -850,4 +856,118 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
     report::write(&a.out, &run, &evals, &refined, &peers)
         .map_err(|e| (1, format!("cannot write results: {e}")))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    //! The asymmetric protocol's direction: a → b is measured on b (its geodesics, its area), a
+    //! match to the mirror of the truth counts as wrong, and both directions are evaluated.
+
+    use super::*;
+
+    #[test]
+    fn each_pair_is_matched_both_ways_and_grouped_by_the_shape_it_is_measured_on() {
+        let pairs = vec![
+            Pair {
+                source: "a".into(),
+                target: "b".into(),
+            },
+            Pair {
+                source: "c".into(),
+                target: "b".into(),
+            },
+        ];
+        let listed = |m: &BTreeMap<String, Vec<Directed>>| -> Vec<(String, String, String)> {
+            m.iter()
+                .flat_map(|(t, v)| {
+                    v.iter()
+                        .map(move |d| (t.clone(), d.source.clone(), d.target.clone()))
+                })
+                .collect()
+        };
+        let s = |x: &str| x.to_string();
+        assert_eq!(
+            listed(&directed_by_target(&pairs, true)),
+            vec![
+                (s("a"), s("b"), s("a")),
+                (s("b"), s("a"), s("b")),
+                (s("b"), s("c"), s("b")),
+                (s("c"), s("b"), s("c")),
+            ]
+        );
+        assert_eq!(
+            listed(&directed_by_target(&pairs, false)),
+            vec![(s("b"), s("a"), s("b")), (s("b"), s("c"), s("b"))]
+        );
+    }
+
+    /// A plane of 2 × 1 (scale √2) on a 40 × 20 grid, where geodesics are straight lines.
+    fn plane() -> Shape {
+        let mesh = asmw_mesh::primitives::grid(40, 20, 2.0, 1.0).unwrap();
+        let n = mesh.vertex_count();
+        Shape {
+            mesh,
+            file_to_mesh: (0..n as u32).map(Some).collect(),
+            descriptors: Vec::new(),
+            seconds: Vec::new(),
+            basis: None,
+        }
+    }
+
+    /// The vertex at (x, y) of [`plane`].
+    fn at(x: f64, y: f64) -> usize {
+        (y * 20.0).round() as usize * 41 + (x * 20.0).round() as usize
+    }
+
+    #[test]
+    fn errors_are_measured_on_the_target_and_a_mirror_match_counts_as_wrong() {
+        let target = plane();
+        // Truth (0.5, 0.5), its mirror (1.5, 0.5); ours predicts (1.4, 0.5), next to the
+        // mirror, a peer (0.8, 0.5), nearer the truth.
+        let mut pending = vec![Pending {
+            d: Directed {
+                source: "a".into(),
+                target: "b".into(),
+            },
+            lb: vec![at(0.5, 0.5)],
+            sb: Some(vec![at(1.5, 0.5)]),
+            preds: vec![vec![at(1.4, 0.5)]],
+            partial: vec![PairErrors {
+                direct: vec![0.0],
+                symmetric: Some(vec![0.0]),
+                ..Default::default()
+            }],
+            peers: vec![(0, vec![Some(at(0.8, 0.5))])],
+            refined_seconds: Vec::new(),
+        }];
+        let mut peer_errors = vec![vec![(vec![f64::NAN], vec![f64::NAN])]];
+        fill_geodesics(&target, &mut pending, &mut peer_errors).unwrap();
+        let scale = 2f64.sqrt();
+        // Heat-method distances on this grid are within 0.01 √area of the straight lines.
+        let near = |got: f64, want: f64| (got - want).abs() <= 0.01;
+        let ours = &pending[0].partial[0];
+        assert!(near(ours.direct[0], 0.9 / scale), "{ours:?}");
+        assert!(
+            near(ours.symmetric.as_ref().unwrap()[0], 0.1 / scale),
+            "{ours:?}"
+        );
+        let (pd, ps) = &peer_errors[0][0];
+        assert!(
+            near(pd[0], 0.3 / scale) && near(ps[0], 0.7 / scale),
+            "{pd:?} {ps:?}"
+        );
+        // The asymmetric protocol: ours is scored by its distance to the truth, not the mirror.
+        let e = evaluate(std::slice::from_ref(ours));
+        assert!(near(e.mean_geodesic_error, 0.9 / scale));
+        assert!(near(e.sym_tolerant_error, 0.1 / scale));
+        assert_eq!(e.flip_rate, 1.0);
+        // The same map measured on a target twice the size: the distances double, and the
+        // normalisation by the target's √area takes them back (not normalised: 1.8).
+        let big = Shape {
+            mesh: asmw_mesh::primitives::grid(40, 20, 4.0, 2.0).unwrap(),
+            ..plane()
+        };
+        fill_geodesics(&big, &mut pending, &mut peer_errors).unwrap();
+        assert!(near(pending[0].partial[0].direct[0], 1.8 / 8f64.sqrt()));
+    }
 }
