@@ -3,7 +3,7 @@
 //! - `datasets [DIR]`: loads every mesh of every collection under DIR (default
 //!   ../shared/datasets), checks it against its header, and prints per-stage timings
 //!   (parse, repair, curvature frames) and every repair or warning.
-//! - `eval [--dataset synthetic|DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks]
+//! - `eval [--dataset synthetic|DIR] [--pairs N] [--descriptors asmwd,hks,wks,sgws,ahks,wft,awft,dep]
 //!   [--out DIR] …` (`--help` lists all): the CAESAR-style evaluation on the embedded synthetic
 //!   collection (default) or a BCICP-layout folder: results.json, report.md, CMC/ROC/CQC plots.
 //! - `perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] …`: matching under perturbation

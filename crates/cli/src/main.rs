@@ -99,7 +99,7 @@ enum Command {
         after_help = "Examples:\n  asmw spectrum tr_reg_000.off --k 200 --values evals.txt --vectors evecs.npy\n  asmw spectrum scan.ply --k 100 --alpha 10 --theta 0.785"
     )]
     Spectrum(spectrum::SpectrumArgs),
-    /// Per-vertex descriptors (ASMWD, HKS, WKS, SGWS, AHKS) to .npy or .csv, in the file's
+    /// Per-vertex descriptors (ASMWD, HKS, WKS, SGWS, AHKS, WFT, AWFT, DEP) to .npy or .csv, in the file's
     /// vertex numbering (NaN rows for vertices removed by repair); --batch for a whole folder.
     #[command(
         after_help = "Examples:\n  asmw describe tr_reg_000.off --out d.npy\n  asmw describe scan.ply --descriptor hks --out hks.csv\n  asmw describe a.off --alpha 3,10,30 --angle-range full --out d.npy\n  asmw describe --batch scans/ --out descriptors/ --jobs 2\n  asmw describe --batch scans/ --out descriptors/ --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT"

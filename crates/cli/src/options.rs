@@ -14,7 +14,7 @@ use crate::Failure;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct DescriptorOpts {
-    /// asmwd, hks, wks, sgws or ahks.
+    /// asmwd, hks, wks, sgws, ahks, wft, awft or dep.
     #[arg(long, default_value = "asmwd")]
     pub descriptor: String,
     /// Eigenpairs per operator.
@@ -48,8 +48,9 @@ impl DescriptorOpts {
     pub fn config(&self) -> Result<DescriptorConfig, Failure> {
         let kind = DescriptorKind::parse(&self.descriptor).ok_or_else(|| {
             Failure::input(format!(
-                "unknown descriptor {:?} (asmwd, hks, wks, sgws, ahks)",
-                self.descriptor
+                "unknown descriptor {:?} ({})",
+                self.descriptor,
+                DescriptorKind::names()
             ))
         })?;
         let alphas: Vec<f64> = self

@@ -4,7 +4,9 @@ use asmw_mesh::{CurvatureOptions, VertexAreas};
 use asmw_wavelet::{DeltaNormalisation, ScaleSet};
 
 use crate::angles::AngleRange;
+use crate::dep::DepOptions;
 use crate::normalise::ColumnNormalisation;
+use crate::wft::{AwftOptions, WftOptions};
 
 /// Which descriptor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,27 +22,51 @@ pub enum DescriptorKind {
     Sgws,
     /// Anisotropic HKS: HKS on each angle's ALBO basis, `dimensions / angles` times each.
     Ahks,
+    /// Spectral windowed Fourier transform (Boscaini et al. 2015): the windowed power of
+    /// [`WftOptions::functions`] at [`WftOptions::taus`] on the isotropic basis.
+    Wft,
+    /// Anisotropic WFT (Melzi et al. 2016): the same on the ALBO bases of
+    /// [`AwftOptions::alphas`] × [`AwftOptions::angles`], isotropic input functions.
+    Awft,
+    /// Discrete time evolution process (Melzi et al. 2018): paths of every length under a
+    /// thresholded biharmonic affinity, one column per [`DepOptions::deltas`]. O(n²).
+    Dep,
 }
 
 impl DescriptorKind {
     /// Every kind, ASMWD first (the order of the evaluation's tables).
-    pub const ALL: [DescriptorKind; 5] = [
+    pub const ALL: [DescriptorKind; 8] = [
         DescriptorKind::Asmwd,
         DescriptorKind::Hks,
         DescriptorKind::Wks,
         DescriptorKind::Sgws,
         DescriptorKind::Ahks,
+        DescriptorKind::Wft,
+        DescriptorKind::Awft,
+        DescriptorKind::Dep,
     ];
 
-    /// Whether the descriptor is built on the anisotropic (ALBO) bases: ASMWD and AHKS.
+    /// The lower-case names `parse` accepts, comma-separated (for messages and help).
+    ///
+    /// ```
+    /// assert_eq!(asmw_descriptor::DescriptorKind::names(), "asmwd, hks, wks, sgws, ahks, wft, awft, dep");
+    /// ```
+    pub fn names() -> String {
+        Self::ALL.map(|k| k.name().to_ascii_lowercase()).join(", ")
+    }
+
+    /// Whether the descriptor is built on the anisotropic (ALBO) bases: ASMWD, AHKS and AWFT.
     ///
     /// ```
     /// use asmw_descriptor::DescriptorKind;
     /// let aniso: Vec<_> = DescriptorKind::ALL.into_iter().filter(|k| k.is_anisotropic()).collect();
-    /// assert_eq!(aniso, [DescriptorKind::Asmwd, DescriptorKind::Ahks]);
+    /// assert_eq!(aniso, [DescriptorKind::Asmwd, DescriptorKind::Ahks, DescriptorKind::Awft]);
     /// ```
     pub fn is_anisotropic(self) -> bool {
-        matches!(self, DescriptorKind::Asmwd | DescriptorKind::Ahks)
+        matches!(
+            self,
+            DescriptorKind::Asmwd | DescriptorKind::Ahks | DescriptorKind::Awft
+        )
     }
 
     /// Upper-case name (`"ASMWD"`, `"HKS"`, …).
@@ -51,10 +77,13 @@ impl DescriptorKind {
             DescriptorKind::Wks => "WKS",
             DescriptorKind::Sgws => "SGWS",
             DescriptorKind::Ahks => "AHKS",
+            DescriptorKind::Wft => "WFT",
+            DescriptorKind::Awft => "AWFT",
+            DescriptorKind::Dep => "DEP",
         }
     }
 
-    /// Parses `asmwd|hks|wks|sgws|ahks` (case-insensitive).
+    /// Parses `asmwd|hks|wks|sgws|ahks|wft|awft|dep` (case-insensitive).
     pub fn parse(s: &str) -> Option<Self> {
         Some(match s.to_ascii_lowercase().as_str() {
             "asmwd" => DescriptorKind::Asmwd,
@@ -62,6 +91,9 @@ impl DescriptorKind {
             "wks" => DescriptorKind::Wks,
             "sgws" => DescriptorKind::Sgws,
             "ahks" => DescriptorKind::Ahks,
+            "wft" => DescriptorKind::Wft,
+            "awft" => DescriptorKind::Awft,
+            "dep" => DescriptorKind::Dep,
             _ => return None,
         })
     }
@@ -104,6 +136,12 @@ pub struct DescriptorConfig {
     pub tol: f64,
     /// Threads for the distinct operators (0: all available).
     pub threads: usize,
+    /// WFT's windows and functions.
+    pub wft: WftOptions,
+    /// AWFT's windows, operators and functions.
+    pub awft: AwftOptions,
+    /// DEP's scales, contraction and memory budget.
+    pub dep: DepOptions,
 }
 
 impl DescriptorConfig {
@@ -145,6 +183,9 @@ impl DescriptorConfig {
             vertex_areas: VertexAreas::MixedVoronoi,
             tol: 1e-10,
             threads: 0,
+            wft: WftOptions::default(),
+            awft: AwftOptions::default(),
+            dep: DepOptions::default(),
         }
     }
 }

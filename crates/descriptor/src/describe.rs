@@ -3,17 +3,32 @@
 use std::time::{Duration, Instant};
 
 use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
+use asmw_mesh::curvature::vertex_curvatures;
 use asmw_mesh::{CurvatureFrames, TriMesh};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet, Spectrum};
 use faer::Mat;
 use rayon::prelude::*;
 
-use crate::angles::AngleSet;
+use crate::angles::{AngleRange, AngleSet};
 use crate::config::{DescriptorConfig, DescriptorKind};
+use crate::dep::DepProcess;
 use crate::error::DescriptorError;
+use crate::functions::{evaluate, shape_index, InputFunction};
 use crate::heat::hks;
 use crate::normalise::normalise_columns;
+use crate::wft::{windowed_fourier_power, EigenvalueScaling};
+
+/// Column labels of a windowed transform: functions outer, windows inner.
+fn window_names(prefix: &str, functions: &[InputFunction], taus: &[f64]) -> Vec<String> {
+    functions
+        .iter()
+        .flat_map(|f| {
+            taus.iter()
+                .map(move |t| format!("{prefix}_{}_tau{t:.3e}", f.label()))
+        })
+        .collect()
+}
 
 /// Wall time of each stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -59,8 +74,52 @@ pub(crate) fn operators(cfg: &DescriptorConfig, angles: &AngleSet) -> Vec<(f64, 
             .iter()
             .map(|&t| (cfg.alphas[0], t))
             .collect(),
-        _ => vec![(0.0, 0.0)],
+        // The isotropic basis for the input functions, then one ALBO per (α, θ).
+        DescriptorKind::Awft => {
+            let set = AngleSet::new(cfg.awft.angles.max(1), AngleRange::Half);
+            std::iter::once((0.0, 0.0))
+                .chain(
+                    cfg.awft
+                        .alphas
+                        .iter()
+                        .flat_map(|&a| set.distinct.clone().into_iter().map(move |t| (a, t))),
+                )
+                .collect()
+        }
+        DescriptorKind::Hks
+        | DescriptorKind::Wks
+        | DescriptorKind::Sgws
+        | DescriptorKind::Wft
+        | DescriptorKind::Dep => vec![(0.0, 0.0)],
     }
+}
+
+/// Whether a configuration's input functions include the shape index (curvatures needed).
+fn needs_curvature(cfg: &DescriptorConfig) -> bool {
+    let list = match cfg.kind {
+        DescriptorKind::Wft => &cfg.wft.functions,
+        DescriptorKind::Awft => &cfg.awft.functions,
+        _ => return false,
+    };
+    list.iter().any(|f| f.needs_curvature())
+}
+
+fn check_windows(
+    name: &str,
+    taus: &[f64],
+    functions: &[InputFunction],
+) -> Result<(), DescriptorError> {
+    if taus.is_empty() || taus.iter().any(|t| !(t.is_finite() && *t >= 0.0)) {
+        return Err(DescriptorError::Config(format!(
+            "{name} window scales must be finite, >= 0 and at least one: {taus:?}"
+        )));
+    }
+    if functions.is_empty() || functions.contains(&InputFunction::Geovec(0)) {
+        return Err(DescriptorError::Config(format!(
+            "{name} needs at least one input function, geovec numbered from 1: {functions:?}"
+        )));
+    }
+    Ok(())
 }
 
 fn check(cfg: &DescriptorConfig, n: usize) -> Result<(), DescriptorError> {
@@ -85,6 +144,31 @@ fn check(cfg: &DescriptorConfig, n: usize) -> Result<(), DescriptorError> {
             "AHKS needs dimensions ({}) >= angles ({})",
             cfg.dimensions, cfg.angles
         ));
+    }
+    match cfg.kind {
+        DescriptorKind::Wft => check_windows("WFT", &cfg.wft.taus, &cfg.wft.functions)?,
+        DescriptorKind::Awft => {
+            check_windows("AWFT", &cfg.awft.taus, &cfg.awft.functions)?;
+            if cfg.awft.angles == 0
+                || cfg.awft.alphas.is_empty()
+                || cfg
+                    .awft
+                    .alphas
+                    .iter()
+                    .any(|a| !(a.is_finite() && *a >= 0.0))
+            {
+                return bad(format!(
+                    "AWFT needs at least one angle and finite alphas >= 0: {} angles, {:?}",
+                    cfg.awft.angles, cfg.awft.alphas
+                ));
+            }
+        }
+        DescriptorKind::Dep => {
+            // Refused before any eigensolve.
+            cfg.dep.check()?;
+            cfg.dep.fits(n)?;
+        }
+        _ => {}
     }
     Ok(())
 }
@@ -141,8 +225,11 @@ pub fn describe_all(
     let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
 
     let t = Instant::now();
-    let frames = if anisotropic {
-        CurvatureFrames::compute(mesh, &first.curvature)
+    let curvatures = (anisotropic || cfgs.iter().any(needs_curvature))
+        .then(|| vertex_curvatures(mesh, &first.curvature));
+    let shape_index = curvatures.as_ref().map(shape_index);
+    let frames = if let (true, Some(vc)) = (anisotropic, &curvatures) {
+        CurvatureFrames::from_vertex_curvatures(mesh, vc, &first.curvature)
     } else {
         // Isotropic operators ignore the frames; any valid frames do.
         CurvatureFrames::compute(
@@ -236,7 +323,7 @@ pub fn describe_all(
             })
             .map(|(_, &n)| 1.0 / (n.max(1) * ops.len()) as f64)
             .sum();
-        let (mut values, columns) = assemble(cfg, angles, &mine)?;
+        let (mut values, columns) = assemble(cfg, angles, &mine, shape_index.as_deref())?;
         normalise_columns(&mut values, mass.diagonal(), cfg.columns);
         out.push(Descriptor {
             values,
@@ -261,6 +348,7 @@ fn assemble(
     cfg: &DescriptorConfig,
     angles: &AngleSet,
     spectra: &[&Spectrum],
+    shape_index: Option<&[f64]>,
 ) -> Result<(Mat<f64>, Vec<String>), DescriptorError> {
     let n = spectra[0].vertex_count();
     let mut blocks: Vec<(Mat<f64>, Vec<String>)> = Vec::new();
@@ -326,6 +414,55 @@ fn assemble(
                 })
                 .collect();
             blocks.push((t.delta_diagonal(cfg.delta), names));
+        }
+        DescriptorKind::Wft => {
+            let iso = spectra[0];
+            let area: f64 = iso.mass().iter().sum();
+            let fs: Vec<Vec<f64>> = cfg
+                .wft
+                .functions
+                .iter()
+                .map(|&f| evaluate(f, iso, shape_index))
+                .collect();
+            let names = window_names("WFT", &cfg.wft.functions, &cfg.wft.taus);
+            blocks.push((windowed_fourier_power(iso, &fs, &cfg.wft.taus, area), names));
+        }
+        DescriptorKind::Awft => {
+            let iso = spectra[0];
+            let area: f64 = iso.mass().iter().sum();
+            let fs: Vec<Vec<f64>> = cfg
+                .awft
+                .functions
+                .iter()
+                .map(|&f| evaluate(f, iso, shape_index))
+                .collect();
+            let set = AngleSet::new(cfg.awft.angles, AngleRange::Half);
+            let per_alpha = set.distinct.len();
+            for (ai, &alpha) in cfg.awft.alphas.iter().enumerate() {
+                let scale = match cfg.awft.scaling {
+                    EigenvalueScaling::ConductivityRatio => area / (1.0 + alpha),
+                    EigenvalueScaling::None => area,
+                };
+                for (l, &theta) in set.angles.iter().enumerate() {
+                    let s = spectra[1 + ai * per_alpha + set.operator_of[l]];
+                    let names = window_names(
+                        &format!("AWFT_a{alpha}_t{theta:.4}"),
+                        &cfg.awft.functions,
+                        &cfg.awft.taus,
+                    );
+                    blocks.push((windowed_fourier_power(s, &fs, &cfg.awft.taus, scale), names));
+                }
+            }
+        }
+        DescriptorKind::Dep => {
+            let process = DepProcess::new(spectra[0], &cfg.dep)?;
+            let names = cfg
+                .dep
+                .deltas
+                .iter()
+                .map(|d| format!("DEP_d{d:.4}"))
+                .collect();
+            blocks.push((process.descriptor(cfg.dep.c), names));
         }
     }
     let d: usize = blocks.iter().map(|b| b.0.ncols()).sum();

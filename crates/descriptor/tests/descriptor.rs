@@ -82,6 +82,31 @@ fn dimensions_labels_and_column_scaling() {
                     c => format!("SGWS_W{c}"),
                 })
                 .collect(),
+            // 8 functions × 6 windows log-spaced in [0.001, 0.1], functions outer.
+            DescriptorKind::Wft => {
+                let f = [
+                    "geovec1", "geovec3", "geovec4", "geovec5", "geovec6", "const", "fiedler", "si",
+                ];
+                (0..48)
+                    .map(|c| {
+                        let tau = 0.001 * 100f64.powf((c % 6) as f64 / 5.0);
+                        format!("WFT_{}_tau{tau:.3e}", f[c / 6])
+                    })
+                    .collect()
+            }
+            // α ∈ {100, 300} × θ ∈ {0, π/4, π/2, 3π/4} × 3 functions × τ ∈ {0.002, 0.05}.
+            DescriptorKind::Awft => (0..48)
+                .map(|c| {
+                    let alpha = [100, 300][c / 24];
+                    let theta = ((c / 6) % 4) as f64 * std::f64::consts::FRAC_PI_4;
+                    let f = ["geovec3", "si", "fiedler"][(c / 2) % 3];
+                    let tau = [0.002f64, 0.05][c % 2];
+                    format!("AWFT_a{alpha}_t{theta:.4}_{f}_tau{tau:.3e}")
+                })
+                .collect(),
+            DescriptorKind::Dep => (0..48)
+                .map(|c| format!("DEP_d{:.4}", 0.04 + 0.96 * c as f64 / 47.0))
+                .collect(),
         };
         assert_eq!(d.columns, expected, "{kind:?}");
         assert!(d.values.col_iter().all(|c| c.iter().all(|x| x.is_finite())));
@@ -98,6 +123,8 @@ fn dimensions_labels_and_column_scaling() {
         }
         let expected_ops = match kind {
             DescriptorKind::Asmwd | DescriptorKind::Ahks => 8,
+            // The isotropic basis for the input functions and 2 α × 4 angles.
+            DescriptorKind::Awft => 9,
             _ => 1,
         };
         assert_eq!(d.operators_solved, expected_ops, "{kind:?}");

@@ -40,8 +40,12 @@ pub struct Args {
     /// Pairs of test_pairs.txt to evaluate (from the top).
     #[arg(long, default_value_t = 40)]
     pairs: usize,
-    /// Descriptors, comma separated: asmwd,hks,wks,sgws,ahks.
-    #[arg(long, default_value = "asmwd,hks,wks,sgws,ahks", value_delimiter = ',')]
+    /// Descriptors, comma separated: asmwd,hks,wks,sgws,ahks,wft,awft,dep.
+    #[arg(
+        long,
+        default_value = "asmwd,hks,wks,sgws,ahks,wft,awft,dep",
+        value_delimiter = ','
+    )]
     descriptors: Vec<String>,
     /// Output folder.
     #[arg(long, default_value = "results")]
@@ -264,7 +268,8 @@ fn configs(a: &Args) -> Result<Vec<DescriptorConfig>, Failure> {
         .map(|s| {
             let kind = DescriptorKind::parse(s).ok_or_else(|| {
                 bad_input(format!(
-                    "unknown descriptor {s:?} (asmwd, hks, wks, sgws, ahks)"
+                    "unknown descriptor {s:?} ({})",
+                    DescriptorKind::names()
                 ))
             })?;
             let mut c = DescriptorConfig {
