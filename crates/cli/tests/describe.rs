@@ -116,3 +116,58 @@ fn bad_options_exit_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The paper's other competitors from the CLI: 48 finite columns each; DEP on a mesh above its
+/// memory budget is refused in one line before any eigensolve.
+#[test]
+fn wft_awft_and_dep_from_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, n) = shape_file(dir.path());
+    for d in ["wft", "awft", "dep"] {
+        let o = dir.path().join(format!("{d}.csv"));
+        let out = asmw()
+            .args(["describe", "--descriptor", d, "--k", "40", "-q"])
+            .arg(&mesh)
+            .arg("--out")
+            .arg(&o)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{d}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(&o).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap().split(',').count(), 48, "{d}");
+        let rows: Vec<&str> = lines.collect();
+        assert_eq!(rows.len(), n + 1, "{d}");
+        // Every row but the unreferenced vertex's (NaN) is finite.
+        for r in &rows[..n] {
+            assert!(
+                r.split(',').all(|v| v.parse::<f64>().unwrap().is_finite()),
+                "{d}: {r}"
+            );
+        }
+    }
+    let big = asmw_mesh::primitives::icosphere(6, 1.0).unwrap();
+    assert!(big.vertex_count() > asmw_descriptor::DepOptions::default().max_vertices());
+    let path = dir.path().join("big.off");
+    asmw_mesh::io::write_mesh(&path, &big, None).unwrap();
+    let t = std::time::Instant::now();
+    let out = asmw()
+        .args(["describe", "--descriptor", "dep"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.path().join("big.npy"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("40962 vertices") && err.contains("memory budget"),
+        "{err}"
+    );
+    eprintln!("refused in {:.2} s: {err}", t.elapsed().as_secs_f64());
+}

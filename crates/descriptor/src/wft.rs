@@ -37,12 +37,20 @@ impl Default for WftOptions {
 }
 
 /// How AWFT puts the ALBO eigenvalues on the LBO's scale before the window `exp(−τ A λ)`.
+///
+/// The authors' code divides by the conductivity ratio 1 + α. In our convention
+/// (`D_α = diag(1/(1+α), 1, 1)`: the conductivity across one direction is lowered, not raised)
+/// the ALBO's eigenvalues already lie at or below the LBO's, and dividing them again flattens
+/// the windows: on the first 10 pairs (both directions) AWFT's mean geodesic error was 0.333
+/// with the division and 0.227 without on FAUST_r, 0.395 and 0.323 on the synthetic collection
+/// (`cargo xtask eval [--dataset DIR] --pairs 10 --descriptors awft --awft-scaling ratio|none`).
+/// So the default is [`EigenvalueScaling::None`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EigenvalueScaling {
-    /// `λ / (1 + α)`, the conductivity ratio, as the authors' code does (the default).
-    #[default]
+    /// `λ / (1 + α)`, the conductivity ratio, as the authors' code does.
     ConductivityRatio,
-    /// The ALBO's eigenvalues as they are.
+    /// The ALBO's eigenvalues as they are (the default).
+    #[default]
     None,
 }
 
@@ -70,7 +78,7 @@ impl Default for AwftOptions {
             alphas: vec![100.0, 300.0],
             angles: 4,
             functions: vec![Geovec(3), ShapeIndex, Fiedler],
-            scaling: EigenvalueScaling::ConductivityRatio,
+            scaling: EigenvalueScaling::None,
         }
     }
 }

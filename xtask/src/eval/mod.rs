@@ -11,7 +11,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use asmw_descriptor::{describe_all, lbo_basis, DescriptorConfig, DescriptorKind};
+use asmw_descriptor::{
+    describe_all, lbo_basis, ColumnNormalisation, DescriptorConfig, DescriptorKind,
+    EigenvalueScaling,
+};
 use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_eval::{evaluate, Collection, HeatGeodesics, Pair, PairErrors};
 use asmw_match::{
@@ -66,15 +69,32 @@ pub struct Args {
     /// Eigenpairs per operator.
     #[arg(long, default_value_t = 200)]
     k: usize,
-    /// ASMWD's e_low (default: the descriptor default).
+    /// ASMWD only: e_low (default: the descriptor default).
     #[arg(long)]
     e_low: Option<f64>,
-    /// Anisotropy α of ASMWD and AHKS.
+    /// ASMWD only: anisotropies α, comma separated (one block set each).
+    #[arg(long, value_delimiter = ',')]
+    alpha: Vec<f64>,
+    /// ASMWD only: angles L.
     #[arg(long)]
-    alpha: Option<f64>,
-    /// Area-weighted delta normalisation.
+    angles: Option<usize>,
+    /// ASMWD only: wavelet scales J.
+    #[arg(long)]
+    scales: Option<usize>,
+    /// Curvature smoothing rings, the frames' neighbourhood (every descriptor: one set of
+    /// frames serves all).
+    #[arg(long)]
+    smoothing_rings: Option<usize>,
+    /// ASMWD only: column normalisation, area-rms, l2 or none.
+    #[arg(long)]
+    columns: Option<String>,
+    /// ASMWD only: the paper's area-weighted delta normalisation.
     #[arg(long)]
     area_weighted_delta: bool,
+    /// AWFT's window eigenvalue scale: none (the default) or ratio (λ / (1 + α), the authors'
+    /// code; see `EigenvalueScaling`).
+    #[arg(long, default_value = "none")]
+    awft_scaling: String,
     /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
     /// separated: fmap, zoomout, fmap-zoomout, discrete, best (default: none).
     #[arg(long, value_delimiter = ',')]
@@ -276,18 +296,56 @@ fn configs(a: &Args) -> Result<Vec<DescriptorConfig>, Failure> {
                 k: a.k,
                 ..DescriptorConfig::new(kind)
             };
-            if let Some(e) = a.e_low {
-                c.scales.e_low = e;
+            if kind == DescriptorKind::Asmwd {
+                asmwd_overrides(a, &mut c)?;
             }
-            if let Some(al) = a.alpha {
-                c.alphas = vec![al];
+            if let Some(r) = a.smoothing_rings {
+                c.curvature.smoothing_rings = r;
             }
-            if a.area_weighted_delta {
-                c.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
-            }
+            c.awft.scaling = match a.awft_scaling.as_str() {
+                "ratio" => EigenvalueScaling::ConductivityRatio,
+                "none" => EigenvalueScaling::None,
+                other => {
+                    return Err(bad_input(format!(
+                        "--awft-scaling {other:?}: expected ratio or none"
+                    )))
+                }
+            };
             Ok(c)
         })
         .collect()
+}
+
+/// The sweep's ASMWD options (the competitors keep their authors' defaults).
+fn asmwd_overrides(a: &Args, c: &mut DescriptorConfig) -> Result<(), Failure> {
+    if let Some(e) = a.e_low {
+        c.scales.e_low = e;
+    }
+    if !a.alpha.is_empty() {
+        c.alphas = a.alpha.clone();
+    }
+    if let Some(l) = a.angles {
+        c.angles = l;
+    }
+    if let Some(j) = a.scales {
+        c.scales.count = j;
+    }
+    if let Some(cols) = &a.columns {
+        c.columns = match cols.as_str() {
+            "area-rms" => ColumnNormalisation::AreaRms,
+            "l2" => ColumnNormalisation::L2,
+            "none" => ColumnNormalisation::None,
+            other => {
+                return Err(bad_input(format!(
+                    "--columns {other:?}: expected area-rms, l2 or none"
+                )))
+            }
+        };
+    }
+    if a.area_weighted_delta {
+        c.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
+    }
+    Ok(())
 }
 
 fn open_collection(a: &Args) -> Result<Collection, Failure> {
@@ -844,8 +902,9 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
         directed: directed_count,
         both_directions: !a.one_direction,
         options: serde_json::json!({
-            "k": a.k, "e_low": a.e_low, "alpha": a.alpha,
-            "area_weighted_delta": a.area_weighted_delta,
+            "k": a.k, "e_low": a.e_low, "alpha": a.alpha, "angles": a.angles,
+            "scales": a.scales, "smoothing_rings": a.smoothing_rings, "columns": a.columns,
+            "area_weighted_delta": a.area_weighted_delta, "awft_scaling": a.awft_scaling,
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
