@@ -4,7 +4,10 @@ defaults, each configuration evaluated with `cargo xtask eval` on every collecti
 mean geodesic error within each collection; the criterion is the mean of those ranks.
 
     python3 xtask/scripts/asmwd_sweep.py --out results-sweep [--pairs 10] \
-        [--datasets synthetic,../shared/datasets/FAUST_r,...] [--xtask PATH]
+        [--datasets synthetic:4,../shared/datasets/FAUST_r:30,...] [--xtask PATH]
+
+Each dataset is PATH:EVERY: its pairs are every EVERY-th of its list (a spread over subjects,
+poses and classes instead of the head of the list).
 
 Writes OUT/sweep.md (the table) and OUT/sweep.json. Collections that are absent are skipped
 (and said so). Only the standard library is used.
@@ -41,7 +44,8 @@ def main():
     p.add_argument("--pairs", type=int, default=10)
     p.add_argument(
         "--datasets",
-        default="synthetic,../shared/datasets/FAUST_r,../shared/datasets/TOSCA_r_iso,../shared/datasets/TOSCA_r_noniso",
+        default="synthetic:4,../shared/datasets/FAUST_r:30,../shared/datasets/TOSCA_r_iso:28,"
+        "../shared/datasets/TOSCA_r_noniso:9",
     )
     p.add_argument("--xtask", default=None, help="xtask binary (default: cargo xtask)")
     p.add_argument("--cache", default=None, help="descriptor cache (default OUT/cache)")
@@ -51,21 +55,22 @@ def main():
     cache = a.cache or os.path.join(a.out, "cache")
     base = [a.xtask] if a.xtask else ["cargo", "xtask"]
     datasets = []
-    for d in a.datasets.split(","):
+    for item in a.datasets.split(","):
+        d, _, every = item.partition(":")
         if d != "synthetic" and not os.path.isdir(d):
             print(f"skipped {d}: not found", file=sys.stderr)
             continue
-        datasets.append(d)
+        datasets.append((d, every or "1"))
     chosen = range(len(CONFIGS)) if a.only is None else [int(i) for i in a.only.split(",")]
     errors = {}  # (config index, dataset) -> mean geodesic error
     for ci in chosen:
         name, extra = CONFIGS[ci]
-        for d in datasets:
+        for d, every in datasets:
             tag = os.path.basename(d.rstrip("/"))
             out = os.path.join(a.out, f"c{ci:02d}_{tag}")
             res = os.path.join(out, "results.json")
             if not os.path.exists(res):
-                cmd = base + ["eval", "--dataset", d, "--pairs", str(a.pairs), "--descriptors", "asmwd",
+                cmd = base + ["eval", "--dataset", d, "--pairs", str(a.pairs), "--every", every, "--descriptors", "asmwd",
                               "--cache", cache, "--out", out] + extra
                 print(f"[{ci}] {name} on {tag}: {' '.join(cmd)}", file=sys.stderr, flush=True)
                 with open(out + ".log", "w") as log:
@@ -76,7 +81,7 @@ def main():
                 r = json.load(f)
             e = r["descriptors"]["ASMWD"]
             errors[(ci, tag)] = (e["mean_geodesic_error"], e["seconds_per_shape"])
-    tags = [os.path.basename(d.rstrip("/")) for d in datasets]
+    tags = [os.path.basename(d.rstrip("/")) for d, _ in datasets]
     ranks = {}
     for t in tags:
         order = sorted(chosen, key=lambda ci: errors[(ci, t)][0])
@@ -92,8 +97,9 @@ def main():
         secs = sum(errors[(ci, t)][1] for t in tags) / len(tags)
         lines.append(f"| {CONFIGS[ci][0]} | " + " | ".join(cells) + f" | {mean_rank[ci]:.2f} | {secs:.1f} |")
     table = "\n".join(lines) + "\n"
-    header = (f"ASMWD sweep: mean geodesic error (rank within the collection), first {a.pairs} pairs of "
-              f"each collection, both directions, nearest neighbours.\n\n")
+    spread = ", ".join(f"{os.path.basename(d.rstrip('/'))} every {e}th" for d, e in datasets)
+    header = (f"ASMWD sweep: mean geodesic error (rank within the collection), {a.pairs} pairs of "
+              f"each collection ({spread}), both directions, nearest neighbours.\n\n")
     with open(os.path.join(a.out, "sweep.md"), "w") as f:
         f.write(header + table)
     with open(os.path.join(a.out, "sweep.json"), "w") as f:

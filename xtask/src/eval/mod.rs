@@ -43,6 +43,9 @@ pub struct Args {
     /// Pairs of test_pairs.txt to evaluate (from the top).
     #[arg(long, default_value_t = 40)]
     pairs: usize,
+    /// Take every N-th pair of test_pairs.txt (a spread over the list instead of its head).
+    #[arg(long, default_value_t = 1)]
+    every: usize,
     /// Descriptors, comma separated: asmwd,hks,wks,sgws,ahks,wft,awft,dep.
     #[arg(
         long,
@@ -743,7 +746,13 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
     let refine = refinements(a, &cfgs)?;
     let t0 = Instant::now();
     let collection = open_collection(a)?;
-    let pairs: Vec<_> = collection.pairs.iter().take(a.pairs).cloned().collect();
+    let pairs: Vec<_> = collection
+        .pairs
+        .iter()
+        .step_by(a.every.max(1))
+        .take(a.pairs)
+        .cloned()
+        .collect();
     if pairs.is_empty() {
         return Err(bad_input(format!(
             "{}: no pairs to evaluate",
@@ -899,10 +908,11 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
     let run = report::Run {
         dataset: collection.name.clone(),
         pairs: pairs.len(),
+        every: a.every.max(1),
         directed: directed_count,
         both_directions: !a.one_direction,
         options: serde_json::json!({
-            "k": a.k, "e_low": a.e_low, "alpha": a.alpha, "angles": a.angles,
+            "every": a.every, "k": a.k, "e_low": a.e_low, "alpha": a.alpha, "angles": a.angles,
             "scales": a.scales, "smoothing_rings": a.smoothing_rings, "columns": a.columns,
             "area_weighted_delta": a.area_weighted_delta, "awft_scaling": a.awft_scaling,
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),

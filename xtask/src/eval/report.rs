@@ -28,6 +28,8 @@ pub struct RefinedResult {
 pub struct Run {
     pub dataset: String,
     pub pairs: usize,
+    /// Every N-th pair of the list was taken (1: the first `pairs`).
+    pub every: usize,
     pub directed: usize,
     pub both_directions: bool,
     pub options: serde_json::Value,
@@ -204,9 +206,14 @@ pub fn write(
     } else {
         "source → target".to_string()
     };
+    let which = if run.every > 1 {
+        format!("{} pairs (every {}th of the list)", run.pairs, run.every)
+    } else {
+        format!("first {} pairs", run.pairs)
+    };
     let mut md = format!(
-        "# Evaluation: {} — first {} pairs, {directions}\n\nNearest neighbours in descriptor space, heat-method geodesic error normalised by √area, asymmetric protocol (a match to the mirror point counts as wrong). Total {:.0} s.\n\n| descriptor | mean error | symmetry-tolerant | nearer the mirror | CMC@1 | CMC@10 | CQC@0.05 | s/shape |\n|---|---|---|---|---|---|---|---|\n",
-        run.dataset, run.pairs, run.seconds
+        "# Evaluation: {} — {which}, {directions}\n\nNearest neighbours in descriptor space, heat-method geodesic error normalised by √area, asymmetric protocol (a match to the mirror point counts as wrong). Total {:.0} s.\n\n| descriptor | mean error | symmetry-tolerant | nearer the mirror | CMC@1 | CMC@10 | CQC@0.05 | s/shape |\n|---|---|---|---|---|---|---|---|\n",
+        run.dataset, run.seconds
     );
     for d in evals {
         let e = &d.eval;
