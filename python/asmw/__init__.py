@@ -1,0 +1,208 @@
+"""asmw: anisotropic spectral shape analysis on numpy arrays.
+
+Meshes are plain arrays: ``V`` (n × 3, float64 or float32) and ``F`` (m × 3 integers), any
+memory layout. Every mesh is checked and repaired as the ``asmw`` command repairs it; results
+come back in your vertex numbering (NaN rows, or -1 in maps, for vertices that repair removed).
+Long calls release the GIL and can be interrupted with Ctrl-C.
+
+>>> import numpy as np, asmw
+>>> V, F = asmw.read_mesh("fixtures/bunny_small.off")          # doctest: +SKIP
+>>> D = asmw.describe(V, F)                                      # (n, 48) ASMWD  # doctest: +SKIP
+>>> m = asmw.match(D, asmw.describe(V2, F2))                     # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _asmw
+from ._asmw import AsmwError, DescriptorError, MatchError, MeshError, __version__
+
+__all__ = [
+    "AsmwError", "MeshError", "DescriptorError", "MatchError", "DESCRIPTORS", "REFINEMENTS",
+    "read_mesh", "write_mesh", "describe", "describe_all", "spectrum", "match", "dense_map",
+    "functional_map", "zoomout", "refine", "geodesics", "geodesic_errors", "evaluate", "area",
+    "synthetic_bodies",
+    "__version__",
+]
+
+#: The descriptors ``describe`` computes.
+DESCRIPTORS = ("asmwd", "hks", "wks", "sgws", "ahks", "wft", "awft", "dep")
+#: The dense-map pipelines of ``dense_map``.
+REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best")
+
+
+def _vertices(V, name="V"):
+    V = np.asarray(V)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise ValueError(f"{name} must be an n × 3 array of vertex positions, got shape {V.shape}")
+    if V.dtype.kind not in "fiu":
+        raise ValueError(f"{name} must hold real numbers, got dtype {V.dtype}")
+    return V.astype(np.float64, copy=False)
+
+
+def _faces(F, name="F"):
+    F = np.asarray(F)
+    if F.ndim != 2 or F.shape[1] != 3:
+        raise ValueError(f"{name} must be an m × 3 array of vertex indices, got shape {F.shape}")
+    if F.dtype.kind not in "iu":
+        raise ValueError(f"{name} must hold integers, got dtype {F.dtype}")
+    if F.dtype.kind == "u" and F.size and F.max() > np.iinfo(np.int64).max:
+        raise ValueError(f"{name}: index {F.max()} out of range")
+    return F.astype(np.int64, copy=False)
+
+
+def _matrix(D, name):
+    D = np.asarray(D)
+    if D.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array, got shape {D.shape}")
+    if D.dtype.kind not in "fiu":
+        raise ValueError(f"{name} must hold real numbers, got dtype {D.dtype}")
+    return D.astype(np.float64, copy=False)
+
+
+def read_mesh(path):
+    """Reads a mesh file (.off, .obj, .ply) as written: ``(V, F)``, float64 (n, 3) and int64
+    (m, 3), polygons fanned into triangles, nothing repaired yet.
+
+    Raises ``MeshError`` (with the file and line) for a file that cannot be read."""
+    return _asmw.read_mesh(str(path))
+
+
+def write_mesh(path, V, F):
+    """Writes ``(V, F)`` to ``path`` (.off, .obj or .ply by its extension)."""
+    _asmw.write_mesh(str(path), _vertices(V), _faces(F))
+
+
+def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, scales=5,
+                 e_low=None, angle_range="half", area_weighted_delta=False, threads=0,
+                 tol=1e-10, dimensions=48):
+    """Several descriptors of one mesh, solving each distinct operator once: a dict from the
+    lower-case descriptor name to its (n, D) float64 array. Keywords as in ``describe``."""
+    names = [str(d).lower() for d in descriptors]
+    return _asmw.describe_all(
+        _vertices(V), _faces(F), names, k=k, alpha=alpha, angles=angles, scales=scales,
+        e_low=e_low, angle_range=angle_range, area_weighted_delta=area_weighted_delta,
+        threads=threads, tol=tol, dimensions=dimensions)
+
+
+def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5, e_low=None,
+             angle_range="half", area_weighted_delta=False, threads=0, tol=1e-10, dimensions=48):
+    """The (n, 48) descriptor of a mesh, one row per vertex of ``V`` (NaN rows for vertices
+    repair removed).
+
+    descriptor: one of ``DESCRIPTORS`` — ``asmwd`` (the anisotropic spectral manifold wavelet
+        descriptor), ``hks``, ``wks``, ``sgws``, ``ahks``, ``wft``, ``awft``, ``dep``.
+    k: eigenpairs per operator (200).
+    alpha: anisotropy α, or a list of them (ASMWD stacks one block set per α; AHKS uses the
+        first). AWFT's own α = 100, 300 are fixed by its recipe.
+    angles: the number L of angles θ (8), over ``angle_range`` ``"half"`` ([0, π), all
+        distinct) or ``"full"`` (the paper's [0, 2π)).
+    scales: wavelet scales J (5); e_low: their λ_max / λ_min (None: 100 for ASMWD, 20 SGWS).
+    area_weighted_delta: the paper's a_i delta normalisation instead of the intrinsic one.
+    threads: threads for the distinct operators, as the CLI's ``--threads`` (0: all cores).
+    tol: eigensolver tolerance; dimensions: columns of HKS, WKS, SGWS and AHKS (48).
+
+    >>> D = asmw.describe(V, F, "asmwd", k=100)            # doctest: +SKIP
+    >>> D.shape                                             # doctest: +SKIP
+    (4999, 48)
+    """
+    return describe_all(V, F, [descriptor], k=k, alpha=alpha, angles=angles, scales=scales,
+                        e_low=e_low, angle_range=angle_range,
+                        area_weighted_delta=area_weighted_delta, threads=threads, tol=tol,
+                        dimensions=dimensions)[str(descriptor).lower()]
+
+
+def spectrum(V, F, k=200, alpha=0.0, theta=0.0, *, tol=1e-10):
+    """The k smallest generalized eigenpairs of the ALBO (α, θ) with the lumped (mixed Voronoi)
+    mass: ``(values (k,), vectors (n, k), mass (n,))``, ``vectors.T @ diag(mass) @ vectors = I``.
+    ``alpha = 0`` is the cotangent Laplace–Beltrami operator."""
+    return _asmw.spectrum(_vertices(V), _faces(F), k=k, alpha=alpha, theta=theta, tol=tol)
+
+
+def match(desc_src, desc_tgt):
+    """For each row of ``desc_src``, the index (int64) of the nearest row of ``desc_tgt``."""
+    return _asmw.match(_matrix(desc_src, "desc_src"), _matrix(desc_tgt, "desc_tgt"))
+
+
+def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
+              k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000):
+    """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
+    repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
+
+    refine: one of ``REFINEMENTS`` — ``none`` (nearest neighbours), ``fmap`` (a functional
+        map fitted on k_fit eigenfunctions), ``zoomout`` (ZoomOut from the nearest-neighbour
+        map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``.
+    orientation_weight: the fit's orientation term (None: the library default).
+    samples: farthest-point samples for the intermediate iterations (0: every vertex)."""
+    kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
+              samples=samples)
+    if orientation_weight is not None:
+        kw["orientation_weight"] = orientation_weight
+    return _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
+                           _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
+                           _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)
+
+
+def functional_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, *, k_fit=30, **kw):
+    """``dense_map(..., refine="fmap")``: the map of a functional map fitted on the descriptors."""
+    return dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, "fmap", k_fit=k_fit, **kw)
+
+
+def zoomout(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, *, k_init=20, k_final=100, step=5,
+            **kw):
+    """``dense_map(..., refine="zoomout")``: ZoomOut from the nearest-neighbour map."""
+    return dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, "zoomout", k_init=k_init,
+                     k_final=k_final, step=step, **kw)
+
+
+def refine(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, method="best", **kw):
+    """``dense_map`` with ``method`` (default ``best``: the candidate maps scored, the best kept)."""
+    return dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, method, **kw)
+
+
+def geodesics(V, F, sources, *, time_factor=1.0):
+    """Heat-method geodesic distances (Crane et al. 2013) from each vertex in ``sources`` to
+    every vertex: a (len(sources), n) float64 array (NaN at vertices repair removed)."""
+    src = np.atleast_1d(np.asarray(sources))
+    if src.ndim != 1 or src.dtype.kind not in "iu":
+        raise ValueError("sources must be a sequence of vertex indices")
+    return _asmw.geodesics(_vertices(V), _faces(F), [int(s) for s in src],
+                           time_factor=time_factor)
+
+
+def area(V, F):
+    """The surface area (geodesic errors are normalised by its square root)."""
+    return _asmw.area(_vertices(V), _faces(F))
+
+
+def geodesic_errors(V_tgt, F_tgt, predicted, truth):
+    """The geodesic distance on the target between each predicted and true target vertex,
+    divided by √area (the paper's error)."""
+    predicted = np.asarray(predicted, dtype=np.int64).ravel()
+    truth = np.asarray(truth, dtype=np.int64).ravel()
+    if predicted.shape != truth.shape:
+        raise ValueError(f"predicted has {predicted.size} entries, truth {truth.size}")
+    if (predicted < 0).any():
+        raise ValueError("predicted has unmatched (-1) entries")
+    uniq, inverse = np.unique(truth, return_inverse=True)
+    fields = geodesics(V_tgt, F_tgt, uniq)
+    return fields[inverse, predicted] / np.sqrt(area(V_tgt, F_tgt))
+
+
+def evaluate(errors, symmetric=None, ranks=None):
+    """The correspondence metrics of matches with known geodesic errors (normalised): a dict
+    with ``mean_geodesic_error`` (asymmetric: against the direct truth), ``sym_tolerant_error``
+    (against the nearer of truth and mirror), ``flip_rate``, ``cmc`` [(r, fraction)] when
+    ``ranks`` are given, and ``cqc`` [(ε, fraction)]."""
+    e = [float(x) for x in np.asarray(errors, dtype=np.float64).ravel()]
+    s = None if symmetric is None else [float(x) for x in np.asarray(symmetric, dtype=np.float64).ravel()]
+    r = None if ranks is None else [int(x) for x in np.asarray(ranks).ravel()]
+    return _asmw.evaluate(e, s, r)
+
+
+def synthetic_bodies(subjects=1, poses=2, levels=2, seed=2019):
+    """Bodies of the embedded CAESAR-style collection (no download): a list of ``(V, F)``,
+    subject-major, all of one connectivity, so the ground-truth map between any two is the
+    identity. ``levels`` 2 gives 1634 vertices, 3 gives 6530."""
+    return _asmw.synthetic_bodies(subjects=subjects, poses=poses, levels=levels, seed=seed)

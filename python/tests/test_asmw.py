@@ -1,0 +1,259 @@
+"""The Python package: values against the CLI, dtypes and layouts, every error path, the GIL
+released, Ctrl-C, pyFM and trimesh interoperability, and the Dask batch."""
+
+import _thread
+import os
+import pathlib
+import shutil
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import asmw
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+TORUS = ROOT / "fixtures" / "bumpy_torus.off"
+
+
+def cli():
+    """The `asmw` binary (ASMW_BIN, or the workspace's target folder); None if not built."""
+    env = os.environ.get("ASMW_BIN")
+    if env:
+        return env
+    for profile in ("release", "debug"):
+        p = ROOT / "target" / profile / "asmw"
+        if p.exists():
+            return str(p)
+    return shutil.which("asmw")
+
+
+@pytest.fixture(scope="module")
+def torus():
+    return asmw.read_mesh(TORUS)
+
+
+@pytest.fixture(scope="module")
+def bodies():
+    return asmw.synthetic_bodies(subjects=1, poses=3, levels=2)
+
+
+def test_read_write_round_trip(tmp_path, torus):
+    V, F = torus
+    assert V.dtype == np.float64 and F.dtype == np.int64 and V.shape[1] == F.shape[1] == 3
+    asmw.write_mesh(tmp_path / "t.ply", V, F)
+    V2, F2 = asmw.read_mesh(tmp_path / "t.ply")
+    np.testing.assert_allclose(V2, V, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(F2, F)
+
+
+@pytest.mark.parametrize("descriptor", ["asmwd", "hks", "wft"])
+def test_values_equal_the_cli(tmp_path, torus, descriptor):
+    exe = cli()
+    if exe is None:
+        pytest.skip("the asmw binary is not built (cargo build -p asmw-cli, or set ASMW_BIN)")
+    out = tmp_path / "d.npy"
+    subprocess.run([exe, "describe", str(TORUS), "--descriptor", descriptor, "--k", "60",
+                    "--out", str(out), "-q"], check=True)
+    want = np.load(out)
+    got = asmw.describe(*torus, descriptor, k=60)
+    assert got.shape == want.shape == (torus[0].shape[0], 48)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+def test_dtypes_and_layouts_give_the_same_values(torus):
+    V, F = torus
+    ref = asmw.describe(V, F, "hks", k=40)
+    variants = [
+        (V, F.astype(np.int32)),
+        (np.asfortranarray(V), np.asfortranarray(F)),
+        (np.repeat(V, 2, axis=0)[::2], F.astype(np.uint32)),  # row stride 2
+    ]
+    strided = np.empty((V.shape[0], 6))
+    strided[:, ::2] = V
+    variants.append((strided[:, ::2], F.astype(np.int64)))
+    for v, f in variants:
+        np.testing.assert_allclose(asmw.describe(v, f, "hks", k=40), ref, rtol=0, atol=1e-12)
+    # float32 positions are accepted (converted): close to the float64 result.
+    d32 = asmw.describe(V.astype(np.float32), F, "hks", k=40)
+    assert np.abs(d32 - ref).max() < 1e-3 * np.abs(ref).max()
+
+
+def test_describe_all_shares_and_returns_every_descriptor(torus):
+    out = asmw.describe_all(*torus, ["asmwd", "ahks", "hks"], k=40)
+    assert sorted(out) == ["ahks", "asmwd", "hks"]
+    np.testing.assert_allclose(out["hks"], asmw.describe(*torus, "hks", k=40), rtol=0,
+                               atol=1e-10)
+
+
+def test_spectrum_is_m_orthonormal_and_starts_at_zero(torus):
+    values, vectors, mass = asmw.spectrum(*torus, k=20)
+    assert values.shape == (20,) and vectors.shape == (torus[0].shape[0], 20)
+    assert abs(values[0]) < 1e-8 and np.all(np.diff(values) >= -1e-12)
+    np.testing.assert_allclose((vectors.T * mass) @ vectors, np.eye(20), atol=1e-10)
+    assert abs(mass.sum() - asmw.area(*torus)) < 1e-9 * mass.sum()
+
+
+def test_removed_vertices_get_nan_rows():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [5, 5, 5.0]])
+    F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    D = asmw.describe(V, F, "hks", k=3)
+    assert D.shape == (5, 48) and np.isnan(D[4]).all() and np.isfinite(D[:4]).all()
+
+
+@pytest.mark.parametrize(
+    "call, exc, text",
+    [
+        (lambda V, F: asmw.describe(V[:, :2], F), ValueError, "n × 3"),
+        (lambda V, F: asmw.describe(V, F[:, :2]), ValueError, "m × 3"),
+        (lambda V, F: asmw.describe(np.where(np.arange(V.size).reshape(V.shape) == 7, np.nan, V), F),
+         ValueError, "vertex 2 has a non-finite"),
+        (lambda V, F: asmw.describe(V, F + V.shape[0]), ValueError, "outside 0.."),
+        (lambda V, F: asmw.describe(V, -F), ValueError, "outside 0.."),
+        (lambda V, F: asmw.describe(V, F.astype(float)), ValueError, "integers"),
+        (lambda V, F: asmw.describe(V.astype(str), F), ValueError, "real numbers"),
+        (lambda V, F: asmw.describe(V, F, "sift"), ValueError, "unknown descriptor"),
+        (lambda V, F: asmw.describe(V, F, angle_range="quarter"), ValueError, "angle_range"),
+        (lambda V, F: asmw.describe(V, F, k=10**6), asmw.DescriptorError, "k = 1000000"),
+        (lambda V, F: asmw.describe(V, F, alpha="ten"), ValueError, "alpha"),
+        (lambda V, F: asmw.read_mesh("/no/such/mesh.off"), asmw.MeshError, "/no/such/mesh.off"),
+        (lambda V, F: asmw.read_mesh(ROOT / "fixtures" / "broken_syntax.off"), asmw.MeshError,
+         "broken_syntax.off"),
+        (lambda V, F: asmw.match(np.zeros((3, 2)), np.zeros((3, 4))), ValueError, "columns"),
+        (lambda V, F: asmw.match(np.full((3, 2), np.nan), np.zeros((3, 2))), ValueError, "finite"),
+        (lambda V, F: asmw.geodesics(V, F, [V.shape[0]]), ValueError, "outside"),
+        (lambda V, F: asmw.dense_map(V, F, np.zeros((V.shape[0], 4)), V, F,
+                                     np.zeros((V.shape[0], 4)), "magic"), ValueError,
+         "unknown refinement"),
+        (lambda V, F: asmw.dense_map(V, F, np.zeros((3, 4)), V, F, np.zeros((V.shape[0], 4))),
+         ValueError, "one row per vertex"),
+        (lambda V, F: asmw.evaluate([0.1, float("nan")]), ValueError, "finite"),
+    ],
+)
+def test_bad_input_raises_never_crashes(torus, call, exc, text):
+    V, F = torus
+    with pytest.raises(exc, match=None) as e:
+        call(V, F)
+    assert text in str(e.value), str(e.value)
+    assert issubclass(asmw.DescriptorError, asmw.AsmwError)
+
+
+def test_the_gil_is_released_two_threads_run_in_parallel(torus):
+    V, F = torus
+    job = lambda: asmw.describe(V, F, "asmwd", k=100, threads=1)  # noqa: E731
+    job()  # warm
+    t = time.perf_counter()
+    job()
+    job()
+    serial = time.perf_counter() - t
+    threads = [threading.Thread(target=job) for _ in range(2)]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    parallel = time.perf_counter() - t
+    print(f"two describe(threads=1): serial {serial:.2f} s, two threads {parallel:.2f} s "
+          f"({os.cpu_count()} cores)")
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one core: nothing to run in parallel")
+    assert parallel < 0.8 * serial, (serial, parallel)
+
+
+def test_ctrl_c_interrupts_a_long_call(bodies):
+    V, F = asmw.synthetic_bodies(subjects=1, poses=1, levels=3)[0]
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    t = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        asmw.describe(V, F, "dep", k=200)  # about 20 s when not interrupted
+    elapsed = time.perf_counter() - t
+    assert elapsed < 3.0, elapsed
+
+
+def test_a_shape_onto_itself(torus):
+    V, F = torus
+    D = asmw.describe(V, F, k=60)
+    assert (asmw.match(D, D) == np.arange(V.shape[0])).mean() > 0.99
+    m = asmw.dense_map(V, F, D, V, F, D, "fmap-zoomout", k_final=40, k_fit=20)
+    assert m.dtype == np.int64 and m.shape == (V.shape[0],)
+    assert (m == np.arange(V.shape[0])).mean() > 0.95
+
+
+def test_geodesics_and_metrics(bodies):
+    V, F = bodies[0]
+    g = asmw.geodesics(V, F, [0, 10])
+    assert g.shape == (2, V.shape[0]) and g[0, 0] < 1e-9 and g[1, 10] < 1e-9
+    assert np.all(g[:, 1:] >= 0)
+    err = asmw.geodesic_errors(V, F, [10, 0], [0, 0])
+    np.testing.assert_allclose(err, [g[0, 10] / np.sqrt(asmw.area(V, F)), 0.0], atol=1e-12)
+    e = asmw.evaluate([0.0, 0.2], symmetric=[0.1, 0.1], ranks=[1, 3])
+    assert abs(e["mean_geodesic_error"] - 0.1) < 1e-12 and abs(e["flip_rate"] - 0.5) < 1e-12
+    assert e["cmc"][0] == (1, 0.5)
+
+
+def test_trimesh_meshes_go_in_as_arrays():
+    trimesh = pytest.importorskip("trimesh")
+    m = trimesh.creation.icosphere(subdivisions=3)
+    D = asmw.describe(m.vertices, m.faces, "hks", k=30)
+    assert D.shape == (len(m.vertices), 48) and np.isfinite(D).all()
+    m2 = trimesh.load(TORUS, process=False)
+    np.testing.assert_allclose(asmw.describe(m2.vertices, m2.faces, "hks", k=30),
+                               asmw.describe(*asmw.read_mesh(TORUS), "hks", k=30), atol=1e-9)
+
+
+def test_asmwd_in_pyfm_beats_pyfm_wks(bodies):
+    pytest.importorskip("pyFM")
+    from pyFM.functional import FunctionalMapping
+    from pyFM.mesh import TriMesh
+
+    (Va, Fa), (Vb, Fb) = bodies[1], bodies[2]
+    # pyFM 1.3 (pip install pyfmaps): the descriptors are set after preprocess (its
+    # add-descriptors step); it maps mesh2 -> mesh1: mesh1 is the target b, mesh2 the source a.
+    def pyfm_map(descriptors):
+        m1, m2 = TriMesh(Vb, Fb, area_normalize=True), TriMesh(Va, Fa, area_normalize=True)
+        m1.process(k=100, intrinsic=False, verbose=False)
+        m2.process(k=100, intrinsic=False, verbose=False)
+        model = FunctionalMapping(m1, m2)
+        model.preprocess(subsample_step=5, descr_type="WKS", n_descr=100, k_process=100)
+        if descriptors is not None:
+            d1, d2 = descriptors
+            model.descr1 = d1 / np.sqrt(m1.l2_sqnorm(d1))[None, :]
+            model.descr2 = d2 / np.sqrt(m2.l2_sqnorm(d2))[None, :]
+        model.fit(K=(30, 30), w_descr=1e0, w_lap=1e-2, w_dcomm=1e-1, w_orient=0)
+        fm = model.zoomout_refine(nit=10, step=5)
+        return model.get_p2p(FM=fm, n_jobs=1)
+
+    truth = np.arange(Va.shape[0])  # one connectivity: vertex i is vertex i
+    da, db = asmw.describe(Va, Fa, k=100), asmw.describe(Vb, Fb, k=100)
+    ours = asmw.geodesic_errors(Vb, Fb, pyfm_map((db, da)), truth).mean()
+    wks = asmw.geodesic_errors(Vb, Fb, pyfm_map(None), truth).mean()
+    print(f"pyFM fit + ZoomOut: from ASMWD {ours:.4f}, from pyFM's WKS {wks:.4f}")
+    assert ours < wks
+
+
+def test_dask_batch_on_a_local_cluster(tmp_path, bodies):
+    distributed = pytest.importorskip("distributed")
+    import asmw.dask
+
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    for i, (V, F) in enumerate(bodies):
+        asmw.write_mesh(folder / f"body{i}.off", V, F)
+    (folder / "broken.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")
+    paths = sorted(str(p) for p in folder.iterdir())
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        status = asmw.dask.describe_files(client, paths, str(out), descriptor="hks", k=30,
+                                          threads=1)
+        assert [status[p] for p in paths if "body" in p] == ["done"] * 3
+        assert status[str(folder / "broken.off")].startswith("MeshError")
+        for i, (V, F) in enumerate(bodies):
+            np.testing.assert_allclose(np.load(out / f"body{i}.npy"),
+                                       asmw.describe(V, F, "hks", k=30), atol=1e-12)
+        again = asmw.dask.describe_files(client, paths, str(out), descriptor="hks", k=30)
+        assert [again[p] for p in paths if "body" in p] == ["skipped"] * 3
