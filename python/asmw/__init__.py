@@ -36,9 +36,7 @@ def _vertices(V, name="V"):
     V = np.asarray(V)
     if V.ndim != 2 or V.shape[1] != 3:
         raise ValueError(f"{name} must be an n × 3 array of vertex positions, got shape {V.shape}")
-    if V.dtype.kind not in "fiu":
-        raise ValueError(f"{name} must hold real numbers, got dtype {V.dtype}")
-    return V.astype(np.float64, copy=False)
+    return _matrix(V, name)
 
 
 def _faces(F, name="F"):

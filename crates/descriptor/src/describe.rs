@@ -19,6 +19,18 @@ use crate::heat::hks;
 use crate::normalise::normalise_columns;
 use crate::wft::{windowed_fourier_power, EigenvalueScaling};
 
+/// The values of the input functions on the vertices.
+fn input_values(
+    functions: &[InputFunction],
+    iso: &Spectrum,
+    shape_index: Option<&[f64]>,
+) -> Vec<Vec<f64>> {
+    functions
+        .iter()
+        .map(|&f| evaluate(f, iso, shape_index))
+        .collect()
+}
+
 /// Column labels of a windowed transform: functions outer, windows inner.
 fn window_names(prefix: &str, functions: &[InputFunction], taus: &[f64]) -> Vec<String> {
     functions
@@ -418,24 +430,14 @@ fn assemble(
         DescriptorKind::Wft => {
             let iso = spectra[0];
             let area: f64 = iso.mass().iter().sum();
-            let fs: Vec<Vec<f64>> = cfg
-                .wft
-                .functions
-                .iter()
-                .map(|&f| evaluate(f, iso, shape_index))
-                .collect();
+            let fs = input_values(&cfg.wft.functions, iso, shape_index);
             let names = window_names("WFT", &cfg.wft.functions, &cfg.wft.taus);
             blocks.push((windowed_fourier_power(iso, &fs, &cfg.wft.taus, area), names));
         }
         DescriptorKind::Awft => {
             let iso = spectra[0];
             let area: f64 = iso.mass().iter().sum();
-            let fs: Vec<Vec<f64>> = cfg
-                .awft
-                .functions
-                .iter()
-                .map(|&f| evaluate(f, iso, shape_index))
-                .collect();
+            let fs = input_values(&cfg.awft.functions, iso, shape_index);
             let set = AngleSet::new(cfg.awft.angles, AngleRange::Half);
             let per_alpha = set.distinct.len();
             for (ai, &alpha) in cfg.awft.alphas.iter().enumerate() {

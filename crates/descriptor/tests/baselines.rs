@@ -2,6 +2,8 @@
 //! evolution process, invariances, and DEP's memory bound.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use asmw_descriptor::wft::windowed_fourier_power;
 use asmw_descriptor::{
     describe, describe_all, AwftOptions, DepOptions, DepProcess, DescriptorConfig, DescriptorKind,
@@ -14,19 +16,7 @@ use faer::Mat;
 use nalgebra::{DMatrix, DVector, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
-/// A small smooth shape without symmetries.
-fn small_shape(subdivisions: usize) -> TriMesh {
-    primitives::ellipsoid(1.5, 1.0, 0.8, subdivisions)
-        .unwrap()
-        .map_positions(|p| {
-            [
-                p[0] + 0.3 * p[1] * p[1],
-                p[1] + 0.2 * p[2] * p[0],
-                p[2] + 0.1 * p[0],
-            ]
-        })
-        .unwrap()
-}
+use common::generic_shape as small_shape;
 
 /// The whole spectrum (k = n) of the cotangent Laplacian with mixed Voronoi masses, by a dense
 /// symmetric eigensolve of M^{-1/2} B M^{-1/2}: independent of the product's eigensolver.

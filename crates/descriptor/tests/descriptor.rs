@@ -3,6 +3,8 @@
 
 use std::collections::HashMap;
 
+mod common;
+
 use asmw_descriptor::{describe, AngleRange, Descriptor, DescriptorConfig, DescriptorKind};
 use asmw_mesh::{primitives, TriMesh, VertexAreas};
 use nalgebra::{Rotation3, Unit, Vector3};
@@ -26,18 +28,8 @@ fn dist(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
-/// A smooth shape without symmetries.
 fn generic_shape() -> TriMesh {
-    primitives::ellipsoid(1.5, 1.0, 0.8, 4)
-        .unwrap()
-        .map_positions(|p| {
-            [
-                p[0] + 0.3 * p[1] * p[1],
-                p[1] + 0.2 * p[2] * p[0],
-                p[2] + 0.1 * p[0],
-            ]
-        })
-        .unwrap()
+    common::generic_shape(4)
 }
 
 #[test]

@@ -67,21 +67,22 @@ fn write_mesh(
     .map_err(library_error)
 }
 
-/// The descriptor options as keywords, validated.
-#[allow(clippy::too_many_arguments)]
-fn config(
-    descriptor: &str,
+/// The descriptor keywords of `describe_all`, shared by every descriptor of the call.
+struct Keywords<'a> {
     k: usize,
     alpha: Vec<f64>,
     angles: usize,
     scales: usize,
     e_low: Option<f64>,
-    angle_range: &str,
+    angle_range: &'a str,
     area_weighted_delta: bool,
     threads: usize,
     tol: f64,
     dimensions: usize,
-) -> PyResult<DescriptorConfig> {
+}
+
+/// The configuration of `descriptor` with the keywords, validated.
+fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
     let kind = DescriptorKind::parse(descriptor).ok_or_else(|| {
         pyo3::exceptions::PyValueError::new_err(format!(
             "unknown descriptor {descriptor:?} ({})",
@@ -89,14 +90,14 @@ fn config(
         ))
     })?;
     let mut cfg = DescriptorConfig::new(kind);
-    cfg.k = k;
-    cfg.alphas = alpha;
-    cfg.angles = angles;
-    cfg.scales.count = scales;
-    if let Some(e) = e_low {
+    cfg.k = kw.k;
+    cfg.alphas = kw.alpha.clone();
+    cfg.angles = kw.angles;
+    cfg.scales.count = kw.scales;
+    if let Some(e) = kw.e_low {
         cfg.scales.e_low = e;
     }
-    cfg.angle_range = match angle_range {
+    cfg.angle_range = match kw.angle_range {
         "half" => AngleRange::Half,
         "full" => AngleRange::Full,
         other => {
@@ -105,12 +106,12 @@ fn config(
             )))
         }
     };
-    if area_weighted_delta {
+    if kw.area_weighted_delta {
         cfg.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
     }
-    cfg.threads = threads;
-    cfg.tol = tol;
-    cfg.dimensions = dimensions;
+    cfg.threads = kw.threads;
+    cfg.tol = kw.tol;
+    cfg.dimensions = kw.dimensions;
     Ok(cfg)
 }
 
@@ -146,27 +147,24 @@ fn describe_all<'py>(
     tol: f64,
     dimensions: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let alpha = match alpha {
-        Some(a) => alphas(&a)?,
-        None => vec![10.0],
+    let kw = Keywords {
+        k,
+        alpha: match alpha {
+            Some(a) => alphas(&a)?,
+            None => vec![10.0],
+        },
+        angles,
+        scales,
+        e_low,
+        angle_range,
+        area_weighted_delta,
+        threads,
+        tol,
+        dimensions,
     };
     let cfgs = descriptors
         .iter()
-        .map(|d| {
-            config(
-                d,
-                k,
-                alpha.clone(),
-                angles,
-                scales,
-                e_low,
-                angle_range,
-                area_weighted_delta,
-                threads,
-                tol,
-                dimensions,
-            )
-        })
+        .map(|d| config(d, &kw))
         .collect::<PyResult<Vec<_>>>()?;
     let prepared = mesh_from_arrays(&v, &f)?;
     let (prepared, out) = run_detached(py, move || {

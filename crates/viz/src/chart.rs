@@ -310,11 +310,7 @@ mod layout {
         }
         fn text(&mut self, x: f64, y: f64, s: &str, _c: Rgb, anchor: Anchor, scale: u32) {
             let w = Canvas::text_width(s, scale) as f64;
-            let x0 = match anchor {
-                Anchor::Start => x,
-                Anchor::Middle => x - w / 2.0,
-                Anchor::End => x - w,
-            };
+            let x0 = anchor.left(x, w);
             self.texts.push((x0, x0 + w, y, s.to_string()));
         }
     }

@@ -11,6 +11,17 @@ pub(crate) enum Anchor {
     End,
 }
 
+impl Anchor {
+    /// The left end of a text of width `w` anchored at `x`.
+    pub(crate) fn left(self, x: f64, w: f64) -> f64 {
+        match self {
+            Anchor::Start => x,
+            Anchor::Middle => x - w / 2.0,
+            Anchor::End => x - w,
+        }
+    }
+}
+
 pub(crate) trait Surface {
     /// A straight line, solid or dashed.
     fn line(&mut self, a: (f64, f64), b: (f64, f64), c: Rgb, width: f64, dashed: bool);
@@ -26,12 +37,7 @@ impl Surface for Canvas {
     }
 
     fn text(&mut self, x: f64, y: f64, s: &str, c: Rgb, anchor: Anchor, scale: u32) {
-        let w = Canvas::text_width(s, scale) as f64;
-        let x0 = match anchor {
-            Anchor::Start => x,
-            Anchor::Middle => x - w / 2.0,
-            Anchor::End => x - w,
-        };
+        let x0 = anchor.left(x, Canvas::text_width(s, scale) as f64);
         Canvas::text(
             self,
             x0.round() as i64,
