@@ -74,18 +74,21 @@ def write_mesh(path, V, F):
 
 def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, scales=5,
                  e_low=None, angle_range="half", area_weighted_delta=False, threads=0,
-                 tol=1e-10, dimensions=48):
+                 tol=1e-10, dimensions=48, smoothing_rings=2, columns="area-rms",
+                 vertex_areas="voronoi"):
     """Several descriptors of one mesh, solving each distinct operator once: a dict from the
     lower-case descriptor name to its (n, D) float64 array. Keywords as in ``describe``."""
     names = [str(d).lower() for d in descriptors]
     return _asmw.describe_all(
         _vertices(V), _faces(F), names, k=k, alpha=alpha, angles=angles, scales=scales,
         e_low=e_low, angle_range=angle_range, area_weighted_delta=area_weighted_delta,
-        threads=threads, tol=tol, dimensions=dimensions)
+        threads=threads, tol=tol, dimensions=dimensions, smoothing_rings=smoothing_rings,
+        columns=columns, vertex_areas=vertex_areas)
 
 
 def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5, e_low=None,
-             angle_range="half", area_weighted_delta=False, threads=0, tol=1e-10, dimensions=48):
+             angle_range="half", area_weighted_delta=False, threads=0, tol=1e-10, dimensions=48,
+             smoothing_rings=2, columns="area-rms", vertex_areas="voronoi"):
     """The (n, 48) descriptor of a mesh, one row per vertex of ``V`` (NaN rows for vertices
     repair removed).
 
@@ -100,6 +103,10 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
     area_weighted_delta: the paper's a_i delta normalisation instead of the intrinsic one.
     threads: threads for the distinct operators, as the CLI's ``--threads`` (0: all cores).
     tol: eigensolver tolerance; dimensions: columns of HKS, WKS, SGWS and AHKS (48).
+    smoothing_rings: curvature smoothing (rings) for the frames and the shape index (2).
+    columns: column scaling, ``"area-rms"`` (unit area-weighted RMS), ``"l2"`` or ``"none"``.
+    vertex_areas: the lumped mass, ``"voronoi"`` (mixed Voronoi, libigl's) or ``"barycentric"``.
+    WFT's, AWFT's and DEP's own recipes (windows, functions, thresholds) keep their defaults.
 
     >>> D = asmw.describe(V, F, "asmwd", k=100)            # doctest: +SKIP
     >>> D.shape                                             # doctest: +SKIP
@@ -108,7 +115,8 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
     return describe_all(V, F, [descriptor], k=k, alpha=alpha, angles=angles, scales=scales,
                         e_low=e_low, angle_range=angle_range,
                         area_weighted_delta=area_weighted_delta, threads=threads, tol=tol,
-                        dimensions=dimensions)[str(descriptor).lower()]
+                        dimensions=dimensions, smoothing_rings=smoothing_rings, columns=columns,
+                        vertex_areas=vertex_areas)[str(descriptor).lower()]
 
 
 def spectrum(V, F, k=200, alpha=0.0, theta=0.0, *, tol=1e-10):

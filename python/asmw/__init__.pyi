@@ -25,13 +25,15 @@ def describe(
     V: _Floats, F: _Ints, descriptor: str = "asmwd", *, k: int = 200,
     alpha: Union[float, Sequence[float]] = 10.0, angles: int = 8, scales: int = 5,
     e_low: Optional[float] = None, angle_range: str = "half", area_weighted_delta: bool = False,
-    threads: int = 0, tol: float = 1e-10, dimensions: int = 48,
+    threads: int = 0, tol: float = 1e-10, dimensions: int = 48, smoothing_rings: int = 2,
+    columns: str = "area-rms", vertex_areas: str = "voronoi",
 ) -> F64: ...
 def describe_all(
     V: _Floats, F: _Ints, descriptors: Sequence[str] = ("asmwd",), *, k: int = 200,
     alpha: Union[float, Sequence[float]] = 10.0, angles: int = 8, scales: int = 5,
     e_low: Optional[float] = None, angle_range: str = "half", area_weighted_delta: bool = False,
-    threads: int = 0, tol: float = 1e-10, dimensions: int = 48,
+    threads: int = 0, tol: float = 1e-10, dimensions: int = 48, smoothing_rings: int = 2,
+    columns: str = "area-rms", vertex_areas: str = "voronoi",
 ) -> Dict[str, F64]: ...
 def spectrum(
     V: _Floats, F: _Ints, k: int = 200, alpha: float = 0.0, theta: float = 0.0, *,

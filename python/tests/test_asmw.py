@@ -81,6 +81,20 @@ def test_dtypes_and_layouts_give_the_same_values(torus):
     assert np.abs(d32 - ref).max() < 1e-3 * np.abs(ref).max()
 
 
+def test_keywords_reach_the_configuration(torus):
+    V, F = torus
+    plain = asmw.describe(V, F, "hks", k=40)
+    raw = asmw.describe(V, F, "hks", k=40, columns="none")
+    # Columns scaled to unit area-weighted RMS: the raw columns divided by their RMS.
+    _, _, mass = asmw.spectrum(V, F, k=2)
+    rms = np.sqrt((mass[:, None] * raw ** 2).sum(0) / mass.sum())
+    np.testing.assert_allclose(plain, raw / rms, rtol=1e-10)
+    bary = asmw.describe(V, F, "hks", k=40, vertex_areas="barycentric")
+    assert np.abs(bary - plain).max() > 1e-6
+    rough = asmw.describe(V, F, "asmwd", k=40, smoothing_rings=0)
+    assert np.abs(rough - asmw.describe(V, F, "asmwd", k=40)).max() > 1e-6
+
+
 def test_describe_all_shares_and_returns_every_descriptor(torus):
     out = asmw.describe_all(*torus, ["asmwd", "ahks", "hks"], k=40)
     assert sorted(out) == ["ahks", "asmwd", "hks"]
@@ -118,6 +132,8 @@ def test_removed_vertices_get_nan_rows():
         (lambda V, F: asmw.describe(V, F, angle_range="quarter"), ValueError, "angle_range"),
         (lambda V, F: asmw.describe(V, F, k=10**6), asmw.DescriptorError, "k = 1000000"),
         (lambda V, F: asmw.describe(V, F, alpha="ten"), ValueError, "alpha"),
+        (lambda V, F: asmw.describe(V, F, columns="max"), ValueError, "columns"),
+        (lambda V, F: asmw.describe(V, F, vertex_areas="cot"), ValueError, "vertex_areas"),
         (lambda V, F: asmw.read_mesh("/no/such/mesh.off"), asmw.MeshError, "/no/such/mesh.off"),
         (lambda V, F: asmw.read_mesh(ROOT / "fixtures" / "broken_syntax.off"), asmw.MeshError,
          "broken_syntax.off"),

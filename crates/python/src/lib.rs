@@ -12,13 +12,14 @@ mod error;
 mod worker;
 
 use asmw_descriptor::{
-    albo_spectra, describe_all as lib_describe_all, lbo_basis, AngleRange, DescriptorConfig,
-    DescriptorKind,
+    albo_spectra, describe_all as lib_describe_all, lbo_basis, AngleRange, ColumnNormalisation,
+    DescriptorConfig, DescriptorKind,
 };
 use asmw_match::{
     dense_map as lib_dense_map, Basis, FitOptions, MapShape, PipelineOptions, Refinement,
     ZoomOutOptions,
 };
+use asmw_mesh::VertexAreas;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -79,6 +80,9 @@ struct Keywords<'a> {
     threads: usize,
     tol: f64,
     dimensions: usize,
+    smoothing_rings: usize,
+    columns: &'a str,
+    vertex_areas: &'a str,
 }
 
 /// The configuration of `descriptor` with the keywords, validated.
@@ -112,6 +116,26 @@ fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
     cfg.threads = kw.threads;
     cfg.tol = kw.tol;
     cfg.dimensions = kw.dimensions;
+    cfg.curvature.smoothing_rings = kw.smoothing_rings;
+    cfg.columns = match kw.columns {
+        "area-rms" => ColumnNormalisation::AreaRms,
+        "l2" => ColumnNormalisation::L2,
+        "none" => ColumnNormalisation::None,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "columns {other:?}: expected 'area-rms', 'l2' or 'none'"
+            )))
+        }
+    };
+    cfg.vertex_areas = match kw.vertex_areas {
+        "voronoi" => VertexAreas::MixedVoronoi,
+        "barycentric" => VertexAreas::Barycentric,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "vertex_areas {other:?}: expected 'voronoi' or 'barycentric'"
+            )))
+        }
+    };
     Ok(cfg)
 }
 
@@ -129,7 +153,7 @@ fn alphas(alpha: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 #[pyfunction]
 #[pyo3(signature = (v, f, descriptors=vec!["asmwd".to_string()], k=200, alpha=None, angles=8,
     scales=5, e_low=None, angle_range="half", area_weighted_delta=false, threads=0, tol=1e-10,
-    dimensions=48))]
+    dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi"))]
 #[allow(clippy::too_many_arguments)]
 fn describe_all<'py>(
     py: Python<'py>,
@@ -146,6 +170,9 @@ fn describe_all<'py>(
     threads: usize,
     tol: f64,
     dimensions: usize,
+    smoothing_rings: usize,
+    columns: &str,
+    vertex_areas: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kw = Keywords {
         k,
@@ -161,6 +188,9 @@ fn describe_all<'py>(
         threads,
         tol,
         dimensions,
+        smoothing_rings,
+        columns,
+        vertex_areas,
     };
     let cfgs = descriptors
         .iter()
