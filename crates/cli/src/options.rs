@@ -59,15 +59,12 @@ impl DescriptorOpts {
             .map(|s| s.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| Failure::input(format!("--alpha {:?}: expected numbers", self.alpha)))?;
-        let angle_range = match self.angle_range.as_str() {
-            "half" => AngleRange::Half,
-            "full" => AngleRange::Full,
-            other => {
-                return Err(Failure::input(format!(
-                    "--angle-range {other:?}: expected half or full"
-                )))
-            }
-        };
+        let angle_range = AngleRange::parse(&self.angle_range).ok_or_else(|| {
+            Failure::input(format!(
+                "--angle-range {:?}: expected half or full",
+                self.angle_range
+            ))
+        })?;
         let mut cfg = DescriptorConfig::new(kind);
         cfg.k = self.k;
         cfg.alphas = alphas;

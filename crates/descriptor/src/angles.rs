@@ -13,6 +13,23 @@ pub enum AngleRange {
     Full,
 }
 
+impl AngleRange {
+    /// Parses `half` or `full`, the names the CLI, the evaluation and the Python package take.
+    ///
+    /// ```
+    /// use asmw_descriptor::AngleRange;
+    /// assert_eq!(AngleRange::parse("full"), Some(AngleRange::Full));
+    /// assert_eq!(AngleRange::parse("quarter"), None);
+    /// ```
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "half" => Some(AngleRange::Half),
+            "full" => Some(AngleRange::Full),
+            _ => None,
+        }
+    }
+}
+
 /// L angles, each mapped to one of the distinct operators.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AngleSet {

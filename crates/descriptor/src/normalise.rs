@@ -17,6 +17,24 @@ pub enum ColumnNormalisation {
     None,
 }
 
+impl ColumnNormalisation {
+    /// Parses `area-rms`, `l2` or `none`, the names the evaluation and the Python package take.
+    ///
+    /// ```
+    /// use asmw_descriptor::ColumnNormalisation;
+    /// assert_eq!(ColumnNormalisation::parse("l2"), Some(ColumnNormalisation::L2));
+    /// assert_eq!(ColumnNormalisation::parse("max"), None);
+    /// ```
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "area-rms" => Some(ColumnNormalisation::AreaRms),
+            "l2" => Some(ColumnNormalisation::L2),
+            "none" => Some(ColumnNormalisation::None),
+            _ => None,
+        }
+    }
+}
+
 /// Scales the columns of `d` in place.
 pub fn normalise_columns(d: &mut Mat<f64>, mass: &[f64], how: ColumnNormalisation) {
     let total: f64 = mass.iter().sum();

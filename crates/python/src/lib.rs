@@ -101,15 +101,12 @@ fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
     if let Some(e) = kw.e_low {
         cfg.scales.e_low = e;
     }
-    cfg.angle_range = match kw.angle_range {
-        "half" => AngleRange::Half,
-        "full" => AngleRange::Full,
-        other => {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "angle_range {other:?}: expected 'half' or 'full'"
-            )))
-        }
-    };
+    cfg.angle_range = AngleRange::parse(kw.angle_range).ok_or_else(|| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "angle_range {:?}: expected 'half' or 'full'",
+            kw.angle_range
+        ))
+    })?;
     if kw.area_weighted_delta {
         cfg.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
     }
@@ -117,16 +114,12 @@ fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
     cfg.tol = kw.tol;
     cfg.dimensions = kw.dimensions;
     cfg.curvature.smoothing_rings = kw.smoothing_rings;
-    cfg.columns = match kw.columns {
-        "area-rms" => ColumnNormalisation::AreaRms,
-        "l2" => ColumnNormalisation::L2,
-        "none" => ColumnNormalisation::None,
-        other => {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "columns {other:?}: expected 'area-rms', 'l2' or 'none'"
-            )))
-        }
-    };
+    cfg.columns = ColumnNormalisation::parse(kw.columns).ok_or_else(|| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "columns {:?}: expected 'area-rms', 'l2' or 'none'",
+            kw.columns
+        ))
+    })?;
     cfg.vertex_areas = match kw.vertex_areas {
         "voronoi" => VertexAreas::MixedVoronoi,
         "barycentric" => VertexAreas::Barycentric,

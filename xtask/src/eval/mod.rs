@@ -334,16 +334,9 @@ fn asmwd_overrides(a: &Args, c: &mut DescriptorConfig) -> Result<(), Failure> {
         c.scales.count = j;
     }
     if let Some(cols) = &a.columns {
-        c.columns = match cols.as_str() {
-            "area-rms" => ColumnNormalisation::AreaRms,
-            "l2" => ColumnNormalisation::L2,
-            "none" => ColumnNormalisation::None,
-            other => {
-                return Err(bad_input(format!(
-                    "--columns {other:?}: expected area-rms, l2 or none"
-                )))
-            }
-        };
+        c.columns = ColumnNormalisation::parse(cols).ok_or_else(|| {
+            bad_input(format!("--columns {cols:?}: expected area-rms, l2 or none"))
+        })?;
     }
     if a.area_weighted_delta {
         c.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
