@@ -108,20 +108,17 @@ impl DepProcess {
             .filter(|&l| values[l] > 1e-8 * top)
             .collect();
         let phi = iso.vectors();
-        // e_i (unit area: φ √A / (λ A)), row-major n × d.
+        // The embedding e_i (unit area: φ √A / (λ A)), n × d.
         let d = keep.len();
-        let mut e = vec![0.0f64; n * d];
-        for (c, &l) in keep.iter().enumerate() {
-            let s = area.sqrt() / (values[l] * area);
-            for (i, p) in phi.col_as_slice(l).iter().enumerate() {
-                e[i * d + c] = p * s;
-            }
-        }
+        let scale: Vec<f64> = keep
+            .iter()
+            .map(|&l| area.sqrt() / (values[l] * area))
+            .collect();
+        let emb = Mat::<f64>::from_fn(n, d, |i, c| phi[(i, keep[c])] * scale[c]);
         let norms: Vec<f64> = (0..n)
-            .map(|i| e[i * d..(i + 1) * d].iter().map(|x| x * x).sum())
+            .map(|i| (0..d).map(|c| emb[(i, c)] * emb[(i, c)]).sum())
             .collect();
         // D² = |e_i|² + |e_j|² − 2 e_i·e_j, the Gram matrix by GEMM in blocks of rows.
-        let emb = Mat::<f64>::from_fn(n, d, |i, c| e[i * d + c]);
         let mut distances = vec![0.0f32; n * n];
         const BLOCK: usize = 512;
         for (b, chunk) in distances.chunks_mut(BLOCK * n.max(1)).enumerate() {
