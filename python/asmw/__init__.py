@@ -20,6 +20,7 @@ from ._asmw import AsmwError, DescriptorError, MatchError, MeshError, __version_
 
 __all__ = [
     "AsmwError", "MeshError", "DescriptorError", "MatchError", "DESCRIPTORS", "REFINEMENTS",
+    "BASELINE_KEYWORDS",
     "read_mesh", "write_mesh", "describe", "describe_all", "spectrum", "match", "dense_map",
     "functional_map", "zoomout", "refine", "geodesics", "geodesic_errors", "evaluate", "area",
     "synthetic_bodies",
@@ -72,10 +73,36 @@ def write_mesh(path, V, F):
     _asmw.write_mesh(str(path), _vertices(V), _faces(F))
 
 
+#: The keywords of WFT's, AWFT's and DEP's own recipes (None keeps the library default).
+BASELINE_KEYWORDS = ("wft_taus", "wft_functions", "awft_taus", "awft_alphas", "awft_angles",
+                     "awft_functions", "awft_scaling", "dep_deltas", "dep_c",
+                     "dep_memory_budget")
+
+
+def _floats(x):
+    return None if x is None else [float(v) for v in np.atleast_1d(np.asarray(x, dtype=float))]
+
+
+def _baselines(kw):
+    unknown = sorted(set(kw) - set(BASELINE_KEYWORDS))
+    if unknown:
+        raise TypeError(f"unexpected keyword argument(s) {', '.join(unknown)}")
+    out = {}
+    for key, value in kw.items():
+        if value is None:
+            continue
+        if key.endswith(("_taus", "_alphas", "_deltas")):
+            value = _floats(value)
+        elif key.endswith("_functions"):
+            value = [str(v) for v in ([value] if isinstance(value, str) else value)]
+        out[key] = value
+    return out
+
+
 def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, scales=5,
                  e_low=None, angle_range="half", area_weighted_delta=False, threads=0,
                  tol=1e-10, dimensions=48, smoothing_rings=2, columns="area-rms",
-                 vertex_areas="voronoi"):
+                 vertex_areas="voronoi", **baseline_recipes):
     """Several descriptors of one mesh, solving each distinct operator once: a dict from the
     lower-case descriptor name to its (n, D) float64 array. Keywords as in ``describe``."""
     names = [str(d).lower() for d in descriptors]
@@ -83,12 +110,12 @@ def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, s
         _vertices(V), _faces(F), names, k=k, alpha=alpha, angles=angles, scales=scales,
         e_low=e_low, angle_range=angle_range, area_weighted_delta=area_weighted_delta,
         threads=threads, tol=tol, dimensions=dimensions, smoothing_rings=smoothing_rings,
-        columns=columns, vertex_areas=vertex_areas)
+        columns=columns, vertex_areas=vertex_areas, **_baselines(baseline_recipes))
 
 
 def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5, e_low=None,
              angle_range="half", area_weighted_delta=False, threads=0, tol=1e-10, dimensions=48,
-             smoothing_rings=2, columns="area-rms", vertex_areas="voronoi"):
+             smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", **baseline_recipes):
     """The (n, 48) descriptor of a mesh, one row per vertex of ``V`` (NaN rows for vertices
     repair removed).
 
@@ -106,7 +133,20 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
     smoothing_rings: curvature smoothing (rings) for the frames and the shape index (2).
     columns: column scaling, ``"area-rms"`` (unit area-weighted RMS), ``"l2"`` or ``"none"``.
     vertex_areas: the lumped mass, ``"voronoi"`` (mixed Voronoi, libigl's) or ``"barycentric"``.
-    WFT's, AWFT's and DEP's own recipes (windows, functions, thresholds) keep their defaults.
+    The baselines' own recipes (``BASELINE_KEYWORDS``; None keeps the default shown):
+    wft_taus: WFT window scales τ (6 log-spaced in [0.001, 0.1]); wft_functions: its input
+        functions, labels ``"geovecM"`` (M ≥ 1), ``"const"``, ``"fiedler"``, ``"si"`` (shape
+        index) (geovec1, 3, 4, 5, 6, const, fiedler, si).
+    awft_taus (0.002, 0.05), awft_alphas (100, 300), awft_angles (4, over [0, π)),
+        awft_functions (geovec3, si, fiedler), awft_scaling (``"none"``; ``"ratio"`` divides
+        the ALBO eigenvalues by 1 + α as the authors' code does).
+    dep_deltas: DEP thresholds, ascending (48 in [0.04, 1]); dep_c: the contraction in (0, 1)
+        (0.1); dep_memory_budget: bytes the n × n distances may take (2 GiB: 23,170 vertices;
+        larger meshes raise ``DescriptorError``).
+    Columns: WFT len(wft_functions) × len(wft_taus), AWFT len(awft_alphas) × awft_angles ×
+    len(awft_functions) × len(awft_taus), DEP len(dep_deltas).
+
+    Ctrl-C stops the computation (before its next eigensolve) and raises KeyboardInterrupt.
 
     >>> D = asmw.describe(V, F, "asmwd", k=100)            # doctest: +SKIP
     >>> D.shape                                             # doctest: +SKIP
@@ -116,7 +156,7 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
                         e_low=e_low, angle_range=angle_range,
                         area_weighted_delta=area_weighted_delta, threads=threads, tol=tol,
                         dimensions=dimensions, smoothing_rings=smoothing_rings, columns=columns,
-                        vertex_areas=vertex_areas)[str(descriptor).lower()]
+                        vertex_areas=vertex_areas, **baseline_recipes)[str(descriptor).lower()]
 
 
 def spectrum(V, F, k=200, alpha=0.0, theta=0.0, *, tol=1e-10):

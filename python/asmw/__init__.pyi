@@ -6,6 +6,7 @@ import numpy.typing as npt
 
 __version__: str
 DESCRIPTORS: Tuple[str, ...]
+BASELINE_KEYWORDS: Tuple[str, ...]
 REFINEMENTS: Tuple[str, ...]
 
 class AsmwError(Exception): ...
@@ -27,6 +28,11 @@ def describe(
     e_low: Optional[float] = None, angle_range: str = "half", area_weighted_delta: bool = False,
     threads: int = 0, tol: float = 1e-10, dimensions: int = 48, smoothing_rings: int = 2,
     columns: str = "area-rms", vertex_areas: str = "voronoi",
+    wft_taus: Optional[Sequence[float]] = None, wft_functions: Optional[Sequence[str]] = None,
+    awft_taus: Optional[Sequence[float]] = None, awft_alphas: Optional[Sequence[float]] = None,
+    awft_angles: Optional[int] = None, awft_functions: Optional[Sequence[str]] = None,
+    awft_scaling: Optional[str] = None, dep_deltas: Optional[Sequence[float]] = None,
+    dep_c: Optional[float] = None, dep_memory_budget: Optional[int] = None,
 ) -> F64: ...
 def describe_all(
     V: _Floats, F: _Ints, descriptors: Sequence[str] = ("asmwd",), *, k: int = 200,
@@ -34,6 +40,11 @@ def describe_all(
     e_low: Optional[float] = None, angle_range: str = "half", area_weighted_delta: bool = False,
     threads: int = 0, tol: float = 1e-10, dimensions: int = 48, smoothing_rings: int = 2,
     columns: str = "area-rms", vertex_areas: str = "voronoi",
+    wft_taus: Optional[Sequence[float]] = None, wft_functions: Optional[Sequence[str]] = None,
+    awft_taus: Optional[Sequence[float]] = None, awft_alphas: Optional[Sequence[float]] = None,
+    awft_angles: Optional[int] = None, awft_functions: Optional[Sequence[str]] = None,
+    awft_scaling: Optional[str] = None, dep_deltas: Optional[Sequence[float]] = None,
+    dep_c: Optional[float] = None, dep_memory_budget: Optional[int] = None,
 ) -> Dict[str, F64]: ...
 def spectrum(
     V: _Floats, F: _Ints, k: int = 200, alpha: float = 0.0, theta: float = 0.0, *,

@@ -200,6 +200,69 @@ def test_ctrl_c_interrupts_a_long_call(bodies):
         presser.join()
     elapsed = time.perf_counter() - t
     assert elapsed < 5.0, elapsed
+    # The computation itself was stopped, not left running: its worker thread is gone.
+    tasks = pathlib.Path("/proc/self/task")
+    if tasks.is_dir():
+        def workers():
+            return sum((p / "comm").read_text().strip() == "asmw-worker" for p in tasks.iterdir()
+                       if (p / "comm").exists())
+        deadline = time.perf_counter() + 2.0
+        while workers() and time.perf_counter() < deadline:
+            time.sleep(0.02)
+        assert workers() == 0, "the interrupted computation is still running"
+
+
+# Each baseline's recipe keywords pick a subset of its default columns: every column depends
+# only on its own (function, window, operator) or threshold, and is scaled on its own.
+def test_wft_recipe_keywords(torus):
+    V, F = torus
+    full = asmw.describe(V, F, "wft", k=60)
+    taus = list(np.exp(np.linspace(np.log(0.001), np.log(0.1), 6)))
+    sub = asmw.describe(V, F, "wft", k=60, wft_taus=[taus[1], taus[4]],
+                        wft_functions=["const", "si"])
+    assert sub.shape == (V.shape[0], 4)
+    # Default functions geovec1, 3, 4, 5, 6, const (5), fiedler, si (7); functions outer.
+    np.testing.assert_allclose(sub, full[:, [31, 34, 43, 46]], rtol=1e-9, atol=1e-12)
+
+
+def test_awft_recipe_keywords(torus):
+    V, F = torus
+    full = asmw.describe(V, F, "awft", k=60)
+    sub = asmw.describe(V, F, "awft", k=60, awft_alphas=[100.0], awft_angles=2)
+    # Angles 0 and π/2 are the default's first and third of four; 3 functions × 2 windows each.
+    assert sub.shape == (V.shape[0], 12)
+    np.testing.assert_allclose(sub, full[:, list(range(0, 6)) + list(range(12, 18))],
+                               rtol=1e-7, atol=1e-9)
+    ratio = asmw.describe(V, F, "awft", k=60, awft_alphas=[100.0], awft_angles=2,
+                          awft_scaling="ratio")
+    assert not np.allclose(ratio, sub)
+
+
+def test_dep_recipe_keywords(torus):
+    V, F = torus
+    deltas = [0.04 + (1.0 - 0.04) * q / 47.0 for q in range(48)]
+    full = asmw.describe(V, F, "dep", k=60)
+    sub = asmw.describe(V, F, "dep", k=60, dep_deltas=[deltas[10], deltas[30]])
+    assert sub.shape == (V.shape[0], 2)
+    np.testing.assert_allclose(sub, full[:, [10, 30]], rtol=1e-9, atol=1e-12)
+    assert not np.allclose(asmw.describe(V, F, "dep", k=60, dep_deltas=[deltas[10]], dep_c=0.5),
+                           full[:, [10]])
+    with pytest.raises(asmw.DescriptorError, match="memory budget"):
+        asmw.describe(V, F, "dep", k=60, dep_memory_budget=1000)
+
+
+def test_bad_recipe_keywords(torus):
+    V, F = torus
+    with pytest.raises(ValueError, match="unknown input function"):
+        asmw.describe(V, F, "wft", k=20, wft_functions=["geovec0"])
+    with pytest.raises(ValueError, match="awft_scaling"):
+        asmw.describe(V, F, "awft", k=20, awft_scaling="half")
+    with pytest.raises(TypeError, match="wft_tau"):
+        asmw.describe(V, F, "wft", k=20, wft_tau=[0.1])
+    with pytest.raises(asmw.DescriptorError, match="ascending"):
+        asmw.describe(V, F, "dep", k=20, dep_deltas=[0.5, 0.1])
+    with pytest.raises(asmw.DescriptorError, match="window scales"):
+        asmw.describe(V, F, "wft", k=20, wft_taus=[-1.0])
 
 
 def test_a_shape_onto_itself(torus):
@@ -286,3 +349,26 @@ def test_dask_batch_on_a_local_cluster(tmp_path, bodies):
                                        asmw.describe(V, F, "hks", k=30), atol=1e-12)
         again = asmw.dask.describe_files(client, paths, str(out), descriptor="hks", k=30)
         assert [again[p] for p in paths if "body" in p] == ["skipped"] * 3
+
+
+def test_the_readme_example_runs(tmp_path, monkeypatch):
+    """The README's Python example, run as written on two synthetic bodies saved as a.off and
+    b.off (one connectivity: the true map is the identity)."""
+    pytest.importorskip("pyFM")
+    import re
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Python"):]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    (Va, Fa), (Vb, Fb) = asmw.synthetic_bodies(subjects=1, poses=2, levels=2)
+    monkeypatch.chdir(tmp_path)
+    asmw.write_mesh("a.off", Va, Fa)
+    asmw.write_mesh("b.off", Vb, Fb)
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    n = Va.shape[0]
+    for name in ("p2p", "ours"):
+        m = np.asarray(scope[name])
+        assert m.shape == (n,) and m.min() >= 0 and m.max() < Vb.shape[0], name
+        err = asmw.geodesic_errors(Vb, Fb, m[::10], np.arange(n)[::10]).mean()
+        print(name, err)
+        assert err < 0.03, (name, err)

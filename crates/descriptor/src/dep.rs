@@ -187,6 +187,11 @@ impl DepProcess {
     /// once, until the top Ritz value moves less than a relative 1e-12 (power iteration needs
     /// hundreds of passes on the small scales, where the gap is small).
     pub fn perron_roots(&self) -> Vec<f64> {
+        self.perron_roots_until(&|| false)
+    }
+
+    /// [`Self::perron_roots`], giving up (with the estimates so far) once `stop()` says so.
+    fn perron_roots_until(&self, stop: &dyn Fn() -> bool) -> Vec<f64> {
         let (n, nq) = (self.n, self.deltas.len());
         let sq: Vec<f64> = self.mass.iter().map(|m| m.sqrt()).collect();
         let mut v = vec![0.0; n * nq];
@@ -201,6 +206,9 @@ impl DepProcess {
         let mut rho = vec![0.0f64; nq];
         let mut active = vec![true; nq];
         for _ in 0..LANCZOS_STEPS {
+            if stop() {
+                break;
+            }
             let z: Vec<f64> = (0..n * nq).map(|t| v[t] * sq[t / nq]).collect();
             self.apply(&z, &mut w);
             for t in 0..n * nq {
@@ -246,10 +254,18 @@ impl DepProcess {
     /// `u_q = Σ_{l ≥ 0} r_q^l P_q^l 1 = (I − r_q P_q)⁻¹ 1`, `P_q = W_q Ω`, by the fixed point
     /// `u ← 1 + r W (Ω u)` (rate `r ρ`), to a relative 1e-15: n × Q, column q for `r[q]`.
     pub fn evolution(&self, r: &[f64]) -> Mat<f64> {
+        self.evolution_until(r, &|| false)
+    }
+
+    /// [`Self::evolution`], giving up (with the iterate so far) once `stop()` says so.
+    fn evolution_until(&self, r: &[f64], stop: &dyn Fn() -> bool) -> Mat<f64> {
         let (n, nq) = (self.n, self.deltas.len());
         let mut u = vec![1.0; n * nq];
         let mut y = vec![0.0; n * nq];
         for _ in 0..200 {
+            if stop() {
+                break;
+            }
             let z: Vec<f64> = (0..n * nq).map(|t| u[t] * self.mass[t / nq]).collect();
             self.apply(&z, &mut y);
             let mut change = 0.0f64;
@@ -269,12 +285,17 @@ impl DepProcess {
 
     /// The descriptor: each scale's `u_q` min–max normalised (a constant column stays 0).
     pub fn descriptor(&self, c: f64) -> Mat<f64> {
+        self.descriptor_until(c, &|| false)
+    }
+
+    /// [`Self::descriptor`], cut short once `stop()` says so (the caller then discards it).
+    pub(crate) fn descriptor_until(&self, c: f64, stop: &dyn Fn() -> bool) -> Mat<f64> {
         let r: Vec<f64> = self
-            .perron_roots()
+            .perron_roots_until(stop)
             .iter()
             .map(|&rho| if rho > 0.0 { c / rho } else { 0.0 })
             .collect();
-        let mut u = self.evolution(&r);
+        let mut u = self.evolution_until(&r, stop);
         for q in 0..u.ncols() {
             let col = u.col_as_slice_mut(q);
             let lo = col.iter().copied().fold(f64::MAX, f64::min);

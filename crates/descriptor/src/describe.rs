@@ -11,6 +11,7 @@ use faer::Mat;
 use rayon::prelude::*;
 
 use crate::angles::{AngleRange, AngleSet};
+use crate::cancel::Cancel;
 use crate::config::{DescriptorConfig, DescriptorKind};
 use crate::dep::DepProcess;
 use crate::error::DescriptorError;
@@ -199,6 +200,17 @@ pub fn describe_all(
     mesh: &TriMesh,
     cfgs: &[DescriptorConfig],
 ) -> Result<Vec<Descriptor>, DescriptorError> {
+    describe_all_cancellable(mesh, cfgs, &Cancel::new())
+}
+
+/// [`describe_all`], stopping with [`DescriptorError::Cancelled`] soon after `cancel` is raised:
+/// it is checked between stages, before each eigensolve (a solve under way finishes first),
+/// before each descriptor's transform and between DEP's passes.
+pub fn describe_all_cancellable(
+    mesh: &TriMesh,
+    cfgs: &[DescriptorConfig],
+    cancel: &Cancel,
+) -> Result<Vec<Descriptor>, DescriptorError> {
     let t0 = Instant::now();
     let n = mesh.vertex_count();
     let Some(first) = cfgs.first() else {
@@ -235,6 +247,7 @@ pub fn describe_all(
         }
     }
     let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
+    cancel.check()?;
 
     let t = Instant::now();
     let curvatures = (anisotropic || cfgs.iter().any(needs_curvature))
@@ -253,6 +266,7 @@ pub fn describe_all(
         )
     };
     let t_frames = t.elapsed();
+    cancel.check()?;
 
     let t = Instant::now();
     let mass = MassMatrix::new(mesh, first.vertex_areas);
@@ -262,6 +276,7 @@ pub fn describe_all(
         .map(|&(a, th)| Albo::new(a, th).map(|albo| assembler.stiffness(&albo)))
         .collect::<Result<_, _>>()?;
     let t_operators = t.elapsed();
+    cancel.check()?;
 
     let t = Instant::now();
     let symbolic = SymbolicShiftInvert::for_eigensolver(stiffness[0].as_faer().symbolic())?;
@@ -273,6 +288,7 @@ pub fn describe_all(
         ..Default::default()
     };
     let solve_one = |b: &asmw_operator::Stiffness| -> Result<Spectrum, DescriptorError> {
+        cancel.check()?;
         let pairs = EigenSolver::with_symbolic(eig_cfg.clone(), symbolic.clone())
             .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
         Ok(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?)
@@ -288,6 +304,7 @@ pub fn describe_all(
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
+            .thread_name(|i| format!("asmw-solve-{i}"))
             .build()
             .map_err(|e| DescriptorError::Config(format!("thread pool: {e}")))?;
         pool.install(|| {
@@ -314,6 +331,7 @@ pub fn describe_all(
         .collect();
     let mut out = Vec::with_capacity(cfgs.len());
     for ((cfg, angles), needed) in cfgs.iter().zip(&angle_sets).zip(&per_cfg) {
+        cancel.check()?;
         let t = Instant::now();
         let mine: Vec<&Spectrum> = needed
             .iter()
@@ -335,7 +353,7 @@ pub fn describe_all(
             })
             .map(|(_, &n)| 1.0 / (n.max(1) * ops.len()) as f64)
             .sum();
-        let (mut values, columns) = assemble(cfg, angles, &mine, shape_index.as_deref())?;
+        let (mut values, columns) = assemble(cfg, angles, &mine, shape_index.as_deref(), cancel)?;
         normalise_columns(&mut values, mass.diagonal(), cfg.columns);
         out.push(Descriptor {
             values,
@@ -361,6 +379,7 @@ fn assemble(
     angles: &AngleSet,
     spectra: &[&Spectrum],
     shape_index: Option<&[f64]>,
+    cancel: &Cancel,
 ) -> Result<(Mat<f64>, Vec<String>), DescriptorError> {
     let n = spectra[0].vertex_count();
     let mut blocks: Vec<(Mat<f64>, Vec<String>)> = Vec::new();
@@ -464,7 +483,9 @@ fn assemble(
                 .iter()
                 .map(|d| format!("DEP_d{d:.4}"))
                 .collect();
-            blocks.push((process.descriptor(cfg.dep.c), names));
+            let d = process.descriptor_until(cfg.dep.c, &|| cancel.is_cancelled());
+            cancel.check()?;
+            blocks.push((d, names));
         }
     }
     let d: usize = blocks.iter().map(|b| b.0.ncols()).sum();

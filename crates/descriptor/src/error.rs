@@ -16,4 +16,7 @@ pub enum DescriptorError {
     /// The wavelet transform refused its input.
     #[error(transparent)]
     Wavelet(#[from] asmw_wavelet::WaveletError),
+    /// A [`crate::Cancel`] flag was raised before the computation finished.
+    #[error("cancelled")]
+    Cancelled,
 }

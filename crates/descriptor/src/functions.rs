@@ -29,6 +29,27 @@ impl InputFunction {
         }
     }
 
+    /// Parses a label as [`Self::label`] writes it (case-insensitive; `"shape-index"` and
+    /// `"constant"` also accepted), geovec numbered from 1.
+    ///
+    /// ```
+    /// use asmw_descriptor::InputFunction;
+    /// assert_eq!(InputFunction::parse("geovec3"), Some(InputFunction::Geovec(3)));
+    /// assert_eq!(InputFunction::parse("geovec0"), None);
+    /// ```
+    pub fn parse(s: &str) -> Option<Self> {
+        let s = s.to_ascii_lowercase();
+        Some(match s.as_str() {
+            "const" | "constant" => InputFunction::Constant,
+            "fiedler" => InputFunction::Fiedler,
+            "si" | "shape-index" => InputFunction::ShapeIndex,
+            _ => match s.strip_prefix("geovec")?.parse::<usize>().ok()? {
+                0 => return None,
+                m => InputFunction::Geovec(m),
+            },
+        })
+    }
+
     /// Whether it needs the principal curvatures.
     pub fn needs_curvature(self) -> bool {
         self == InputFunction::ShapeIndex
@@ -96,6 +117,25 @@ pub fn evaluate(f: InputFunction, iso: &Spectrum, shape_index: Option<&[f64]>) -
                 }
             }
             out
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::InputFunction;
+
+    #[test]
+    fn every_label_parses_back() {
+        use InputFunction::*;
+        for f in [Geovec(1), Geovec(12), Constant, Fiedler, ShapeIndex] {
+            assert_eq!(InputFunction::parse(&f.label()), Some(f));
+            assert_eq!(InputFunction::parse(&f.label().to_uppercase()), Some(f));
+        }
+        for bad in [
+            "", "geovec", "geovec0", "geovec-1", "geovecx", "si2", "fiedler ",
+        ] {
+            assert_eq!(InputFunction::parse(bad), None, "{bad:?}");
         }
     }
 }

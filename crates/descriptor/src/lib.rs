@@ -17,6 +17,7 @@
 
 pub mod angles;
 pub mod basis;
+pub mod cancel;
 pub mod config;
 pub mod dep;
 pub mod describe;
@@ -28,9 +29,10 @@ pub mod wft;
 
 pub use angles::{AngleRange, AngleSet};
 pub use basis::{albo_spectra, lbo_basis};
+pub use cancel::Cancel;
 pub use config::{DescriptorConfig, DescriptorKind};
 pub use dep::{DepOptions, DepProcess};
-pub use describe::{describe, describe_all, Descriptor, Timings};
+pub use describe::{describe, describe_all, describe_all_cancellable, Descriptor, Timings};
 pub use error::DescriptorError;
 pub use functions::InputFunction;
 pub use normalise::ColumnNormalisation;

@@ -54,6 +54,17 @@ pub enum EigenvalueScaling {
     None,
 }
 
+impl EigenvalueScaling {
+    /// Parses `ratio` (the authors' division by 1 + α) or `none`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "ratio" => Some(EigenvalueScaling::ConductivityRatio),
+            "none" => Some(EigenvalueScaling::None),
+            _ => None,
+        }
+    }
+}
+
 /// AWFT's choices (baselines-spec §2). The 48-D recipe is ours: 2 windows × 4 angles × 2 α × 3
 /// functions; the authors' 100 columns repeat entries.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,4 +189,22 @@ pub fn windowed_fourier_power(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EigenvalueScaling;
+
+    #[test]
+    fn scaling_names() {
+        assert_eq!(
+            EigenvalueScaling::parse("RATIO"),
+            Some(EigenvalueScaling::ConductivityRatio)
+        );
+        assert_eq!(
+            EigenvalueScaling::parse("none"),
+            Some(EigenvalueScaling::None)
+        );
+        assert_eq!(EigenvalueScaling::parse("half"), None);
+    }
 }

@@ -12,8 +12,8 @@ mod error;
 mod worker;
 
 use asmw_descriptor::{
-    albo_spectra, describe_all as lib_describe_all, lbo_basis, AngleRange, ColumnNormalisation,
-    DescriptorConfig, DescriptorKind,
+    albo_spectra, describe_all_cancellable, lbo_basis, AngleRange, Cancel, ColumnNormalisation,
+    DescriptorConfig, DescriptorKind, EigenvalueScaling, InputFunction,
 };
 use asmw_match::{
     dense_map as lib_dense_map, Basis, FitOptions, MapShape, PipelineOptions, Refinement,
@@ -35,7 +35,7 @@ type SpectrumArrays<'py> = (
 
 use convert::{descriptor_rows, file_map, mesh_from_arrays, to_mat, Prepared};
 use error::{library_error, AsmwError};
-use worker::run_detached;
+use worker::{run_cancellable, run_detached};
 
 /// Reads a mesh file (.off, .obj, .ply) as it is written: `(V, F)`, float64 n × 3 and int64
 /// m × 3 (polygons fanned into triangles), without repair.
@@ -83,6 +83,77 @@ struct Keywords<'a> {
     smoothing_rings: usize,
     columns: &'a str,
     vertex_areas: &'a str,
+    baselines: Baselines,
+}
+
+/// WFT's, AWFT's and DEP's own recipe keywords; `None` keeps the library default.
+#[derive(Default)]
+struct Baselines {
+    wft_taus: Option<Vec<f64>>,
+    wft_functions: Option<Vec<String>>,
+    awft_taus: Option<Vec<f64>>,
+    awft_alphas: Option<Vec<f64>>,
+    awft_angles: Option<usize>,
+    awft_functions: Option<Vec<String>>,
+    awft_scaling: Option<String>,
+    dep_deltas: Option<Vec<f64>>,
+    dep_c: Option<f64>,
+    dep_memory_budget: Option<usize>,
+}
+
+/// Input-function labels (`"geovec3"`, `"const"`, `"fiedler"`, `"si"`) parsed.
+fn input_functions(key: &str, names: &[String]) -> PyResult<Vec<InputFunction>> {
+    names
+        .iter()
+        .map(|n| {
+            InputFunction::parse(n).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "{key}: unknown input function {n:?} (expected geovecM with M >= 1, \
+                     'const', 'fiedler' or 'si')"
+                ))
+            })
+        })
+        .collect()
+}
+
+impl Baselines {
+    fn apply(&self, cfg: &mut DescriptorConfig) -> PyResult<()> {
+        if let Some(t) = &self.wft_taus {
+            cfg.wft.taus = t.clone();
+        }
+        if let Some(f) = &self.wft_functions {
+            cfg.wft.functions = input_functions("wft_functions", f)?;
+        }
+        if let Some(t) = &self.awft_taus {
+            cfg.awft.taus = t.clone();
+        }
+        if let Some(a) = &self.awft_alphas {
+            cfg.awft.alphas = a.clone();
+        }
+        if let Some(a) = self.awft_angles {
+            cfg.awft.angles = a;
+        }
+        if let Some(f) = &self.awft_functions {
+            cfg.awft.functions = input_functions("awft_functions", f)?;
+        }
+        if let Some(s) = &self.awft_scaling {
+            cfg.awft.scaling = EigenvalueScaling::parse(s).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "awft_scaling {s:?}: expected 'none' or 'ratio'"
+                ))
+            })?;
+        }
+        if let Some(d) = &self.dep_deltas {
+            cfg.dep.deltas = d.clone();
+        }
+        if let Some(c) = self.dep_c {
+            cfg.dep.c = c;
+        }
+        if let Some(b) = self.dep_memory_budget {
+            cfg.dep.memory_budget = b;
+        }
+        Ok(())
+    }
 }
 
 /// The configuration of `descriptor` with the keywords, validated.
@@ -129,6 +200,7 @@ fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
             )))
         }
     };
+    kw.baselines.apply(&mut cfg)?;
     Ok(cfg)
 }
 
@@ -146,7 +218,9 @@ fn alphas(alpha: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 #[pyfunction]
 #[pyo3(signature = (v, f, descriptors=vec!["asmwd".to_string()], k=200, alpha=None, angles=8,
     scales=5, e_low=None, angle_range="half", area_weighted_delta=false, threads=0, tol=1e-10,
-    dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi"))]
+    dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", wft_taus=None,
+    wft_functions=None, awft_taus=None, awft_alphas=None, awft_angles=None, awft_functions=None,
+    awft_scaling=None, dep_deltas=None, dep_c=None, dep_memory_budget=None))]
 #[allow(clippy::too_many_arguments)]
 fn describe_all<'py>(
     py: Python<'py>,
@@ -166,6 +240,16 @@ fn describe_all<'py>(
     smoothing_rings: usize,
     columns: &str,
     vertex_areas: &str,
+    wft_taus: Option<Vec<f64>>,
+    wft_functions: Option<Vec<String>>,
+    awft_taus: Option<Vec<f64>>,
+    awft_alphas: Option<Vec<f64>>,
+    awft_angles: Option<usize>,
+    awft_functions: Option<Vec<String>>,
+    awft_scaling: Option<String>,
+    dep_deltas: Option<Vec<f64>>,
+    dep_c: Option<f64>,
+    dep_memory_budget: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kw = Keywords {
         k,
@@ -184,14 +268,27 @@ fn describe_all<'py>(
         smoothing_rings,
         columns,
         vertex_areas,
+        baselines: Baselines {
+            wft_taus,
+            wft_functions,
+            awft_taus,
+            awft_alphas,
+            awft_angles,
+            awft_functions,
+            awft_scaling,
+            dep_deltas,
+            dep_c,
+            dep_memory_budget,
+        },
     };
     let cfgs = descriptors
         .iter()
         .map(|d| config(d, &kw))
         .collect::<PyResult<Vec<_>>>()?;
     let prepared = mesh_from_arrays(&v, &f)?;
-    let (prepared, out) = run_detached(py, move || {
-        let r = lib_describe_all(&prepared.mesh, &cfgs);
+    let cancel = Cancel::new();
+    let (prepared, out) = run_cancellable(py, cancel.clone(), move || {
+        let r = describe_all_cancellable(&prepared.mesh, &cfgs, &cancel);
         (prepared, r)
     })?;
     let out = out.map_err(library_error)?;
@@ -488,6 +585,11 @@ fn area(v: PyReadonlyArray2<'_, f64>, f: PyReadonlyArray2<'_, i64>) -> PyResult<
 
 #[pymodule]
 fn _asmw(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Named pool threads (else they inherit the name of the worker that first used them).
+    // Already built (another extension's rayon in this process) is fine.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("asmw-pool-{i}"))
+        .build_global();
     error::register(m)?;
     m.add_function(wrap_pyfunction!(read_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;

@@ -305,15 +305,12 @@ fn configs(a: &Args) -> Result<Vec<DescriptorConfig>, Failure> {
             if let Some(r) = a.smoothing_rings {
                 c.curvature.smoothing_rings = r;
             }
-            c.awft.scaling = match a.awft_scaling.as_str() {
-                "ratio" => EigenvalueScaling::ConductivityRatio,
-                "none" => EigenvalueScaling::None,
-                other => {
-                    return Err(bad_input(format!(
-                        "--awft-scaling {other:?}: expected ratio or none"
-                    )))
-                }
-            };
+            c.awft.scaling = EigenvalueScaling::parse(&a.awft_scaling).ok_or_else(|| {
+                bad_input(format!(
+                    "--awft-scaling {:?}: expected ratio or none",
+                    a.awft_scaling
+                ))
+            })?;
             Ok(c)
         })
         .collect()
