@@ -102,7 +102,7 @@ def _baselines(kw):
 def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, scales=5,
                  e_low=None, angle_range="half", area_weighted_delta=False, threads=0,
                  tol=1e-10, dimensions=48, smoothing_rings=2, columns="area-rms",
-                 vertex_areas="voronoi", **baseline_recipes):
+                 vertex_areas="voronoi", memory_limit=None, **baseline_recipes):
     """Several descriptors of one mesh, solving each distinct operator once: a dict from the
     lower-case descriptor name to its (n, D) float64 array. Keywords as in ``describe``."""
     names = [str(d).lower() for d in descriptors]
@@ -110,12 +110,14 @@ def describe_all(V, F, descriptors=("asmwd",), *, k=200, alpha=10.0, angles=8, s
         _vertices(V), _faces(F), names, k=k, alpha=alpha, angles=angles, scales=scales,
         e_low=e_low, angle_range=angle_range, area_weighted_delta=area_weighted_delta,
         threads=threads, tol=tol, dimensions=dimensions, smoothing_rings=smoothing_rings,
-        columns=columns, vertex_areas=vertex_areas, **_baselines(baseline_recipes))
+        columns=columns, vertex_areas=vertex_areas, memory_limit=memory_limit,
+        **_baselines(baseline_recipes))
 
 
 def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5, e_low=None,
              angle_range="half", area_weighted_delta=False, threads=0, tol=1e-10, dimensions=48,
-             smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", **baseline_recipes):
+             smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", memory_limit=None,
+             **baseline_recipes):
     """The (n, 48) descriptor of a mesh, one row per vertex of ``V`` (NaN rows for vertices
     repair removed).
 
@@ -133,6 +135,9 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
     smoothing_rings: curvature smoothing (rings) for the frames and the shape index (2).
     columns: column scaling, ``"area-rms"`` (unit area-weighted RMS), ``"l2"`` or ``"none"``.
     vertex_areas: the lumped mass, ``"voronoi"`` (mixed Voronoi, libigl's) or ``"barycentric"``.
+    memory_limit: bytes the call may allocate (None: no limit). Fewer operators are solved at
+        once when the threads would not fit; a mesh whose single eigensolve does not fit raises
+        ``DescriptorError`` (naming the memory it needs) before any eigensolve.
     The baselines' own recipes (``BASELINE_KEYWORDS``; None keeps the default shown):
     wft_taus: WFT window scales τ (6 log-spaced in [0.001, 0.1]); wft_functions: its input
         functions, labels ``"geovecM"`` (M ≥ 1), ``"const"``, ``"fiedler"``, ``"si"`` (shape
@@ -156,7 +161,8 @@ def describe(V, F, descriptor="asmwd", *, k=200, alpha=10.0, angles=8, scales=5,
                         e_low=e_low, angle_range=angle_range,
                         area_weighted_delta=area_weighted_delta, threads=threads, tol=tol,
                         dimensions=dimensions, smoothing_rings=smoothing_rings, columns=columns,
-                        vertex_areas=vertex_areas, **baseline_recipes)[str(descriptor).lower()]
+                        vertex_areas=vertex_areas, memory_limit=memory_limit,
+                        **baseline_recipes)[str(descriptor).lower()]
 
 
 def spectrum(V, F, k=200, alpha=0.0, theta=0.0, *, tol=1e-10):

@@ -33,6 +33,7 @@ def describe(
     awft_angles: Optional[int] = None, awft_functions: Optional[Sequence[str]] = None,
     awft_scaling: Optional[str] = None, dep_deltas: Optional[Sequence[float]] = None,
     dep_c: Optional[float] = None, dep_memory_budget: Optional[int] = None,
+    memory_limit: Optional[int] = None,
 ) -> F64: ...
 def describe_all(
     V: _Floats, F: _Ints, descriptors: Sequence[str] = ("asmwd",), *, k: int = 200,
@@ -45,6 +46,7 @@ def describe_all(
     awft_angles: Optional[int] = None, awft_functions: Optional[Sequence[str]] = None,
     awft_scaling: Optional[str] = None, dep_deltas: Optional[Sequence[float]] = None,
     dep_c: Optional[float] = None, dep_memory_budget: Optional[int] = None,
+    memory_limit: Optional[int] = None,
 ) -> Dict[str, F64]: ...
 def spectrum(
     V: _Floats, F: _Ints, k: int = 200, alpha: float = 0.0, theta: float = 0.0, *,

@@ -33,7 +33,7 @@ fn problems(mesh: &TriMesh, cfg: &DescriptorConfig) -> Result<Vec<Problem>, Stri
 }
 
 /// Builds the `asmw` binary (release) next to this program and returns its path.
-fn asmw_binary() -> Result<PathBuf, String> {
+pub(crate) fn asmw_binary() -> Result<PathBuf, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .args(["build", "--release", "--quiet", "-p", "asmw-cli"])

@@ -18,6 +18,9 @@
 //! - `bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]`: dense
 //!   maps of the default pipeline against pyFM's (its WKS functional map + ZoomOut, and its
 //!   ZoomOut from our ASMWD nearest-neighbour map) on the same pairs, writing `OUT/bench.json`.
+//! - `bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]`: the
+//!   default ASMWD of the base mesh midpoint-subdivided (5K to 1.28M vertices) through `asmw
+//!   describe`, wall time and peak memory per size, a table and log-log plots.
 //! - `bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish]
 //!   [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]`: our
 //!   eigensolver against scipy's `eigsh` on the same matrices, one thread and two, with ratios,
@@ -28,6 +31,7 @@
 mod bench_describe;
 mod bench_eigs;
 mod bench_maps;
+mod bench_scale;
 mod eval;
 mod perturb;
 
@@ -79,13 +83,14 @@ fn main() -> ExitCode {
         Some("bench-eigs") => bench_eigs::run(&args[1..]),
         Some("bench-describe") => bench_describe::run(&args[1..]),
         Some("bench-maps") => bench_maps::run(&args[1..]),
+        Some("bench-scale") => bench_scale::run(&args[1..]),
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
         Some("synthetic") => eval::synthetic(&args[1..]),
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]\n       cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]");
             ExitCode::from(2)
         }
     }

@@ -1,10 +1,10 @@
 //! `asmw describe`: per-vertex descriptors of a mesh, or of every mesh of a folder (`--batch`,
 //! shardable across machines, resumable), to .npy or .csv in the file's vertex numbering.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use serde_json::json;
@@ -93,7 +93,21 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
         .ok_or_else(|| Failure::input("a mesh file or --batch DIR is needed"))?;
     let csv = output_kind(&args.out)?;
     let cfg = args.opts.config()?;
-    let d = load_and_describe(mesh, &cfg)?;
+    // A bar on a terminal; plain lines only with --verbose.
+    let lines = ctx.verbose || std::io::stderr().is_terminal();
+    let solving = Arc::new(Progress::new(
+        "operators",
+        cfg.operators().len() as u64,
+        ctx.quiet || !lines,
+    ));
+    let report = {
+        let solving = solving.clone();
+        move |done: usize, total: usize| solving.step(&format!("{done} of {total} solved"))
+    };
+    let resources = args.opts.resources(Some(Arc::new(report)))?;
+    let d = load_and_describe(mesh, &cfg, &resources);
+    solving.finish();
+    let d = d?;
     let t_write = Instant::now();
     write_descriptor(&args.out, &d, csv)?;
     let write = t_write.elapsed();
@@ -114,6 +128,10 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
                 "columns": d.descriptor.values.ncols(),
                 "operators_solved": d.descriptor.operators_solved,
                 "removed_vertices": removed,
+                "peak_memory_bytes": peak_memory(),
+                "planned_memory_bytes": d.descriptor.memory.peak(d.descriptor.concurrent_solves),
+                "concurrent_solves": d.descriptor.concurrent_solves,
+                "memory_limit_bytes": resources.memory_limit,
                 "milliseconds": {
                     "load": ms(d.load_time), "frames": ms(t.frames), "operators": ms(t.operators),
                     "eigensolver": ms(t.eigensolver), "transform": ms(t.transform),
@@ -137,17 +155,28 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
             }
         );
         eprintln!(
-            "time: load {:.1} ms, frames {:.1} ms, operators {:.1} ms, eigensolver {:.1} ms, transform {:.1} ms, write {:.1} ms, total {:.1} ms",
+            "time: load {:.1} ms, frames {:.1} ms, operators {:.1} ms, eigensolver {:.1} ms, transform {:.1} ms, write {:.1} ms, total {:.1} ms{}",
             ms(d.load_time),
             ms(t.frames),
             ms(t.operators),
             ms(t.eigensolver),
             ms(t.transform),
             ms(write),
-            ms(t0.elapsed())
+            ms(t0.elapsed()),
+            peak_memory()
+                .map(|b| format!("; peak memory {}", asmw_descriptor::memory::human(b as usize)))
+                .unwrap_or_default()
         );
     }
     Ok(())
+}
+
+/// This process's peak resident memory in bytes (Linux `VmHWM`), if known.
+fn peak_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 /// Parses `I/N` with 0 ≤ I < N.
@@ -221,11 +250,12 @@ fn batch(args: &DescribeArgs, dir: &Path, ctx: &Ctx) -> Result<(), Failure> {
         .collect();
     let (todo, skipped): (Vec<_>, Vec<_>) = mine.into_iter().partition(|(_, out)| !out.exists());
     let progress = Progress::new("describe", todo.len() as u64, ctx.quiet);
+    let resources = args.opts.resources(None)?;
     let failures: Mutex<Vec<(PathBuf, Failure)>> = Mutex::new(Vec::new());
     let done = AtomicUsize::new(0);
     let one = |(file, out): &(PathBuf, PathBuf)| {
         let t = Instant::now();
-        let result = load_and_describe(file, &cfg).and_then(|d| {
+        let result = load_and_describe(file, &cfg, &resources).and_then(|d| {
             // Written under a temporary name and renamed, so an interrupted run never leaves a
             // partial file that a rerun would take as finished.
             let tmp = out.with_extension(format!("{ext}.part"));

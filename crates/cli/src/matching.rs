@@ -156,8 +156,9 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     pipeline
         .check()
         .map_err(|e| Failure::input(e.to_string()))?;
-    let src = load_and_describe(&args.source, &cfg)?;
-    let tgt = load_and_describe(&args.target, &cfg)?;
+    let resources = args.opts.resources(None)?;
+    let src = load_and_describe(&args.source, &cfg, &resources)?;
+    let tgt = load_and_describe(&args.target, &cfg, &resources)?;
     let t_basis = Instant::now();
     let bases = if pipeline.refinement.needs_basis() {
         let k = args.k_final.max(args.k_fit);

@@ -4,8 +4,11 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use std::sync::Arc;
+
 use asmw_descriptor::{
-    describe, AngleRange, Descriptor, DescriptorConfig, DescriptorError, DescriptorKind,
+    describe_all_with, AngleRange, Descriptor, DescriptorConfig, DescriptorError, DescriptorKind,
+    Resources,
 };
 use asmw_mesh::io::LoadedMesh;
 use asmw_mesh::RepairReport;
@@ -41,6 +44,38 @@ pub struct DescriptorOpts {
     /// Threads for the distinct operators (0: all).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Memory the descriptor may use: a size (8G, 512M, 2.5GiB, bytes), `auto` (the memory
+    /// available when the command starts) or `none`. Fewer operators are solved at once when
+    /// the threads would not fit; a mesh whose single eigensolve would not fit is refused, with
+    /// the memory it needs, before any eigensolve.
+    #[arg(long, default_value = "auto")]
+    pub memory_limit: String,
+}
+
+/// Parses a size: bytes, or a number with K, M, G or T (powers of 1024; `B`, `iB` accepted).
+pub fn parse_size(s: &str) -> Option<usize> {
+    let t = s.trim();
+    let lower = t.to_ascii_lowercase();
+    let digits = lower.trim_end_matches(|c: char| c.is_ascii_alphabetic());
+    let unit = &lower[digits.len()..];
+    let scale: f64 = match unit {
+        "" | "b" => 1.0,
+        "k" | "kb" | "kib" => 1024.0,
+        "m" | "mb" | "mib" => 1024f64.powi(2),
+        "g" | "gb" | "gib" => 1024f64.powi(3),
+        "t" | "tb" | "tib" => 1024f64.powi(4),
+        _ => return None,
+    };
+    let x: f64 = digits.trim().parse().ok()?;
+    (x.is_finite() && x >= 0.0 && x * scale < usize::MAX as f64).then_some((x * scale) as usize)
+}
+
+/// The memory this machine has available now (Linux `MemAvailable`), if known.
+fn available_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 impl DescriptorOpts {
@@ -79,6 +114,32 @@ impl DescriptorOpts {
             cfg.delta = asmw_wavelet::DeltaNormalisation::AreaWeighted;
         }
         Ok(cfg)
+    }
+
+    /// The memory limit these options give (`--memory-limit`).
+    pub fn memory_limit(&self) -> Result<Option<usize>, Failure> {
+        match self.memory_limit.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(available_memory()),
+            "none" => Ok(None),
+            other => parse_size(other).map(Some).ok_or_else(|| {
+                Failure::input(format!(
+                    "--memory-limit {:?}: expected a size (8G, 512M, bytes), auto or none",
+                    self.memory_limit
+                ))
+            }),
+        }
+    }
+
+    /// The resources of a describe call: the memory limit, and a progress callback if given.
+    pub fn resources(
+        &self,
+        progress: Option<Arc<asmw_descriptor::ProgressFn>>,
+    ) -> Result<Resources, Failure> {
+        Ok(Resources {
+            memory_limit: self.memory_limit()?,
+            progress,
+            ..Resources::default()
+        })
     }
 }
 
@@ -120,11 +181,18 @@ pub fn mesh_vertex(report: &RepairReport, path: &Path, v: usize) -> Result<usize
 }
 
 /// Loads (with repair) and describes a mesh file.
-pub fn load_and_describe(path: &Path, cfg: &DescriptorConfig) -> Result<Described, Failure> {
+pub fn load_and_describe(
+    path: &Path,
+    cfg: &DescriptorConfig,
+    resources: &Resources,
+) -> Result<Described, Failure> {
     let t = Instant::now();
     let loaded = crate::load_mesh(path)?;
     let load_time = t.elapsed();
-    let descriptor = describe(&loaded.mesh, cfg).map_err(|e| describe_failure(path, e))?;
+    let descriptor = describe_all_with(&loaded.mesh, std::slice::from_ref(cfg), resources)
+        .map_err(|e| describe_failure(path, e))?
+        .pop()
+        .ok_or_else(|| Failure::numerical(format!("{}: no descriptor", path.display())))?;
     Ok(Described {
         loaded,
         descriptor,
@@ -135,9 +203,28 @@ pub fn load_and_describe(path: &Path, cfg: &DescriptorConfig) -> Result<Describe
 /// Configuration and operator faults are bad input; the rest (eigensolver) numerical.
 pub fn describe_failure(path: &Path, e: DescriptorError) -> Failure {
     match e {
-        DescriptorError::Config(_) | DescriptorError::Operator(_) | DescriptorError::Wavelet(_) => {
-            Failure::input(format!("{}: {e}", path.display()))
-        }
+        DescriptorError::Config(_)
+        | DescriptorError::Operator(_)
+        | DescriptorError::Wavelet(_)
+        | DescriptorError::Memory(_) => Failure::input(format!("{}: {e}", path.display())),
         _ => Failure::numerical(format!("{}: {e}", path.display())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_size;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("123"), Some(123));
+        assert_eq!(parse_size("8G"), Some(8 << 30));
+        assert_eq!(parse_size("2.5GiB"), Some(5 << 29));
+        assert_eq!(parse_size("512m"), Some(512 << 20));
+        assert_eq!(parse_size(" 100 KB "), Some(100 << 10));
+        assert_eq!(parse_size("1T"), Some(1 << 40));
+        for bad in ["", "G", "-1G", "1X", "nan", "1e400"] {
+            assert_eq!(parse_size(bad), None, "{bad:?}");
+        }
     }
 }

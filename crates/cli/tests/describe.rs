@@ -171,3 +171,59 @@ fn wft_awft_and_dep_from_the_cli() {
     );
     eprintln!("refused in {:.2} s: {err}", t.elapsed().as_secs_f64());
 }
+
+/// `--memory-limit`: below one eigensolve's plan the command exits 2 with one line naming the
+/// memory it needs, before any eigensolve and without writing the output; a generous limit and
+/// `none` describe; a bad size is refused; `--json` reports the plan and the peak.
+#[test]
+fn the_memory_limit_is_planned_and_refuses_what_does_not_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mesh, _) = shape_file(dir.path());
+    let o = dir.path().join("d.npy");
+    let run = |limit: &str| {
+        asmw()
+            .args([
+                "describe",
+                "--k",
+                "40",
+                "--json",
+                "-q",
+                "--memory-limit",
+                limit,
+            ])
+            .arg(&mesh)
+            .arg("--out")
+            .arg(&o)
+            .output()
+            .unwrap()
+    };
+    let out = run("100K");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("for one eigensolve") && err.contains("memory limit of 0.1 MiB"),
+        "{err}"
+    );
+    assert!(!o.exists());
+    for ok in ["4G", "none", "auto"] {
+        let out = run(ok);
+        assert!(
+            out.status.success(),
+            "{ok}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let planned = v["planned_memory_bytes"].as_u64().unwrap();
+        assert!(planned > 0 && v["concurrent_solves"].as_u64().unwrap() >= 1);
+        if ok == "4G" {
+            assert_eq!(v["memory_limit_bytes"].as_u64(), Some(4 << 30));
+        }
+        if ok == "none" {
+            assert!(v["memory_limit_bytes"].is_null());
+        }
+    }
+    let out = run("lots");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--memory-limit \"lots\""));
+}

@@ -145,7 +145,6 @@ pub struct DescriptorConfig {
 }
 
 impl DescriptorConfig {
-    /// The defaults for `kind`.
     /// The distinct ALBO operators `(α, θ)` this configuration solves, in solving order (θ and
     /// θ + π are one operator; HKS, WKS and SGWS use the isotropic one).
     ///
@@ -161,6 +160,7 @@ impl DescriptorConfig {
         crate::describe::operators(self, &crate::AngleSet::new(self.angles, self.angle_range))
     }
 
+    /// The defaults for `kind`.
     pub fn new(kind: DescriptorKind) -> Self {
         DescriptorConfig {
             kind,

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
 use asmw_mesh::curvature::vertex_curvatures;
 use asmw_mesh::{CurvatureFrames, TriMesh};
-use asmw_operator::{Albo, AlboAssembler, MassMatrix};
+use asmw_operator::{Albo, AlboAssembler, MassMatrix, StiffnessPattern};
 use asmw_wavelet::{Asmwt, MexicanHat, ScaleSet, Spectrum};
 use faer::Mat;
 use rayon::prelude::*;
@@ -17,7 +17,9 @@ use crate::dep::DepProcess;
 use crate::error::DescriptorError;
 use crate::functions::{evaluate, shape_index, InputFunction};
 use crate::heat::hks;
+use crate::memory::MemoryPlan;
 use crate::normalise::normalise_columns;
+use crate::resources::Resources;
 use crate::wft::{windowed_fourier_power, EigenvalueScaling};
 
 /// The values of the input functions on the vertices.
@@ -70,6 +72,10 @@ pub struct Descriptor {
     pub columns: Vec<String>,
     /// Distinct operators solved.
     pub operators_solved: usize,
+    /// The call's memory plan (shared by every descriptor of one `describe_all`).
+    pub memory: MemoryPlan,
+    /// Operators solved at once under the plan and the threads.
+    pub concurrent_solves: usize,
     /// Stage timings.
     pub timings: Timings,
 }
@@ -200,17 +206,37 @@ pub fn describe_all(
     mesh: &TriMesh,
     cfgs: &[DescriptorConfig],
 ) -> Result<Vec<Descriptor>, DescriptorError> {
-    describe_all_cancellable(mesh, cfgs, &Cancel::new())
+    describe_all_with(mesh, cfgs, &Resources::default())
 }
 
-/// [`describe_all`], stopping with [`DescriptorError::Cancelled`] soon after `cancel` is raised:
-/// it is checked between stages, before each eigensolve (a solve under way finishes first),
-/// before each descriptor's transform and between DEP's passes.
-pub fn describe_all_cancellable(
+/// Whether a descriptor's columns are made per operator as soon as that operator is solved
+/// (ASMWD, AHKS: their spectra are then dropped, so at most as many are alive as solves run
+/// at once); the others read their spectra together at the end.
+fn streams(kind: DescriptorKind) -> bool {
+    matches!(kind, DescriptorKind::Asmwd | DescriptorKind::Ahks)
+}
+
+/// The columns one operator's spectrum gives a streamed descriptor (ASMWD: the wavelet delta
+/// coefficients, scaling function first; AHKS: its heat kernel signature block).
+fn piece(cfg: &DescriptorConfig, s: &Spectrum) -> Result<Mat<f64>, DescriptorError> {
+    Ok(match cfg.kind {
+        DescriptorKind::Ahks => hks(s, cfg.dimensions / cfg.angles),
+        _ => Asmwt::new(s, MexicanHat, &cfg.scales)?.delta_diagonal(cfg.delta),
+    })
+}
+
+/// [`describe_all`] with `resources`: stops with [`DescriptorError::Cancelled`] soon after
+/// `resources.cancel` is raised (checked between stages, before each eigensolve — a solve under
+/// way finishes first —, before each descriptor's transform and between DEP's passes); plans its
+/// memory before any eigensolve ([`MemoryPlan`]) and solves only as many operators at once as
+/// `resources.memory_limit` allows, refusing a mesh whose one solve would not fit; reports each
+/// solved operator to `resources.progress`.
+pub fn describe_all_with(
     mesh: &TriMesh,
     cfgs: &[DescriptorConfig],
-    cancel: &Cancel,
+    resources: &Resources,
 ) -> Result<Vec<Descriptor>, DescriptorError> {
+    let cancel = &resources.cancel;
     let t0 = Instant::now();
     let n = mesh.vertex_count();
     let Some(first) = cfgs.first() else {
@@ -249,6 +275,66 @@ pub fn describe_all_cancellable(
     let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
     cancel.check()?;
 
+    // The factor's length from the symbolic analysis of the operators' one pattern: the memory
+    // plan is checked before frames, operators or any eigensolve are allocated.
+    let symbolic = {
+        let pattern = StiffnessPattern::new(mesh);
+        SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?
+    };
+    let eig_cfg = EigsConfig {
+        k: first.k,
+        target: Target::Smallest,
+        tol: first.tol,
+        threads: Threads::Sequential,
+        ..Default::default()
+    };
+    let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
+    let threads = if threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        threads
+    };
+    let same = |x: (f64, f64), y: (f64, f64)| {
+        x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits()
+    };
+    // Per operator: the (descriptor, position) pairs that stream from it, and whether a
+    // descriptor reading its spectra together needs it kept.
+    let streamed: Vec<Vec<(usize, usize)>> = ops
+        .iter()
+        .map(|&op| {
+            per_cfg
+                .iter()
+                .enumerate()
+                .filter(|(c, _)| streams(cfgs[*c].kind))
+                .flat_map(|(c, need)| {
+                    need.iter()
+                        .enumerate()
+                        .filter(move |(_, &o)| same(o, op))
+                        .map(move |(pos, _)| (c, pos))
+                })
+                .collect()
+        })
+        .collect();
+    let keep: Vec<bool> = ops
+        .iter()
+        .map(|&op| {
+            per_cfg
+                .iter()
+                .zip(cfgs)
+                .any(|(need, c)| !streams(c.kind) && need.iter().any(|&o| same(o, op)))
+        })
+        .collect();
+    let plan = memory_plan(
+        n,
+        cfgs,
+        ops.len(),
+        mesh,
+        &eig_cfg,
+        symbolic.factor_len(),
+        &keep,
+    );
+    let concurrent = plan.concurrency(threads, resources.memory_limit)?;
+
     let t = Instant::now();
     let curvatures = (anisotropic || cfgs.iter().any(needs_curvature))
         .then(|| vertex_curvatures(mesh, &first.curvature));
@@ -279,41 +365,55 @@ pub fn describe_all_cancellable(
     cancel.check()?;
 
     let t = Instant::now();
-    let symbolic = SymbolicShiftInvert::for_eigensolver(stiffness[0].as_faer().symbolic())?;
-    let eig_cfg = EigsConfig {
-        k: first.k,
-        target: Target::Smallest,
-        tol: first.tol,
-        threads: Threads::Sequential,
-        ..Default::default()
-    };
-    let solve_one = |b: &asmw_operator::Stiffness| -> Result<Spectrum, DescriptorError> {
+    let solved = std::sync::atomic::AtomicUsize::new(0);
+    type Solved = (Vec<(usize, usize, Mat<f64>, Duration)>, Option<Spectrum>);
+    let solve_one = |i: usize| -> Result<Solved, DescriptorError> {
         cancel.check()?;
         let pairs = EigenSolver::with_symbolic(eig_cfg.clone(), symbolic.clone())
-            .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
-        Ok(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?)
+            .solve(stiffness[i].as_faer(), Mass::Diagonal(mass.diagonal()))?;
+        let s = Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?;
+        let mut pieces = Vec::with_capacity(streamed[i].len());
+        for &(c, pos) in &streamed[i] {
+            let t = Instant::now();
+            let m = piece(&cfgs[c], &s)?;
+            pieces.push((c, pos, m, t.elapsed()));
+        }
+        let done = solved.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if let Some(report) = &resources.progress {
+            report(done, ops.len());
+        }
+        Ok((pieces, keep[i].then_some(s)))
     };
-    let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
-    let threads = if threads == 0 {
-        rayon::current_num_threads()
-    } else {
-        threads
-    };
-    let spectra: Vec<Spectrum> = if threads <= 1 || stiffness.len() == 1 {
-        stiffness.iter().map(solve_one).collect::<Result<_, _>>()?
+    let results: Vec<Solved> = if concurrent <= 1 || stiffness.len() == 1 {
+        (0..stiffness.len())
+            .map(solve_one)
+            .collect::<Result<_, _>>()?
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(concurrent)
             .thread_name(|i| format!("asmw-solve-{i}"))
             .build()
             .map_err(|e| DescriptorError::Config(format!("thread pool: {e}")))?;
         pool.install(|| {
-            stiffness
-                .par_iter()
+            (0..stiffness.len())
+                .into_par_iter()
                 .map(solve_one)
                 .collect::<Result<_, _>>()
         })?
     };
+    drop(stiffness);
+    // Streamed columns per descriptor, in the order of its operators; the kept spectra.
+    let mut pieces: Vec<Vec<Option<Mat<f64>>>> =
+        per_cfg.iter().map(|need| vec![None; need.len()]).collect();
+    let mut streamed_time = vec![Duration::ZERO; cfgs.len()];
+    let mut spectra: Vec<Option<Spectrum>> = Vec::with_capacity(results.len());
+    for (list, kept) in results {
+        for (c, pos, m, took) in list {
+            pieces[c][pos] = Some(m);
+            streamed_time[c] += took;
+        }
+        spectra.push(kept);
+    }
     let t_eigs = t.elapsed();
 
     // How many descriptors use each operator, to split the eigensolver time fairly.
@@ -333,16 +433,26 @@ pub fn describe_all_cancellable(
     for ((cfg, angles), needed) in cfgs.iter().zip(&angle_sets).zip(&per_cfg) {
         cancel.check()?;
         let t = Instant::now();
-        let mine: Vec<&Spectrum> = needed
-            .iter()
-            .map(|&(a, th)| {
-                let i = ops
-                    .iter()
-                    .position(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
-                    .unwrap_or(0);
-                &spectra[i]
-            })
-            .collect();
+        let ci = out.len();
+        let mine: Vec<&Spectrum> = if streams(cfg.kind) {
+            Vec::new()
+        } else {
+            needed
+                .iter()
+                .map(|&op| {
+                    ops.iter()
+                        .position(|&o| same(o, op))
+                        .and_then(|i| spectra[i].as_ref())
+                        .ok_or_else(|| {
+                            DescriptorError::Config("internal: a spectrum was not kept".into())
+                        })
+                })
+                .collect::<Result<_, _>>()?
+        };
+        let mine_pieces: Vec<Mat<f64>> = std::mem::take(&mut pieces[ci])
+            .into_iter()
+            .collect::<Option<_>>()
+            .unwrap_or_default();
         let share: f64 = ops
             .iter()
             .zip(&users)
@@ -353,18 +463,27 @@ pub fn describe_all_cancellable(
             })
             .map(|(_, &n)| 1.0 / (n.max(1) * ops.len()) as f64)
             .sum();
-        let (mut values, columns) = assemble(cfg, angles, &mine, shape_index.as_deref(), cancel)?;
+        let (mut values, columns) = assemble(
+            cfg,
+            angles,
+            &mine,
+            mine_pieces,
+            shape_index.as_deref(),
+            cancel,
+        )?;
         normalise_columns(&mut values, mass.diagonal(), cfg.columns);
         out.push(Descriptor {
             values,
             columns,
             operators_solved: needed.len(),
+            memory: plan,
+            concurrent_solves: concurrent,
             timings: Timings {
                 frames: t_frames,
                 operators: t_operators,
                 eigensolver: t_eigs,
                 eigensolver_share: t_eigs.mul_f64(share),
-                transform: t.elapsed(),
+                transform: t.elapsed() + streamed_time[ci],
                 total: t0.elapsed(),
             },
         });
@@ -378,21 +497,26 @@ fn assemble(
     cfg: &DescriptorConfig,
     angles: &AngleSet,
     spectra: &[&Spectrum],
+    pieces: Vec<Mat<f64>>,
     shape_index: Option<&[f64]>,
     cancel: &Cancel,
 ) -> Result<(Mat<f64>, Vec<String>), DescriptorError> {
-    let n = spectra[0].vertex_count();
+    let n = spectra
+        .first()
+        .map(|s| s.vertex_count())
+        .or_else(|| pieces.first().map(|p| p.nrows()))
+        .ok_or_else(|| DescriptorError::Config("internal: no spectrum".into()))?;
+    if streams(cfg.kind) && pieces.len() != operators(cfg, angles).len() {
+        return Err(DescriptorError::Config(
+            "internal: a streamed block is missing".into(),
+        ));
+    }
     let mut blocks: Vec<(Mat<f64>, Vec<String>)> = Vec::new();
     match cfg.kind {
         DescriptorKind::Asmwd => {
             let per_alpha = angles.distinct.len();
             for (ai, &alpha) in cfg.alphas.iter().enumerate() {
-                let distinct: Vec<Mat<f64>> = (0..per_alpha)
-                    .map(|d| {
-                        let t = Asmwt::new(spectra[ai * per_alpha + d], MexicanHat, &cfg.scales)?;
-                        Ok(t.delta_diagonal(cfg.delta))
-                    })
-                    .collect::<Result<_, DescriptorError>>()?;
+                let distinct = &pieces[ai * per_alpha..(ai + 1) * per_alpha];
                 for (l, &theta) in angles.angles.iter().enumerate() {
                     let block = distinct[angles.operator_of[l]].clone();
                     let names = (0..block.ncols())
@@ -411,7 +535,7 @@ fn assemble(
         }
         DescriptorKind::Ahks => {
             let per = cfg.dimensions / cfg.angles;
-            let distinct: Vec<Mat<f64>> = spectra.iter().map(|s| hks(s, per)).collect();
+            let distinct = &pieces;
             for (l, &theta) in angles.angles.iter().enumerate() {
                 let names = (0..per).map(|c| format!("AHKS_t{theta:.4}_{c}")).collect();
                 blocks.push((distinct[angles.operator_of[l]].clone(), names));
@@ -501,4 +625,50 @@ fn assemble(
         columns.extend(names);
     }
     Ok((values, columns))
+}
+
+/// The columns a configuration produces.
+fn column_count(cfg: &DescriptorConfig) -> usize {
+    match cfg.kind {
+        DescriptorKind::Asmwd => cfg.alphas.len() * cfg.angles * (cfg.scales.count + 1),
+        DescriptorKind::Wft => cfg.wft.functions.len() * cfg.wft.taus.len(),
+        DescriptorKind::Awft => {
+            cfg.awft.alphas.len() * cfg.awft.angles * cfg.awft.functions.len() * cfg.awft.taus.len()
+        }
+        DescriptorKind::Dep => cfg.dep.deltas.len(),
+        _ => cfg.dimensions,
+    }
+}
+
+/// What `describe_all_with` will hold (see [`MemoryPlan`]): the assembled operators, the kept
+/// spectra, every descriptor's columns twice (blocks and the assembled matrix), DEP's f32
+/// distances and the per-face geometry; per solve, the eigensolver's estimate and the spectrum.
+fn memory_plan(
+    n: usize,
+    cfgs: &[DescriptorConfig],
+    count: usize,
+    mesh: &TriMesh,
+    eig_cfg: &EigsConfig,
+    factor_len: usize,
+    keep: &[bool],
+) -> MemoryPlan {
+    let k = eig_cfg.k.min(n);
+    // A stiffness entry per vertex and per directed edge (Euler: about 3 edges per vertex).
+    let nnz = n + 2 * (mesh.vertex_count() + mesh.triangles().len());
+    let operators = count * nnz * 8 + nnz * 8 + (n + 1) * 8;
+    let kept = keep.iter().filter(|&&x| x).count() * n * k * 8;
+    let columns: usize = cfgs.iter().map(|c| 2 * n * column_count(c) * 8).sum();
+    let dep = if cfgs.iter().any(|c| c.kind == DescriptorKind::Dep) {
+        4 * n * n + n * k * 8
+    } else {
+        0
+    };
+    // Frames, curvatures and the assembler's per-face data: about 64 doubles per vertex.
+    let geometry = 64 * 8 * n;
+    MemoryPlan {
+        vertices: n,
+        fixed: operators + kept + columns + dep + geometry,
+        per_solve: eig_cfg.memory_estimate(n, factor_len) + n * 8 * 8,
+        operators: count,
+    }
 }

@@ -16,6 +16,9 @@ pub enum DescriptorError {
     /// The wavelet transform refused its input.
     #[error(transparent)]
     Wavelet(#[from] asmw_wavelet::WaveletError),
+    /// The memory plan does not fit the limit.
+    #[error("{0}")]
+    Memory(String),
     /// A [`crate::Cancel`] flag was raised before the computation finished.
     #[error("cancelled")]
     Cancelled,

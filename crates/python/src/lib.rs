@@ -12,8 +12,8 @@ mod error;
 mod worker;
 
 use asmw_descriptor::{
-    albo_spectra, describe_all_cancellable, lbo_basis, AngleRange, Cancel, ColumnNormalisation,
-    DescriptorConfig, DescriptorKind, EigenvalueScaling, InputFunction,
+    albo_spectra, describe_all_with, lbo_basis, AngleRange, Cancel, ColumnNormalisation,
+    DescriptorConfig, DescriptorKind, EigenvalueScaling, InputFunction, Resources,
 };
 use asmw_match::{
     dense_map as lib_dense_map, Basis, FitOptions, MapShape, PipelineOptions, Refinement,
@@ -220,7 +220,7 @@ fn alphas(alpha: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     scales=5, e_low=None, angle_range="half", area_weighted_delta=false, threads=0, tol=1e-10,
     dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", wft_taus=None,
     wft_functions=None, awft_taus=None, awft_alphas=None, awft_angles=None, awft_functions=None,
-    awft_scaling=None, dep_deltas=None, dep_c=None, dep_memory_budget=None))]
+    awft_scaling=None, dep_deltas=None, dep_c=None, dep_memory_budget=None, memory_limit=None))]
 #[allow(clippy::too_many_arguments)]
 fn describe_all<'py>(
     py: Python<'py>,
@@ -250,6 +250,7 @@ fn describe_all<'py>(
     dep_deltas: Option<Vec<f64>>,
     dep_c: Option<f64>,
     dep_memory_budget: Option<usize>,
+    memory_limit: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kw = Keywords {
         k,
@@ -288,7 +289,12 @@ fn describe_all<'py>(
     let prepared = mesh_from_arrays(&v, &f)?;
     let cancel = Cancel::new();
     let (prepared, out) = run_cancellable(py, cancel.clone(), move || {
-        let r = describe_all_cancellable(&prepared.mesh, &cfgs, &cancel);
+        let resources = Resources {
+            cancel,
+            memory_limit,
+            progress: None,
+        };
+        let r = describe_all_with(&prepared.mesh, &cfgs, &resources);
         (prepared, r)
     })?;
     let out = out.map_err(library_error)?;

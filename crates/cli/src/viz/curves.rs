@@ -64,6 +64,7 @@ pub fn run(a: &CurvesArgs, ctx: &Ctx) -> Result<(), Failure> {
         )));
     }
     let cfg = a.opts.config()?;
+    let resources = a.opts.resources(None)?;
     let mut shapes: HashMap<String, Described> = HashMap::new();
     let mut series = Vec::new();
     let mut summary = Vec::new();
@@ -76,7 +77,7 @@ pub fn run(a: &CurvesArgs, ctx: &Ctx) -> Result<(), Failure> {
                 Failure::input(format!("{vertex:?} after {mesh}: expected a vertex number"))
             })?;
             if !shapes.contains_key(mesh) {
-                let d = load_and_describe(std::path::Path::new(mesh), &cfg)?;
+                let d = load_and_describe(std::path::Path::new(mesh), &cfg, &resources)?;
                 shapes.insert(mesh.clone(), d);
             }
             let d = &shapes[mesh];

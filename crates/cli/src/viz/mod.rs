@@ -251,7 +251,8 @@ fn distance(a: &DistanceArgs, ctx: &Ctx) -> Result<(), Failure> {
         )));
     }
     let cfg = a.opts.config()?;
-    let src = load_and_describe(&a.mesh, &cfg)?;
+    let resources = a.opts.resources(None)?;
+    let src = load_and_describe(&a.mesh, &cfg, &resources)?;
     let v = src.mesh_vertex(&a.mesh, a.vertex)?;
     let d = &src.descriptor.values;
     let row: Vec<f64> = (0..d.ncols()).map(|c| d[(v, c)]).collect();
@@ -262,7 +263,7 @@ fn distance(a: &DistanceArgs, ctx: &Ctx) -> Result<(), Failure> {
         markers: vec![(v, REFERENCE)],
     }];
     let tgt = match &a.target {
-        Some(t) => Some(load_and_describe(t, &cfg)?),
+        Some(t) => Some(load_and_describe(t, &cfg, &resources)?),
         None => None,
     };
     let mut nearest = None;

@@ -124,6 +124,35 @@ impl Default for EigsConfig {
 }
 
 impl EigsConfig {
+    /// An estimate from above of the bytes one solve of an `n × n` problem holds at its peak,
+    /// given the length of its factor (`SymbolicShiftInvert::factor_len`, known from the
+    /// symbolic analysis before any numeric factorisation): the Krylov basis with its block
+    /// temporaries, the returned eigenvectors and their copy, the polish's second basis when
+    /// it is on, and two factors (an interior shift's probe, the polish or the repair hold one
+    /// while another exists) with their index arrays.
+    ///
+    /// ```
+    /// let cfg = asmw_eigs::EigsConfig::default();
+    /// // 1M unknowns, K = 200: the dense part dominates (about 5.4 GB here).
+    /// let bytes = cfg.memory_estimate(1_000_000, 20_000_000);
+    /// assert!(bytes > 8 * 1_000_000 * (300 + 200));
+    /// ```
+    pub fn memory_estimate(&self, n: usize, factor_len: usize) -> usize {
+        let k = self.k.min(n);
+        let p = self.block_size.max(1).min(k.max(1));
+        let m = self
+            .basis_size
+            .unwrap_or((3 * k / 2).max(k + 4 * p))
+            .max(k + p);
+        // Basis (m + 2p), the block's images and products (4p), the result and its copy (2k).
+        let mut columns = m + 2 * p + 4 * p + 2 * k;
+        if self.polish {
+            columns += k;
+        }
+        // Values (8 bytes) and row indices (8) of two factors.
+        8 * n * columns + 2 * 16 * factor_len
+    }
+
     /// Residuals at the rounding floor, as scipy's `eigsh` (tol = 0) gives them: tolerance
     /// 1e-14 and [`EigsConfig::polish`], with the defaults otherwise. Measured at K = 200 on
     /// FAUST_r tr_reg_000 and its subdivisions (cotangent Laplacian, scipy in the same run):
