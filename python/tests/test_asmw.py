@@ -372,3 +372,11 @@ def test_the_readme_example_runs(tmp_path, monkeypatch):
         err = asmw.geodesic_errors(Vb, Fb, m[::10], np.arange(n)[::10]).mean()
         print(name, err)
         assert err < 0.03, (name, err)
+
+
+def test_memory_limit(torus):
+    V, F = torus
+    with pytest.raises(asmw.DescriptorError, match="for one eigensolve.*memory limit of 0.1 MiB"):
+        asmw.describe(V, F, k=40, memory_limit=100_000)
+    np.testing.assert_array_equal(asmw.describe(V, F, "hks", k=40, memory_limit=4 << 30),
+                                  asmw.describe(V, F, "hks", k=40))

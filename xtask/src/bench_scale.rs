@@ -23,6 +23,22 @@ struct Point {
     limit: Option<u64>,
 }
 
+/// One row: vertices, seconds, of which eigensolves, peak GB, planned GB, solves at once,
+/// limit GB.
+fn cells(p: &Point) -> [String; 7] {
+    [
+        p.vertices.to_string(),
+        format!("{:.1}", p.seconds),
+        format!("{:.1}", p.eigensolver),
+        format!("{:.2}", p.peak as f64 / 1e9),
+        format!("{:.2}", p.planned as f64 / 1e9),
+        p.concurrent.to_string(),
+        p.limit
+            .map(|l| format!("{:.1}", l as f64 / 1e9))
+            .unwrap_or_else(|| "none".into()),
+    ]
+}
+
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
         "bench-scale: {msg}\nusage: cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] \
@@ -207,17 +223,10 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         // The mesh and descriptor files are large at 1.28M vertices: not kept.
         let _ = std::fs::remove_file(&path);
         let _ = std::fs::remove_file(&npy);
+        let c = cells(&p);
         println!(
-            "{:>10} {:>10.1} {:>12.1} {:>10.2} {:>11.2} {:>11} {:>10}",
-            p.vertices,
-            p.seconds,
-            p.eigensolver,
-            p.peak as f64 / 1e9,
-            p.planned as f64 / 1e9,
-            p.concurrent,
-            p.limit
-                .map(|l| format!("{:.1}", l as f64 / 1e9))
-                .unwrap_or_else(|| "none".into())
+            "{:>10} {:>10} {:>12} {:>10} {:>11} {:>11} {:>10}",
+            c[0], c[1], c[2], c[3], c[4], c[5], c[6]
         );
         points.push(p);
     }
@@ -226,18 +235,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
          {cpu}.\n\n| vertices | seconds | of which eigensolves | peak RSS (GB) | planned (GB) | solves at once | memory limit (GB) |\n|---|---|---|---|---|---|---|\n"
     );
     for p in &points {
-        md.push_str(&format!(
-            "| {} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {} |\n",
-            p.vertices,
-            p.seconds,
-            p.eigensolver,
-            p.peak as f64 / 1e9,
-            p.planned as f64 / 1e9,
-            p.concurrent,
-            p.limit
-                .map(|l| format!("{:.1}", l as f64 / 1e9))
-                .unwrap_or_else(|| "none".into())
-        ));
+        md.push_str(&format!("| {} |\n", cells(p).join(" | ")));
     }
     let json = serde_json::json!({
         "mesh": name, "threads": threads, "cpu": cpu,

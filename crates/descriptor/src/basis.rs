@@ -1,7 +1,7 @@
 //! The eigenbases behind the descriptors: ALBO spectra of a mesh for chosen (α, θ), sharing one
 //! set of curvature frames, one operator pattern and one symbolic factorisation.
 
-use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
+use asmw_eigs::{EigenSolver, Mass, SymbolicShiftInvert};
 use asmw_mesh::{CurvatureFrames, TriMesh};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix};
 use asmw_wavelet::Spectrum;
@@ -48,14 +48,7 @@ pub fn albo_spectra(
                 s
             }
         };
-        let eig = EigsConfig {
-            k: cfg.k,
-            target: Target::Smallest,
-            tol: cfg.tol,
-            threads: Threads::Sequential,
-            ..Default::default()
-        };
-        let pairs = EigenSolver::with_symbolic(eig, sym)
+        let pairs = EigenSolver::with_symbolic(cfg.eigs_config(), sym)
             .solve(b.as_faer(), Mass::Diagonal(mass.diagonal()))?;
         out.push(Spectrum::from_pairs(pairs, mass.diagonal().to_vec())?);
     }

@@ -160,6 +160,18 @@ impl DescriptorConfig {
         crate::describe::operators(self, &crate::AngleSet::new(self.angles, self.angle_range))
     }
 
+    /// The eigensolver options of this configuration's solves: its `k` smallest pairs at its
+    /// tolerance, one thread per solve (the distinct operators run in parallel instead).
+    pub fn eigs_config(&self) -> asmw_eigs::EigsConfig {
+        asmw_eigs::EigsConfig {
+            k: self.k,
+            target: asmw_eigs::Target::Smallest,
+            tol: self.tol,
+            threads: asmw_eigs::Threads::Sequential,
+            ..Default::default()
+        }
+    }
+
     /// The defaults for `kind`.
     pub fn new(kind: DescriptorKind) -> Self {
         DescriptorConfig {

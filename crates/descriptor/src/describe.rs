@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert, Target, Threads};
+use asmw_eigs::{EigenSolver, EigsConfig, Mass, SymbolicShiftInvert};
 use asmw_mesh::curvature::vertex_curvatures;
 use asmw_mesh::{CurvatureFrames, TriMesh};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix, StiffnessPattern};
@@ -281,13 +281,7 @@ pub fn describe_all_with(
         let pattern = StiffnessPattern::new(mesh);
         SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?
     };
-    let eig_cfg = EigsConfig {
-        k: first.k,
-        target: Target::Smallest,
-        tol: first.tol,
-        threads: Threads::Sequential,
-        ..Default::default()
-    };
+    let eig_cfg = first.eigs_config();
     let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
     let threads = if threads == 0 {
         rayon::current_num_threads()

@@ -117,6 +117,38 @@ fn input_functions(key: &str, names: &[String]) -> PyResult<Vec<InputFunction>> 
 }
 
 impl Baselines {
+    /// The recipe keywords of a call (`None` values skipped); any other keyword is a TypeError.
+    fn from_keywords(kw: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut b = Baselines::default();
+        let Some(kw) = kw else {
+            return Ok(b);
+        };
+        for (key, value) in kw.iter() {
+            let key: String = key.extract()?;
+            if value.is_none() {
+                continue;
+            }
+            match key.as_str() {
+                "wft_taus" => b.wft_taus = Some(value.extract()?),
+                "wft_functions" => b.wft_functions = Some(value.extract()?),
+                "awft_taus" => b.awft_taus = Some(value.extract()?),
+                "awft_alphas" => b.awft_alphas = Some(value.extract()?),
+                "awft_angles" => b.awft_angles = Some(value.extract()?),
+                "awft_functions" => b.awft_functions = Some(value.extract()?),
+                "awft_scaling" => b.awft_scaling = Some(value.extract()?),
+                "dep_deltas" => b.dep_deltas = Some(value.extract()?),
+                "dep_c" => b.dep_c = Some(value.extract()?),
+                "dep_memory_budget" => b.dep_memory_budget = Some(value.extract()?),
+                other => {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                        "unexpected keyword argument {other:?}"
+                    )))
+                }
+            }
+        }
+        Ok(b)
+    }
+
     fn apply(&self, cfg: &mut DescriptorConfig) -> PyResult<()> {
         if let Some(t) = &self.wft_taus {
             cfg.wft.taus = t.clone();
@@ -218,9 +250,8 @@ fn alphas(alpha: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 #[pyfunction]
 #[pyo3(signature = (v, f, descriptors=vec!["asmwd".to_string()], k=200, alpha=None, angles=8,
     scales=5, e_low=None, angle_range="half", area_weighted_delta=false, threads=0, tol=1e-10,
-    dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi", wft_taus=None,
-    wft_functions=None, awft_taus=None, awft_alphas=None, awft_angles=None, awft_functions=None,
-    awft_scaling=None, dep_deltas=None, dep_c=None, dep_memory_budget=None, memory_limit=None))]
+    dimensions=48, smoothing_rings=2, columns="area-rms", vertex_areas="voronoi",
+    memory_limit=None, **baselines))]
 #[allow(clippy::too_many_arguments)]
 fn describe_all<'py>(
     py: Python<'py>,
@@ -240,17 +271,8 @@ fn describe_all<'py>(
     smoothing_rings: usize,
     columns: &str,
     vertex_areas: &str,
-    wft_taus: Option<Vec<f64>>,
-    wft_functions: Option<Vec<String>>,
-    awft_taus: Option<Vec<f64>>,
-    awft_alphas: Option<Vec<f64>>,
-    awft_angles: Option<usize>,
-    awft_functions: Option<Vec<String>>,
-    awft_scaling: Option<String>,
-    dep_deltas: Option<Vec<f64>>,
-    dep_c: Option<f64>,
-    dep_memory_budget: Option<usize>,
     memory_limit: Option<usize>,
+    baselines: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kw = Keywords {
         k,
@@ -269,18 +291,7 @@ fn describe_all<'py>(
         smoothing_rings,
         columns,
         vertex_areas,
-        baselines: Baselines {
-            wft_taus,
-            wft_functions,
-            awft_taus,
-            awft_alphas,
-            awft_angles,
-            awft_functions,
-            awft_scaling,
-            dep_deltas,
-            dep_c,
-            dep_memory_budget,
-        },
+        baselines: Baselines::from_keywords(baselines)?,
     };
     let cfgs = descriptors
         .iter()
