@@ -120,7 +120,7 @@ fn chart(points: &[Point]) -> Vec<(&'static str, LineChart)> {
         (
             "scale_time",
             LineChart {
-                title: "default ASMWD: time against vertices (log10-log10)".into(),
+                title: "ASMWD describe: time".into(),
                 x_label: "log10 vertices".into(),
                 y_label: "log10 seconds".into(),
                 x_range,
@@ -131,7 +131,7 @@ fn chart(points: &[Point]) -> Vec<(&'static str, LineChart)> {
         (
             "scale_memory",
             LineChart {
-                title: "default ASMWD: peak memory against vertices (log10-log10)".into(),
+                title: "ASMWD describe: peak memory".into(),
                 x_label: "log10 vertices".into(),
                 y_label: "log10 GB".into(),
                 x_range,
@@ -194,7 +194,25 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "{:>10} {:>10} {:>12} {:>10} {:>11} {:>11} {:>10}",
         "vertices", "seconds", "eigensolves", "peak GB", "planned GB", "at once", "limit GB"
     );
-    let mut points = Vec::new();
+    // Points of earlier runs into the same folder are kept (the large levels take minutes to
+    // hours): a size measured again replaces its old point.
+    let mut points: Vec<Point> = std::fs::read(out.join("scale.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v["points"].as_array().cloned())
+        .unwrap_or_default()
+        .iter()
+        .map(|p| Point {
+            vertices: p["vertices"].as_u64().unwrap_or(0) as usize,
+            seconds: p["seconds"].as_f64().unwrap_or(f64::NAN),
+            eigensolver: p["eigensolver_seconds"].as_f64().unwrap_or(f64::NAN),
+            peak: p["peak_memory_bytes"].as_u64().unwrap_or(0),
+            planned: p["planned_memory_bytes"].as_u64().unwrap_or(0),
+            concurrent: p["concurrent_solves"].as_u64().unwrap_or(0),
+            limit: p["memory_limit_bytes"].as_u64(),
+        })
+        .filter(|p| p.vertices > 0)
+        .collect();
     let mut level = 0;
     for &want in &levels {
         while level < want {
@@ -228,8 +246,10 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
             "{:>10} {:>10} {:>12} {:>10} {:>11} {:>11} {:>10}",
             c[0], c[1], c[2], c[3], c[4], c[5], c[6]
         );
+        points.retain(|q| q.vertices != p.vertices);
         points.push(p);
     }
+    points.sort_by_key(|p| p.vertices);
     let mut md = format!(
         "Default ASMWD of {name} subdivided, `asmw describe` (file to .npy, {threads} threads), \
          {cpu}.\n\n| vertices | seconds | of which eigensolves | peak RSS (GB) | planned (GB) | solves at once | memory limit (GB) |\n|---|---|---|---|---|---|---|\n"
