@@ -12,5 +12,8 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 "$VENV/bin/pip" install -q --upgrade pip >/dev/null
 "$VENV/bin/pip" install -q maturin numpy pytest trimesh pyfmaps "dask[distributed]"
-"$VENV/bin/pip" install -q ./python
+# Built with the dev profile (opt-level 2, debug assertions: the tests' build), which reuses the
+# artifacts of `cargo test --workspace` instead of a release build of every dependency; a user's
+# `pip install ./python` builds the release profile.
+MATURIN_PEP517_ARGS="${MATURIN_PEP517_ARGS---profile dev}" "$VENV/bin/pip" install -q ./python
 "$VENV/bin/python" -m pytest python/tests -q "$@"
