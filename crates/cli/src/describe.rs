@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use serde_json::json;
 
-use crate::options::{load_and_describe, Described, DescriptorOpts};
+use crate::options::{load_and_describe, peak_memory, Described, DescriptorOpts};
 use crate::progress::Progress;
 use crate::{npy, Ctx, Failure};
 
@@ -164,19 +164,11 @@ pub fn run(args: &DescribeArgs, ctx: &Ctx) -> Result<(), Failure> {
             ms(write),
             ms(t0.elapsed()),
             peak_memory()
-                .map(|b| format!("; peak memory {}", asmw_descriptor::memory::human(b as usize)))
+                .map(|b| format!("; peak memory {}", asmw_descriptor::memory::human(b)))
                 .unwrap_or_default()
         );
     }
     Ok(())
-}
-
-/// This process's peak resident memory in bytes (Linux `VmHWM`), if known.
-fn peak_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
 }
 
 /// Parses `I/N` with 0 ≤ I < N.

@@ -70,12 +70,22 @@ pub fn parse_size(s: &str) -> Option<usize> {
     (x.is_finite() && x >= 0.0 && x * scale < usize::MAX as f64).then_some((x * scale) as usize)
 }
 
+/// A `Key:  N kB` line of a Linux `/proc` file, in bytes, if present.
+fn proc_bytes(file: &str, key: &str) -> Option<usize> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    let kib: usize = line[key.len()..].split_whitespace().next()?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// The memory this machine has available now (Linux `MemAvailable`), if known.
 fn available_memory() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
+    proc_bytes("/proc/meminfo", "MemAvailable:")
+}
+
+/// This process's peak resident memory in bytes (Linux `VmHWM`), if known.
+pub fn peak_memory() -> Option<usize> {
+    proc_bytes("/proc/self/status", "VmHWM:")
 }
 
 impl DescriptorOpts {

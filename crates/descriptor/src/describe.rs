@@ -209,6 +209,12 @@ pub fn describe_all(
     describe_all_with(mesh, cfgs, &Resources::default())
 }
 
+/// Whether two operators `(α, θ)` are the same one: their values compared exactly, bit for bit
+/// (angle sets are built from integers, never compared rounded).
+fn same_operator(x: (f64, f64), y: (f64, f64)) -> bool {
+    x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits()
+}
+
 /// Whether a descriptor's columns are made per operator as soon as that operator is solved
 /// (ASMWD, AHKS: their spectra are then dropped, so at most as many are alive as solves run
 /// at once); the others read their spectra together at the end.
@@ -264,12 +270,9 @@ pub fn describe_all_with(
         .map(|(c, a)| operators(c, a))
         .collect();
     let mut ops: Vec<(f64, f64)> = Vec::new();
-    for &(a, t) in per_cfg.iter().flatten() {
-        if !ops
-            .iter()
-            .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == t.to_bits())
-        {
-            ops.push((a, t));
+    for &op in per_cfg.iter().flatten() {
+        if !ops.iter().any(|&o| same_operator(o, op)) {
+            ops.push(op);
         }
     }
     let anisotropic = ops.iter().any(|&(a, _)| a > 0.0);
@@ -277,9 +280,10 @@ pub fn describe_all_with(
 
     // The factor's length from the symbolic analysis of the operators' one pattern: the memory
     // plan is checked before frames, operators or any eigensolve are allocated.
-    let symbolic = {
+    let (symbolic, nnz) = {
         let pattern = StiffnessPattern::new(mesh);
-        SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?
+        let symbolic = SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?;
+        (symbolic, pattern.nnz())
     };
     let eig_cfg = first.eigs_config();
     let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
@@ -287,9 +291,6 @@ pub fn describe_all_with(
         rayon::current_num_threads()
     } else {
         threads
-    };
-    let same = |x: (f64, f64), y: (f64, f64)| {
-        x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits()
     };
     // Per operator: the (descriptor, position) pairs that stream from it, and whether a
     // descriptor reading its spectra together needs it kept.
@@ -303,7 +304,7 @@ pub fn describe_all_with(
                 .flat_map(|(c, need)| {
                     need.iter()
                         .enumerate()
-                        .filter(move |(_, &o)| same(o, op))
+                        .filter(move |(_, &o)| same_operator(o, op))
                         .map(move |(pos, _)| (c, pos))
                 })
                 .collect()
@@ -315,14 +316,14 @@ pub fn describe_all_with(
             per_cfg
                 .iter()
                 .zip(cfgs)
-                .any(|(need, c)| !streams(c.kind) && need.iter().any(|&o| same(o, op)))
+                .any(|(need, c)| !streams(c.kind) && need.iter().any(|&o| same_operator(o, op)))
         })
         .collect();
     let plan = memory_plan(
         n,
         cfgs,
         ops.len(),
-        mesh,
+        nnz,
         &eig_cfg,
         symbolic.factor_len(),
         &keep,
@@ -413,13 +414,10 @@ pub fn describe_all_with(
     // How many descriptors use each operator, to split the eigensolver time fairly.
     let users: Vec<usize> = ops
         .iter()
-        .map(|&(a, th)| {
+        .map(|&op| {
             per_cfg
                 .iter()
-                .filter(|need| {
-                    need.iter()
-                        .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
-                })
+                .filter(|need| need.iter().any(|&o| same_operator(o, op)))
                 .count()
         })
         .collect();
@@ -435,7 +433,7 @@ pub fn describe_all_with(
                 .iter()
                 .map(|&op| {
                     ops.iter()
-                        .position(|&o| same(o, op))
+                        .position(|&o| same_operator(o, op))
                         .and_then(|i| spectra[i].as_ref())
                         .ok_or_else(|| {
                             DescriptorError::Config("internal: a spectrum was not kept".into())
@@ -450,11 +448,7 @@ pub fn describe_all_with(
         let share: f64 = ops
             .iter()
             .zip(&users)
-            .filter(|(&(a, th), _)| {
-                needed
-                    .iter()
-                    .any(|&(b, u)| b.to_bits() == a.to_bits() && u.to_bits() == th.to_bits())
-            })
+            .filter(|(&op, _)| needed.iter().any(|&o| same_operator(o, op)))
             .map(|(_, &n)| 1.0 / (n.max(1) * ops.len()) as f64)
             .sum();
         let (mut values, columns) = assemble(
@@ -641,14 +635,12 @@ fn memory_plan(
     n: usize,
     cfgs: &[DescriptorConfig],
     count: usize,
-    mesh: &TriMesh,
+    nnz: usize,
     eig_cfg: &EigsConfig,
     factor_len: usize,
     keep: &[bool],
 ) -> MemoryPlan {
     let k = eig_cfg.k.min(n);
-    // A stiffness entry per vertex and per directed edge (Euler: about 3 edges per vertex).
-    let nnz = n + 2 * (mesh.vertex_count() + mesh.triangles().len());
     let operators = count * nnz * 8 + nnz * 8 + (n + 1) * 8;
     let kept = keep.iter().filter(|&&x| x).count() * n * k * 8;
     let columns: usize = cfgs.iter().map(|c| 2 * n * column_count(c) * 8).sum();

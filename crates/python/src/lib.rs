@@ -83,22 +83,7 @@ struct Keywords<'a> {
     smoothing_rings: usize,
     columns: &'a str,
     vertex_areas: &'a str,
-    baselines: Baselines,
-}
-
-/// WFT's, AWFT's and DEP's own recipe keywords; `None` keeps the library default.
-#[derive(Default)]
-struct Baselines {
-    wft_taus: Option<Vec<f64>>,
-    wft_functions: Option<Vec<String>>,
-    awft_taus: Option<Vec<f64>>,
-    awft_alphas: Option<Vec<f64>>,
-    awft_angles: Option<usize>,
-    awft_functions: Option<Vec<String>>,
-    awft_scaling: Option<String>,
-    dep_deltas: Option<Vec<f64>>,
-    dep_c: Option<f64>,
-    dep_memory_budget: Option<usize>,
+    baselines: Option<&'a Bound<'a, PyDict>>,
 }
 
 /// Input-function labels (`"geovec3"`, `"const"`, `"fiedler"`, `"si"`) parsed.
@@ -116,76 +101,47 @@ fn input_functions(key: &str, names: &[String]) -> PyResult<Vec<InputFunction>> 
         .collect()
 }
 
-impl Baselines {
-    /// The recipe keywords of a call (`None` values skipped); any other keyword is a TypeError.
-    fn from_keywords(kw: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut b = Baselines::default();
-        let Some(kw) = kw else {
-            return Ok(b);
-        };
-        for (key, value) in kw.iter() {
-            let key: String = key.extract()?;
-            if value.is_none() {
-                continue;
+/// WFT's, AWFT's and DEP's own recipe keywords (`None` values keep the library default) set
+/// on `cfg`; any other keyword is a TypeError.
+fn apply_recipes(cfg: &mut DescriptorConfig, kw: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    let Some(kw) = kw else {
+        return Ok(());
+    };
+    for (key, value) in kw.iter() {
+        let key: String = key.extract()?;
+        if value.is_none() {
+            continue;
+        }
+        match key.as_str() {
+            "wft_taus" => cfg.wft.taus = value.extract()?,
+            "wft_functions" => {
+                cfg.wft.functions = input_functions(&key, &value.extract::<Vec<String>>()?)?
             }
-            match key.as_str() {
-                "wft_taus" => b.wft_taus = Some(value.extract()?),
-                "wft_functions" => b.wft_functions = Some(value.extract()?),
-                "awft_taus" => b.awft_taus = Some(value.extract()?),
-                "awft_alphas" => b.awft_alphas = Some(value.extract()?),
-                "awft_angles" => b.awft_angles = Some(value.extract()?),
-                "awft_functions" => b.awft_functions = Some(value.extract()?),
-                "awft_scaling" => b.awft_scaling = Some(value.extract()?),
-                "dep_deltas" => b.dep_deltas = Some(value.extract()?),
-                "dep_c" => b.dep_c = Some(value.extract()?),
-                "dep_memory_budget" => b.dep_memory_budget = Some(value.extract()?),
-                other => {
-                    return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                        "unexpected keyword argument {other:?}"
-                    )))
-                }
+            "awft_taus" => cfg.awft.taus = value.extract()?,
+            "awft_alphas" => cfg.awft.alphas = value.extract()?,
+            "awft_angles" => cfg.awft.angles = value.extract()?,
+            "awft_functions" => {
+                cfg.awft.functions = input_functions(&key, &value.extract::<Vec<String>>()?)?
+            }
+            "awft_scaling" => {
+                let s: String = value.extract()?;
+                cfg.awft.scaling = EigenvalueScaling::parse(&s).ok_or_else(|| {
+                    pyo3::exceptions::PyValueError::new_err(format!(
+                        "awft_scaling {s:?}: expected 'none' or 'ratio'"
+                    ))
+                })?;
+            }
+            "dep_deltas" => cfg.dep.deltas = value.extract()?,
+            "dep_c" => cfg.dep.c = value.extract()?,
+            "dep_memory_budget" => cfg.dep.memory_budget = value.extract()?,
+            other => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "unexpected keyword argument {other:?}"
+                )))
             }
         }
-        Ok(b)
     }
-
-    fn apply(&self, cfg: &mut DescriptorConfig) -> PyResult<()> {
-        if let Some(t) = &self.wft_taus {
-            cfg.wft.taus = t.clone();
-        }
-        if let Some(f) = &self.wft_functions {
-            cfg.wft.functions = input_functions("wft_functions", f)?;
-        }
-        if let Some(t) = &self.awft_taus {
-            cfg.awft.taus = t.clone();
-        }
-        if let Some(a) = &self.awft_alphas {
-            cfg.awft.alphas = a.clone();
-        }
-        if let Some(a) = self.awft_angles {
-            cfg.awft.angles = a;
-        }
-        if let Some(f) = &self.awft_functions {
-            cfg.awft.functions = input_functions("awft_functions", f)?;
-        }
-        if let Some(s) = &self.awft_scaling {
-            cfg.awft.scaling = EigenvalueScaling::parse(s).ok_or_else(|| {
-                pyo3::exceptions::PyValueError::new_err(format!(
-                    "awft_scaling {s:?}: expected 'none' or 'ratio'"
-                ))
-            })?;
-        }
-        if let Some(d) = &self.dep_deltas {
-            cfg.dep.deltas = d.clone();
-        }
-        if let Some(c) = self.dep_c {
-            cfg.dep.c = c;
-        }
-        if let Some(b) = self.dep_memory_budget {
-            cfg.dep.memory_budget = b;
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 /// The configuration of `descriptor` with the keywords, validated.
@@ -232,7 +188,7 @@ fn config(descriptor: &str, kw: &Keywords<'_>) -> PyResult<DescriptorConfig> {
             )))
         }
     };
-    kw.baselines.apply(&mut cfg)?;
+    apply_recipes(&mut cfg, kw.baselines)?;
     Ok(cfg)
 }
 
@@ -291,7 +247,7 @@ fn describe_all<'py>(
         smoothing_rings,
         columns,
         vertex_areas,
-        baselines: Baselines::from_keywords(baselines)?,
+        baselines,
     };
     let cfgs = descriptors
         .iter()
