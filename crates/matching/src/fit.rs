@@ -15,20 +15,21 @@
 //! weights mean the same on every collection): descriptor columns have unit L²(M) norm on their
 //! shape; μ is divided by its Frobenius norm (as pyFM does); the commutativity operators use the
 //! descriptor columns scaled to unit root-mean-square, `D_q = Φᵀ M diag(f_q) Φ`; the orientation
-//! operators are those of [`crate::orientation::orientation_operator`] on the same functions
+//! operators are those of [`crate::orientation::orientation_operators_of_coefficients`] on the same functions
 //! projected onto the basis, scaled (as pyFM does) so that at the identity matrix the orientation
 //! term is w_o times the sum of the other three: w_o is relative, whatever the operators' own
 //! scale (their entries grow like area × λ_k; unscaled, w_o = 1 was 10⁵ times the descriptor term).
 
 use asmw_mesh::TriMesh;
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef, Side};
+use faer::{Accum, Mat, MatRef, Par, Side};
 
 use crate::basis::Basis;
 use crate::columns::mass_norms;
 use crate::error::MatchError;
 use crate::fmap::{a_b, a_bt, at_b, fit_rows, FunctionalMap};
-use crate::orientation::orientation_operator;
+use crate::orientation::orientation_operators_of_coefficients;
 
 /// The relative ridge added to the normal equations (see [`FitProblem::solve`]).
 pub const RIDGE: f64 = 1e-10;
@@ -93,11 +94,46 @@ pub struct FitProblem {
     orientations: Vec<(Mat<f64>, Mat<f64>)>,
 }
 
-/// `Φᵀ M diag(f) Φ` (k × k).
-fn multiplication_operator(basis: &Basis<'_>, f: &[f64], k: usize) -> Mat<f64> {
+/// `Φᵀ M diag(r f_q) Φ` (k × k) for every column f_q of `f`: one wide GEMM
+/// `Φᵀ [M diag(r f_1) Φ, …]`, in chunks of about 32 MB.
+fn multiplication_operators(basis: &Basis<'_>, f: &Mat<f64>, r: f64, k: usize) -> Vec<Mat<f64>> {
+    use rayon::prelude::*;
     let phi = basis.leading(k);
-    let weighted = Mat::from_fn(phi.nrows(), k, |i, c| basis.mass()[i] * f[i] * phi[(i, c)]);
-    at_b(phi, weighted.as_ref())
+    let (n, p) = (phi.nrows(), f.ncols());
+    let chunk = ((4 << 20) / (n * k).max(1)).clamp(1, p.max(1));
+    let mut out = Vec::with_capacity(p);
+    let mut q0 = 0;
+    while q0 < p {
+        let qn = chunk.min(p - q0);
+        let mut weighted = Mat::<f64>::zeros(n, k * qn);
+        weighted
+            .as_mut()
+            .par_col_chunks_mut(k)
+            .enumerate()
+            .for_each(|(q, mut block)| {
+                let w: Vec<f64> = (0..n)
+                    .map(|i| basis.mass()[i] * r * f[(i, q0 + q)])
+                    .collect();
+                for c in 0..k {
+                    let src = phi.col(c);
+                    for (i, x) in block.as_mut().col_mut(c).iter_mut().enumerate() {
+                        *x = w[i] * src[i];
+                    }
+                }
+            });
+        let mut o = Mat::<f64>::zeros(k, k * qn);
+        matmul(
+            o.as_mut(),
+            Accum::Replace,
+            phi.transpose(),
+            weighted.as_ref(),
+            1.0,
+            Par::rayon(0),
+        );
+        out.extend((0..qn).map(|q| o.subcols(q * k, k).to_owned()));
+        q0 += qn;
+    }
+    out
 }
 
 /// `‖C X − Y C‖²_F`.
@@ -200,36 +236,24 @@ impl FitProblem {
         }
         // The unit-RMS column q is √area times the unit-L² one.
         let (ra, rb) = (from.basis.area().sqrt(), to.basis.area().sqrt());
-        let column = |f: &Mat<f64>, q: usize, r: f64| -> Vec<f64> {
-            (0..f.nrows()).map(|i| r * f[(i, q)]).collect()
-        };
         let mut commutators = Vec::new();
         if opts.commutativity_weight > 0.0 {
-            for q in 0..kept.len() {
-                commutators.push((
-                    multiplication_operator(&from.basis, &column(&fa, q, ra), kf),
-                    multiplication_operator(&to.basis, &column(&fb, q, rb), kt),
-                ));
-            }
+            let (da, db) = rayon::join(
+                || multiplication_operators(&from.basis, &fa, ra, kf),
+                || multiplication_operators(&to.basis, &fb, rb, kt),
+            );
+            commutators = da.into_iter().zip(db).collect();
         }
         let mut orientations = Vec::new();
         if let (Some((ma, mb)), true) = (meshes, opts.orientation_weight > 0.0) {
-            // The unit-RMS functions projected onto the bases: √area Φ A (and Φ B).
-            let (pa, pb) = (
-                a_b(from.basis.leading(kf), a.as_ref()),
-                a_b(to.basis.leading(kt), b.as_ref()),
+            // The unit-RMS functions projected onto the bases, √area Φ A (and Φ B), by their
+            // coefficients √area A.
+            let (ca, cb) = (&a * faer::Scale(ra), &b * faer::Scale(rb));
+            let (oa, ob) = rayon::join(
+                || orientation_operators_of_coefficients(ma, &from.basis, ca.as_ref(), kf),
+                || orientation_operators_of_coefficients(mb, &to.basis, cb.as_ref(), kt),
             );
-            // One descriptor per task: each operator is a serial loop over the faces.
-            use rayon::prelude::*;
-            orientations = (0..kept.len())
-                .into_par_iter()
-                .map(|q| {
-                    Ok((
-                        orientation_operator(ma, &from.basis, &column(&pa, q, ra), kf)?,
-                        orientation_operator(mb, &to.basis, &column(&pb, q, rb), kt)?,
-                    ))
-                })
-                .collect::<Result<Vec<_>, MatchError>>()?;
+            orientations = oa?.into_iter().zip(ob?).collect();
         }
         let mut problem = FitProblem {
             opts: *opts,

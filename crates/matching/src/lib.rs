@@ -3,6 +3,7 @@
 //! term) meshes; knows nothing of how descriptors or bases are computed, nor of evaluation.
 
 pub mod basis;
+mod blocked;
 mod columns;
 pub mod discrete;
 pub mod error;
@@ -13,6 +14,7 @@ pub mod orientation;
 pub mod pipeline;
 pub mod sample;
 pub mod score;
+mod screened;
 pub mod zoomout;
 
 pub use basis::Basis;
@@ -21,7 +23,9 @@ pub use error::MatchError;
 pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};
 pub use fmap::{FunctionalMap, Recovery};
 pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
-pub use orientation::orientation_operator;
+pub use orientation::{
+    orientation_operator, orientation_operators, orientation_operators_of_coefficients,
+};
 pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement};
 pub use sample::farthest_points;
 pub use score::{map_score, stretch};

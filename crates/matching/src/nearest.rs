@@ -87,55 +87,39 @@ fn check_truth(
     }
 }
 
-/// `(min, #{x < threshold})` of a row, branch-free and vectorised (NaN never the minimum and
-/// never counted); the argmin is then the first position of the minimum.
-struct RowStats<'a> {
+/// `#{x < threshold}` of a row, branch-free and vectorised (NaN never counted).
+struct Closer<'a> {
     d: &'a [f64],
     threshold: f64,
 }
 
-impl pulp::WithSimd for RowStats<'_> {
-    type Output = (f64, usize);
+impl pulp::WithSimd for Closer<'_> {
+    type Output = usize;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> (f64, usize) {
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> usize {
         const LANES: usize = 8;
-        let (mut m, mut c) = ([f64::INFINITY; LANES], [0u64; LANES]);
+        let mut c = [0u64; LANES];
         let mut chunks = self.d.chunks_exact(LANES);
         for ch in &mut chunks {
             for l in 0..LANES {
-                m[l] = m[l].min(ch[l]);
                 c[l] += u64::from(ch[l] < self.threshold);
             }
         }
-        let (mut best, mut count) = (f64::INFINITY, 0u64);
-        for &x in chunks.remainder() {
-            best = best.min(x);
-            count += u64::from(x < self.threshold);
-        }
-        for l in 0..LANES {
-            best = best.min(m[l]);
-            count += c[l];
-        }
-        (best, count as usize)
+        let mut count: u64 = chunks
+            .remainder()
+            .iter()
+            .map(|&x| u64::from(x < self.threshold))
+            .sum();
+        count += c.iter().sum::<u64>();
+        count as usize
     }
 }
 
-fn row_stats(arch: pulp::Arch, d: &[f64], threshold: f64) -> (f64, usize) {
-    arch.dispatch(RowStats { d, threshold })
-}
-
-/// Index of the smallest entry (ties to the lower index; NaN never wins; 0 if all are NaN).
-fn argmin_given(d: &[f64], min: f64) -> usize {
-    d.iter().position(|&x| x == min).unwrap_or(0)
-}
-
-fn argmin(arch: pulp::Arch, d: &[f64]) -> usize {
-    argmin_given(d, row_stats(arch, d, f64::NEG_INFINITY).0)
-}
-
 /// For every source row, the index of the nearest target row (Euclidean; ties to the lower
-/// index; rows with NaN never win).
+/// index; rows with NaN never win). Exact, at f32 GEMM speed: distances are screened in single
+/// precision with a rounding bound, and the few targets the bound cannot rule out are compared
+/// in f64 (see `screened.rs`). An empty target set is an error.
 ///
 /// ```
 /// use faer::Mat;
@@ -147,8 +131,7 @@ pub fn nearest_neighbours(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, MatchError> {
-    let arch = pulp::Arch::new();
-    for_each_row(source, target, |_, d| argmin(arch, d))
+    crate::screened::nearest(source, target)
 }
 
 /// For each `(source row, true target row)`, the rank (1-based) of the true target among all
@@ -162,13 +145,16 @@ pub fn true_ranks(
     let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
     let arch = pulp::Arch::new();
     for_each_row(sub.as_ref(), target, |i, d| {
-        1 + row_stats(arch, d, d[truth[i].1]).1
+        1 + arch.dispatch(Closer {
+            d,
+            threshold: d[truth[i].1],
+        })
     })
 }
 
 /// For each `(source row, true target row)`: the nearest target row and the rank (1-based) of
-/// the true one, from a single distance computation — what an evaluation needs for its map and
-/// its CMC curve at once. Equal to [`nearest_neighbours`] on those rows and [`true_ranks`].
+/// the true one — what an evaluation needs for its map and its CMC curve at once:
+/// [`nearest_neighbours`] on those rows and [`true_ranks`].
 ///
 /// ```
 /// use faer::Mat;
@@ -183,14 +169,9 @@ pub fn nearest_and_true_ranks(
     target: MatRef<'_, f64>,
     truth: &[(usize, usize)],
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
-    check_truth(source, target, truth)?;
+    let ranks = true_ranks(source, target, truth)?;
     let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
-    let arch = pulp::Arch::new();
-    let both = for_each_row(sub.as_ref(), target, |i, d| {
-        let (min, closer) = row_stats(arch, d, d[truth[i].1]);
-        (argmin_given(d, min), 1 + closer)
-    })?;
-    Ok(both.into_iter().unzip())
+    Ok((nearest_neighbours(sub.as_ref(), target)?, ranks))
 }
 
 /// For every source row, its `r` nearest target rows, nearest first (ties to the lower index).

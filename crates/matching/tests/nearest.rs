@@ -35,3 +35,121 @@ fn nearest_neighbours_and_ranks_match_brute_force() {
     }
     assert!(nearest_neighbours(s.as_ref(), Mat::<f64>::zeros(3, 5).as_ref()).is_err());
 }
+
+/// The nearest target by direct f64 distances, ties to the lower index (the definition the
+/// screened search must reproduce).
+fn brute(s: &Mat<f64>, t: &Mat<f64>) -> Vec<usize> {
+    (0..s.nrows())
+        .map(|i| {
+            let d = |j: usize| {
+                (0..s.ncols())
+                    .map(|c| (s[(i, c)] - t[(j, c)]).powi(2))
+                    .sum::<f64>()
+            };
+            (0..t.nrows())
+                .min_by(|&a, &b| d(a).total_cmp(&d(b)))
+                .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn the_single_precision_screen_never_changes_the_answer() {
+    // Targets that f32 cannot tell apart: one point and copies moved by 1e-9 of its size,
+    // exact duplicates (ties go to the lower index), all far from the origin, where f32 has
+    // only 1e-7 of relative resolution; queries near and between them.
+    let k = 40;
+    let base: Vec<f64> = (0..k).map(|c| 1e3 + (c as f64 * 0.37).sin()).collect();
+    let t = Mat::from_fn(300, k, |j, c| {
+        let group = (j % 3) as f64; // three clusters, each of 100 near-copies
+        let copy = (j / 3) as f64;
+        base[c] + group * 0.5 + 1e-9 * 1e3 * ((copy * 1.7 + c as f64) * 0.91).cos() * (j % 7) as f64
+    });
+    let s = Mat::from_fn(120, k, |i, c| {
+        t[((i * 37) % 300, c)] + 1e-10 * ((i + c) as f64).sin()
+    });
+    assert_eq!(
+        nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(),
+        brute(&s, &t)
+    );
+
+    // Every scale: the answer depends only on the order of the distances.
+    for scale in [1e-30, 1e-8, 1.0, 1e8, 1e30] {
+        let ts = Mat::from_fn(t.nrows(), k, |j, c| scale * (t[(j, c)] - 1e3));
+        let ss = Mat::from_fn(s.nrows(), k, |i, c| scale * (s[(i, c)] - 1e3));
+        assert_eq!(
+            nearest_neighbours(ss.as_ref(), ts.as_ref()).unwrap(),
+            brute(&ss, &ts),
+            "scale {scale}"
+        );
+    }
+}
+
+#[test]
+fn nan_rows_never_win_and_degenerate_shapes_are_answered() {
+    let t = Mat::from_fn(
+        5,
+        2,
+        |j, c| {
+            if j == 1 {
+                f64::NAN
+            } else {
+                (j * 2 + c) as f64
+            }
+        },
+    );
+    // Query 0 sits on the NaN row's index neighbour; query 1 is NaN itself (no target wins: 0).
+    let s = Mat::from_fn(2, 2, |i, c| if i == 1 { f64::NAN } else { (2 + c) as f64 });
+    assert_eq!(
+        nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(),
+        vec![0, 0]
+    );
+    let s = Mat::from_fn(1, 2, |_, c| (2 + c) as f64 + 0.1);
+    let near = nearest_neighbours(s.as_ref(), t.as_ref()).unwrap();
+    assert_eq!(near, brute(&s, &t));
+    // Zero columns: every target is at distance 0, the first wins.
+    let (s0, t0) = (Mat::<f64>::zeros(3, 0), Mat::<f64>::zeros(4, 0));
+    assert_eq!(
+        nearest_neighbours(s0.as_ref(), t0.as_ref()).unwrap(),
+        vec![0; 3]
+    );
+    // No source rows: no answers; no target rows: an error, not index 0.
+    assert!(
+        nearest_neighbours(Mat::<f64>::zeros(0, 2).as_ref(), t.as_ref())
+            .unwrap()
+            .is_empty()
+    );
+    assert!(nearest_neighbours(s.as_ref(), Mat::<f64>::zeros(0, 2).as_ref()).is_err());
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+    #[test]
+    fn screened_nearest_neighbours_equal_brute_force(
+        seed in 0u64..1_000_000,
+        k in 1usize..70,
+        dup in 0usize..4,
+        scale_exp in -20i32..20,
+    ) {
+        let mut state = seed.wrapping_add(1);
+        let mut rnd = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let scale = 10f64.powi(scale_exp);
+        let mut t = Mat::from_fn(257, k, |_, _| scale * rnd());
+        // Some rows duplicated or moved by a few ulps of f32, so that the screen keeps several.
+        for j in (0..257).step_by(5 + dup) {
+            let src = (j * 13 + 1) % 257;
+            for c in 0..k {
+                t[(j, c)] = t[(src, c)] * (1.0 + dup as f64 * 1e-9);
+            }
+        }
+        let s = Mat::from_fn(65, k, |i, c| {
+            if i % 4 == 0 { t[((i * 29) % 257, c)] } else { scale * rnd() }
+        });
+        proptest::prop_assert_eq!(nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(), brute(&s, &t));
+    }
+}

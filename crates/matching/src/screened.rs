@@ -1,0 +1,238 @@
+//! Exact nearest neighbours at single-precision speed: the distances are screened by an f32 GEMM
+//! (twice the throughput of f64, half the memory traffic), every target that a rounding bound
+//! cannot rule out is kept, and the kept few are compared in f64 directly, Σ (q − p)².
+//!
+//! Why it is exact. For a query q and target p_j the GEMM computes s_j = ‖p_j‖² − 2 q·p_j (the
+//! query's own ‖q‖² does not change the order), as one dot product of length k + 1 of the
+//! augmented rows `[p_j, ‖p_j‖²]` and `[−2q, 1]`. After both sides are divided by their largest
+//! entry (which changes no order and keeps every square in range), the f32 value s̃_j differs from
+//! the real s_j by at most
+//!
+//! ```text
+//! B = (γ_{k+1} + 3u) (2 ‖q‖ P + P²),   u = 2⁻²⁴,  γ_m = m u / (1 − m u),  P = max_j ‖p_j‖
+//! ```
+//!
+//! (γ_{k+1} bounds any order of summation of the length-(k+1) dot product, with or without FMA;
+//! 3u covers the rounding of q, p and ‖p‖² to f32). So the true nearest target has s̃ ≤ min s̃ + 2B
+//! and every target above that threshold is farther than it: those at or below are the
+//! candidates, and the f64 comparison among them decides, ties to the lower index.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
+use rayon::prelude::*;
+
+use crate::error::MatchError;
+
+/// Query rows per GEMM block: the block's scores (targets × BLOCK f32) stay near the core's L2.
+const BLOCK: usize = 64;
+/// f32 lanes per vectorised pass.
+const LANES: usize = 16;
+
+/// `[x / scale, …, extra]` rows as an f32 matrix with one more column (`extra` per row).
+fn augmented(
+    m: MatRef<'_, f64>,
+    scale: f64,
+    factor: f64,
+    extra: impl Fn(usize) -> f32,
+) -> Mat<f32> {
+    let k = m.ncols();
+    Mat::from_fn(m.nrows(), k + 1, |i, c| {
+        if c < k {
+            (factor * m[(i, c)] / scale) as f32
+        } else {
+            extra(i)
+        }
+    })
+}
+
+/// The largest finite |entry| of both matrices (1 when there is none).
+fn largest(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
+    let mut big = 0.0f64;
+    for m in [a, b] {
+        for c in 0..m.ncols() {
+            for &x in m.col(c).iter() {
+                if x.is_finite() {
+                    big = big.max(x.abs());
+                }
+            }
+        }
+    }
+    if big > 0.0 && big.is_finite() {
+        big
+    } else {
+        1.0
+    }
+}
+
+/// The minimum of a column of scores (NaN never the minimum; +∞ when all are NaN).
+struct ColumnMin<'a>(&'a [f32]);
+
+impl pulp::WithSimd for ColumnMin<'_> {
+    type Output = f32;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f32 {
+        let mut m = [f32::INFINITY; LANES];
+        let mut chunks = self.0.chunks_exact(LANES);
+        for ch in &mut chunks {
+            for l in 0..LANES {
+                m[l] = m[l].min(ch[l]);
+            }
+        }
+        let mut best = chunks
+            .remainder()
+            .iter()
+            .fold(f32::INFINITY, |a, &x| a.min(x));
+        for x in m {
+            best = best.min(x);
+        }
+        best
+    }
+}
+
+/// Calls `keep(j)` for every j with `scores[j] ≤ threshold`, in order (chunks tested branch-free).
+struct Below<'a, F: FnMut(usize)> {
+    scores: &'a [f32],
+    threshold: f32,
+    keep: F,
+}
+
+impl<F: FnMut(usize)> pulp::WithSimd for Below<'_, F> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(mut self, _simd: S) {
+        let t = self.threshold;
+        let mut chunks = self.scores.chunks_exact(LANES);
+        let mut base = 0;
+        for ch in &mut chunks {
+            let mut any = false;
+            for &x in ch {
+                any |= x <= t;
+            }
+            if any {
+                for (l, &x) in ch.iter().enumerate() {
+                    if x <= t {
+                        (self.keep)(base + l);
+                    }
+                }
+            }
+            base += LANES;
+        }
+        for (l, &x) in chunks.remainder().iter().enumerate() {
+            if x <= t {
+                (self.keep)(base + l);
+            }
+        }
+    }
+}
+
+/// Σ (a_c − b_c)² in f64 over rows `i` of `a` and `j` of `b`.
+fn distance(a: MatRef<'_, f64>, i: usize, b: MatRef<'_, f64>, j: usize) -> f64 {
+    (0..a.ncols())
+        .map(|c| (a[(i, c)] - b[(j, c)]).powi(2))
+        .sum()
+}
+
+/// For every source row, the index of the nearest target row (Euclidean; ties to the lower
+/// index; rows with NaN never win; 0 when every distance is NaN). Exact: see the module docs.
+pub(crate) fn nearest(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+) -> Result<Vec<usize>, MatchError> {
+    if source.ncols() != target.ncols() {
+        return Err(MatchError::Dimension(format!(
+            "descriptors of {} and {} dimensions",
+            source.ncols(),
+            target.ncols()
+        )));
+    }
+    if source.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    if target.nrows() == 0 {
+        return Err(MatchError::Dimension(
+            "nearest neighbours among 0 target rows".into(),
+        ));
+    }
+    let k = source.ncols();
+    let scale = largest(source, target);
+    let norm2 =
+        |m: MatRef<'_, f64>, i: usize| -> f64 { (0..k).map(|c| (m[(i, c)] / scale).powi(2)).sum() };
+    let tn: Vec<f64> = (0..target.nrows()).map(|j| norm2(target, j)).collect();
+    let big_p = tn
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0f64, f64::max)
+        .sqrt();
+    let t32 = augmented(target, scale, 1.0, |j| tn[j] as f32);
+    let s32 = augmented(source, scale, -2.0, |_| 1.0);
+    let u = f64::from(f32::EPSILON) / 2.0;
+    let m = (k + 1) as f64;
+    let gamma = m * u / (1.0 - m * u);
+    // 1 % over the bound for the arithmetic of the bound itself, and an absolute floor for
+    // entries that underflow f32.
+    let factor = (gamma + 3.0 * u) * 1.01;
+    let floor = 1e-30;
+    let arch = pulp::Arch::new();
+    let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
+    let scratch = || (Mat::<f32>::zeros(target.nrows(), BLOCK), Vec::new());
+    let parts: Vec<Vec<usize>> = starts
+        .par_iter()
+        .map_init(scratch, |(g, kept), &r0| {
+            let rows = BLOCK.min(source.nrows() - r0);
+            let mut g = g.as_mut().subcols_mut(0, rows);
+            matmul(
+                g.as_mut(),
+                Accum::Replace,
+                t32.as_ref(),
+                s32.subrows(r0, rows).transpose(),
+                1.0f32,
+                Par::Seq,
+            );
+            (0..rows)
+                .map(|c| {
+                    let i = r0 + c;
+                    let col = g.as_ref().col(c).try_as_col_major().map(|c| c.as_slice());
+                    let scores: &[f32] = match col {
+                        Some(s) => s,
+                        None => unreachable!("a freshly allocated column is contiguous"),
+                    };
+                    let min = arch.dispatch(ColumnMin(scores));
+                    if min == f32::INFINITY {
+                        // Every score NaN (a NaN query): no target wins.
+                        return 0;
+                    }
+                    let q = norm2(source, i).sqrt();
+                    let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
+                    // Rounded to f32 with a margin of 4 ulp, so that it is never below the
+                    // f64 threshold.
+                    let t = f64::from(min) + 2.0 * bound;
+                    let threshold = (t
+                        + t.abs() * 4.0 * f64::from(f32::EPSILON)
+                        + f64::from(f32::MIN_POSITIVE)) as f32;
+                    kept.clear();
+                    arch.dispatch(Below {
+                        scores,
+                        threshold,
+                        keep: |j| kept.push(j),
+                    });
+                    let mut best = (f64::INFINITY, usize::MAX);
+                    for &j in kept.iter() {
+                        let d = distance(source, i, target, j);
+                        if d < best.0 {
+                            best = (d, j);
+                        }
+                    }
+                    if best.1 == usize::MAX {
+                        kept.first().copied().unwrap_or(0)
+                    } else {
+                        best.1
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    Ok(parts.into_iter().flatten().collect())
+}
