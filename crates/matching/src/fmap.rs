@@ -99,6 +99,59 @@ pub(crate) fn fit_rows(
     }
 }
 
+/// [`fit_rows`] prepared for one set of rows and every leading size up to theirs, as ZoomOut
+/// asks it once per iteration: without masses the Gram matrix is factored once, since the
+/// Cholesky factor of a leading block of a Gram matrix is the leading block of its factor.
+pub(crate) struct RowFit<'a> {
+    rows: MatRef<'a, f64>,
+    mass: Option<&'a [f64]>,
+    /// Lower Cholesky factor of rowsᵀ rows (without masses).
+    factor: Option<Mat<f64>>,
+}
+
+impl<'a> RowFit<'a> {
+    pub(crate) fn new(rows: MatRef<'a, f64>, mass: Option<&'a [f64]>) -> Result<Self, MatchError> {
+        let factor = match mass {
+            Some(_) => None,
+            None => {
+                let gram = at_b(rows, rows);
+                let llt = gram.llt(Side::Lower).map_err(|e| {
+                    MatchError::Numerical(format!(
+                        "the {} sampled rows do not span {} basis functions ({e:?}); use more samples",
+                        rows.nrows(),
+                        rows.ncols()
+                    ))
+                })?;
+                Some(llt.L().to_owned())
+            }
+        };
+        Ok(RowFit { rows, mass, factor })
+    }
+
+    /// [`fit_rows`] of the first `k` columns of the rows.
+    pub(crate) fn fit(&self, k: usize, gathered: MatRef<'_, f64>) -> Result<Mat<f64>, MatchError> {
+        let rows = self.rows.subcols(0, k);
+        match &self.factor {
+            None => fit_rows(rows, self.mass, gathered),
+            Some(l) => {
+                let l = l.as_ref().submatrix(0, 0, k, k);
+                let mut rhs = at_b(rows, gathered);
+                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                    l,
+                    rhs.as_mut(),
+                    Par::Seq,
+                );
+                faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                    l.transpose(),
+                    rhs.as_mut(),
+                    Par::Seq,
+                );
+                Ok(rhs)
+            }
+        }
+    }
+}
+
 /// For every row of `to_rows` (n_to × k_to), the nearest row of `from_rows` (n_from × k_from)
 /// under `c` read as `recovery` says.
 pub(crate) fn recover_rows(

@@ -42,19 +42,61 @@ pub fn farthest_points(points: &[[f64; 3]], count: usize) -> Vec<usize> {
     let mut chosen = Vec::with_capacity(count);
     let mut dist = vec![f64::INFINITY; n];
     let mut next = first;
+    let arch = pulp::Arch::new();
     for _ in 0..count {
         chosen.push(next);
-        let [px, py, pz] = points[next];
-        for (((d, &x), &y), &z) in dist.iter_mut().zip(&xs).zip(&ys).zip(&zs) {
-            let e = (x - px) * (x - px) + (y - py) * (y - py) + (z - pz) * (z - pz);
-            *d = d.min(e);
-        }
-        let far = dist.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let far = arch.dispatch(Update {
+            dist: &mut dist,
+            coords: [&xs, &ys, &zs],
+            point: points[next],
+        });
         // The first vertex at that distance (chosen vertices are at 0, so never again while
         // any other remains).
         next = dist.iter().position(|&d| d == far).unwrap_or(0);
     }
     chosen
+}
+
+/// `dist ← min(dist, |x − point|²)` over every vertex, returning the largest new distance; one
+/// vectorised pass.
+struct Update<'a> {
+    dist: &'a mut [f64],
+    coords: [&'a [f64]; 3],
+    point: [f64; 3],
+}
+
+impl pulp::WithSimd for Update<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+        const LANES: usize = 8;
+        let [px, py, pz] = self.point;
+        let [xs, ys, zs] = self.coords;
+        let mut far = [f64::NEG_INFINITY; LANES];
+        let n = self.dist.len();
+        let whole = n - n % LANES;
+        for b in (0..whole).step_by(LANES) {
+            let d = &mut self.dist[b..b + LANES];
+            let (x, y, z) = (&xs[b..b + LANES], &ys[b..b + LANES], &zs[b..b + LANES]);
+            for l in 0..LANES {
+                let e = (x[l] - px) * (x[l] - px)
+                    + (y[l] - py) * (y[l] - py)
+                    + (z[l] - pz) * (z[l] - pz);
+                d[l] = d[l].min(e);
+                far[l] = far[l].max(d[l]);
+            }
+        }
+        let mut best = far.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for i in whole..n {
+            let e = (xs[i] - px) * (xs[i] - px)
+                + (ys[i] - py) * (ys[i] - py)
+                + (zs[i] - pz) * (zs[i] - pz);
+            self.dist[i] = self.dist[i].min(e);
+            best = best.max(self.dist[i]);
+        }
+        best
+    }
 }
 
 #[cfg(test)]

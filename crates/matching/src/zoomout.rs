@@ -5,7 +5,7 @@ use faer::Mat;
 
 use crate::basis::Basis;
 use crate::error::MatchError;
-use crate::fmap::{fit_rows, gather_rows, recover_rows, FunctionalMap, Recovery};
+use crate::fmap::{gather_rows, recover_rows, FunctionalMap, Recovery, RowFit};
 
 /// ZoomOut's schedule: from `k_init` basis functions on each side to `k_final` in steps of
 /// `step` (pyFM's notebook: 20 → 100 by 5; the authors: 4–20 → 100–200 by 1).
@@ -129,6 +129,7 @@ pub fn zoomout(
             Some(to.mass()),
         ),
     };
+    let fitter = RowFit::new(to_rows.as_ref(), to_mass)?;
     let mut iterations = 0;
     for k in opts.schedule() {
         let map = recover_rows(
@@ -139,11 +140,7 @@ pub fn zoomout(
         )?;
         iterations += 1;
         let gathered: Mat<f64> = gather_rows(from_rows.as_ref(), &map, k);
-        c = FunctionalMap::new(fit_rows(
-            to_rows.as_ref().subcols(0, k),
-            to_mass,
-            gathered.as_ref(),
-        )?)?;
+        c = FunctionalMap::new(fitter.fit(k, gathered.as_ref())?)?;
     }
     let map = c.pointwise(from, to, opts.recovery)?;
     Ok(Refined {
