@@ -11,7 +11,7 @@ use std::time::Instant;
 use asmw_descriptor::{describe, lbo_basis, DescriptorConfig, DescriptorKind};
 use asmw_eval::dataset::Collection;
 use asmw_eval::geodesic::HeatGeodesics;
-use asmw_match::{dense_map, nearest_neighbours, Basis, MapShape, PipelineOptions};
+use asmw_match::{dense_map, nearest_neighbours, Basis, MapShape, PipelineOptions, Refinement};
 use asmw_mesh::{io, RepairOptions, TriMesh};
 use asmw_wavelet::Spectrum;
 use faer::Mat;
@@ -39,11 +39,13 @@ struct Args {
     out: PathBuf,
     peer: bool,
     both: bool,
+    /// Midpoint subdivisions of every mesh (larger meshes with the same landmarks).
+    subdivide: usize,
 }
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -56,6 +58,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         out: PathBuf::from("results-bench-maps"),
         peer: true,
         both: false,
+        subdivide: 0,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -68,6 +71,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     .and_then(|v| v.parse().ok())
                     .filter(|&n| n > 0)
                     .ok_or("--pairs needs a positive integer")?
+            }
+            "--subdivide" => {
+                a.subdivide = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|&n| n <= 4)
+                    .ok_or("--subdivide needs 0..4")?
             }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
@@ -100,11 +110,18 @@ pub(crate) fn cpu() -> (String, &'static str) {
     (model, simd)
 }
 
-fn load(collection: &Collection, name: &str, k: usize) -> Result<Shape, String> {
+fn load(collection: &Collection, name: &str, k: usize, subdivide: usize) -> Result<Shape, String> {
     let path = collection.mesh_path(name);
-    let loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(|e| e.to_string())?;
+    let mut loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(|e| e.to_string())?;
     for m in loaded.report.messages() {
         eprintln!("{}: {m}", path.display());
+    }
+    // Midpoint subdivision keeps every vertex's number, so the landmarks stay.
+    for _ in 0..subdivide {
+        loaded.mesh = loaded
+            .mesh
+            .subdivide_midpoint()
+            .map_err(|e| e.to_string())?;
     }
     let to_mesh = loaded.report.file_to_mesh();
     let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
@@ -341,12 +358,13 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     let mut shapes = HashMap::new();
     for (i, n) in names.iter().enumerate() {
         let t = Instant::now();
-        match load(&collection, n, k) {
+        match load(&collection, n, k, a.subdivide) {
             Ok(s) => {
                 eprintln!(
-                    "shapes [{}/{}] {n}: ASMWD and {k} eigenpairs ({:.1} s)",
+                    "shapes [{}/{}] {n}: {} vertices, ASMWD and {k} eigenpairs ({:.1} s)",
                     i + 1,
                     names.len(),
+                    s.mesh.vertex_count(),
                     t.elapsed().as_secs_f64()
                 );
                 shapes.insert(n.clone(), s);
@@ -358,6 +376,13 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         }
     }
     let mut ours = Method::default();
+    // The like-for-like peer of pyFM's ZoomOut from our nearest-neighbour map: ours from it.
+    let mut ours_zoomout = Method::default();
+    let zoomout_opts = PipelineOptions {
+        refinement: Refinement::ZoomOut,
+        ..opts
+    };
+    let mut stage_sums: BTreeMap<&'static str, f64> = BTreeMap::new();
     let mut nn = Vec::new();
     for (i, (s, t)) in directed.iter().enumerate() {
         let result = map_shape(&shapes[s]).and_then(|ms| {
@@ -366,18 +391,32 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
                 nearest_neighbours(ms.descriptors, mt.descriptors).map_err(|e| e.to_string())?;
             let clock = Instant::now();
             let d = dense_map(&ms, &mt, &opts).map_err(|e| e.to_string())?;
-            Ok((n, d.map, clock.elapsed().as_secs_f64()))
+            let secs = clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let z = dense_map(&ms, &mt, &zoomout_opts).map_err(|e| e.to_string())?;
+            Ok((n, d, secs, z.map, clock.elapsed().as_secs_f64()))
         });
         match result {
-            Ok((n, map, secs)) => {
+            Ok((n, d, secs, zmap, zsecs)) => {
+                let stages: Vec<String> = d
+                    .stages
+                    .iter()
+                    .map(|(name, t)| format!("{name} {:.3}", t.as_secs_f64()))
+                    .collect();
+                for (name, t) in &d.stages {
+                    *stage_sums.entry(name).or_default() += t.as_secs_f64();
+                }
                 eprintln!(
-                    "ours [{}/{}] {s} -> {t}: {secs:.2} s",
+                    "ours [{}/{}] {s} -> {t}: {secs:.2} s ({}); zoomout from the NN map {zsecs:.2} s",
                     i + 1,
-                    directed.len()
+                    directed.len(),
+                    stages.join(", ")
                 );
                 nn.push(n);
-                ours.maps.push(map);
+                ours.maps.push(d.map);
                 ours.seconds.push(secs);
+                ours_zoomout.maps.push(zmap);
+                ours_zoomout.seconds.push(zsecs);
             }
             Err(e) => {
                 eprintln!("bench-maps: {s} -> {t}: {e}");
@@ -406,10 +445,21 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         Some((mut wks, mut asmwd)) => errors(
             &directed,
             &shapes,
-            &mut [&mut ours, &mut nn_method, &mut wks, &mut asmwd],
+            &mut [
+                &mut ours,
+                &mut ours_zoomout,
+                &mut nn_method,
+                &mut wks,
+                &mut asmwd,
+            ],
         )
         .map(|_| Some((wks, asmwd))),
-        None => errors(&directed, &shapes, &mut [&mut ours, &mut nn_method]).map(|_| None),
+        None => errors(
+            &directed,
+            &shapes,
+            &mut [&mut ours, &mut ours_zoomout, &mut nn_method],
+        )
+        .map(|_| None),
     };
     let peers = match result {
         Ok(p) => p,
@@ -425,11 +475,23 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "pairs": a.pairs.min(collection.pairs.len()),
         "directed_pairs": directed.len(),
         "both_directions": a.both,
+        "subdivisions": a.subdivide,
+        "vertices_per_shape": mean(
+            &names
+                .iter()
+                .map(|n| shapes[n].mesh.vertex_count() as f64)
+                .collect::<Vec<_>>()
+        ),
         "cpu": model,
         "simd": simd,
         "threads": threads,
         "pipeline": opts.refinement.name(),
         "ours": summary(&ours, &directed),
+        "ours_zoomout": summary(&ours_zoomout, &directed),
+        "ours_stage_seconds_per_pair": stage_sums
+            .iter()
+            .map(|(k, v)| (k.to_string(), json!(v / directed.len().max(1) as f64)))
+            .collect::<serde_json::Map<_, _>>(),
         "nearest_neighbours": {"mean_geodesic_error": mean(&nn_method.errors)},
         "directed": directed.iter().map(|(s, t)| format!("{s} -> {t}")).collect::<Vec<_>>(),
     });
@@ -470,10 +532,19 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         &ours,
         None,
     );
+    line("ours: ZoomOut from ASMWD NN map", &ours_zoomout, None);
     if let Some((wks, asmwd)) = &peers {
-        let r = |m: &Method| mean(&m.seconds) / mean(&ours.seconds).max(1e-12);
-        line("pyFM: WKS fmap + ZoomOut", wks, Some(r(wks)));
-        line("pyFM: ZoomOut from ASMWD NN map", asmwd, Some(r(asmwd)));
+        let r = |m: &Method, by: &Method| mean(&m.seconds) / mean(&by.seconds).max(1e-12);
+        line("pyFM: WKS fmap + ZoomOut", wks, Some(r(wks, &ours)));
+        line(
+            "pyFM: ZoomOut from ASMWD NN map",
+            asmwd,
+            Some(r(asmwd, &ours)),
+        );
+        println!(
+            "pyFM's ZoomOut from the NN map against ours from the same map: {:.1}x",
+            r(asmwd, &ours_zoomout)
+        );
         bench["pyfm_wks"] = summary(wks, &directed);
         bench["pyfm_asmwd"] = summary(asmwd, &directed);
     } else {

@@ -60,11 +60,52 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     assert!(ours.is_finite() && ours < nn, "ours {ours}, nearest {nn}");
     assert_eq!(bench["ours"]["errors"].as_array().unwrap().len(), 4);
     assert!(bench["ours"]["seconds_per_pair"].as_f64().unwrap() > 0.0);
+    // Our ZoomOut from the same nearest-neighbour map (pyFM's like-for-like pipeline), and the
+    // default pipeline's stages.
+    let zoomout = bench["ours_zoomout"]["mean_geodesic_error"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        zoomout.is_finite() && zoomout < nn,
+        "zoomout {zoomout}, nearest {nn}"
+    );
+    assert!(table.contains("ours: ZoomOut from ASMWD NN map"), "{table}");
+    let stages = bench["ours_stage_seconds_per_pair"].as_object().unwrap();
+    assert!(stages.contains_key("functional map fit") && stages.contains_key("zoomout"));
+    assert_eq!(bench["subdivisions"], 0);
+    let coarse = bench["vertices_per_shape"].as_f64().unwrap();
+
+    // --subdivide: the same landmarks on meshes of about four times the vertices.
+    let fine = dir.path().join("fine");
+    let o = xtask()
+        .args([
+            "bench-maps",
+            "--pairs",
+            "1",
+            "--subdivide",
+            "1",
+            "--no-peer",
+            "--dataset",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(&fine)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bench: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(fine.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(bench["subdivisions"], 1);
+    let v = bench["vertices_per_shape"].as_f64().unwrap();
+    assert!(v > 3.5 * coarse && v < 4.5 * coarse, "{coarse} -> {v}");
+    let err = bench["ours"]["mean_geodesic_error"].as_f64().unwrap();
+    assert!(err.is_finite() && err < 0.2, "{err}");
 
     for args in [
         vec!["bench-maps", "--dataset", "/nonexistent/collection"],
         vec!["bench-maps", "--pairs", "0"],
         vec!["bench-maps", "--frobnicate"],
+        vec!["bench-maps", "--subdivide", "9"],
     ] {
         let o = xtask().args(&args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");

@@ -21,9 +21,8 @@
 //! scale (their entries grow like area × λ_k; unscaled, w_o = 1 was 10⁵ times the descriptor term).
 
 use asmw_mesh::TriMesh;
-use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Mat, MatRef, Side};
 
 use crate::basis::Basis;
 use crate::columns::mass_norms;
@@ -94,46 +93,34 @@ pub struct FitProblem {
     orientations: Vec<(Mat<f64>, Mat<f64>)>,
 }
 
-/// `Φᵀ M diag(r f_q) Φ` (k × k) for every column f_q of `f`: one wide GEMM
-/// `Φᵀ [M diag(r f_1) Φ, …]`, in chunks of about 32 MB.
+/// An operator on each side, (X on `from`, Y on `to`), as the commutator terms pair them.
+type OperatorPair = (Mat<f64>, Mat<f64>);
+
+/// `Φᵀ M diag(r f_q) Φ` (k × k) for every column f_q of `f`, summed over cache-sized blocks of
+/// vertices for all columns at once (see `blocked.rs`).
 fn multiplication_operators(basis: &Basis<'_>, f: &Mat<f64>, r: f64, k: usize) -> Vec<Mat<f64>> {
-    use rayon::prelude::*;
     let phi = basis.leading(k);
     let (n, p) = (phi.nrows(), f.ncols());
-    let chunk = ((4 << 20) / (n * k).max(1)).clamp(1, p.max(1));
-    let mut out = Vec::with_capacity(p);
-    let mut q0 = 0;
-    while q0 < p {
-        let qn = chunk.min(p - q0);
-        let mut weighted = Mat::<f64>::zeros(n, k * qn);
-        weighted
-            .as_mut()
-            .par_col_chunks_mut(k)
-            .enumerate()
-            .for_each(|(q, mut block)| {
-                let w: Vec<f64> = (0..n)
-                    .map(|i| basis.mass()[i] * r * f[(i, q0 + q)])
-                    .collect();
-                for c in 0..k {
-                    let src = phi.col(c);
-                    for (i, x) in block.as_mut().col_mut(c).iter_mut().enumerate() {
-                        *x = w[i] * src[i];
-                    }
+    crate::blocked::operators(n, k, k, p, |v0, mut left, mut right| {
+        let nb = left.nrows();
+        for c in 0..k {
+            let src = phi.col(c).subrows(v0, nb);
+            for (i, x) in left.as_mut().col_mut(c).iter_mut().enumerate() {
+                *x = src[i];
+            }
+        }
+        for q in 0..p {
+            let w: Vec<f64> = (0..nb)
+                .map(|i| basis.mass()[v0 + i] * r * f[(v0 + i, q)])
+                .collect();
+            for c in 0..k {
+                let src = phi.col(c).subrows(v0, nb);
+                for (i, x) in right.as_mut().col_mut(q * k + c).iter_mut().enumerate() {
+                    *x = w[i] * src[i];
                 }
-            });
-        let mut o = Mat::<f64>::zeros(k, k * qn);
-        matmul(
-            o.as_mut(),
-            Accum::Replace,
-            phi.transpose(),
-            weighted.as_ref(),
-            1.0,
-            Par::rayon(0),
-        );
-        out.extend((0..qn).map(|q| o.subcols(q * k, k).to_owned()));
-        q0 += qn;
-    }
-    out
+            }
+        }
+    })
 }
 
 /// `‖C X − Y C‖²_F`.
@@ -338,24 +325,30 @@ impl FitProblem {
         &self.orientations
     }
 
-    /// Adds `w Σ_q L_qᵀ L_q` to `h`, `L_q vec C = vec(C X_q − Y_q C)`:
-    /// `(Σ X Xᵀ) ⊗ I + I ⊗ (Σ YᵀY) − T − Tᵀ`, `T[(i,j),(i',j')] = Σ_q X_q[j,j'] Y_q[i,i']`.
-    fn add_commutator(&self, h: &mut Mat<f64>, ops: &[(Mat<f64>, Mat<f64>)], w: f64) {
-        if ops.is_empty() || w == 0.0 {
+    /// Adds `Σ_groups w Σ_q L_qᵀ L_q` to `h`, `L_q vec C = vec(C X_q − Y_q C)`, for every group
+    /// `(operators, w)` at once: `(Σ w X Xᵀ) ⊗ I + I ⊗ (Σ w YᵀY) − T − Tᵀ`,
+    /// `T[(i,j),(i',j')] = Σ w X_q[j,j'] Y_q[i,i']` (one GEMM and one pass over h for all groups).
+    fn add_commutators(&self, h: &mut Mat<f64>, groups: &[(&[OperatorPair], f64)]) {
+        let used: Vec<(&OperatorPair, f64)> = groups
+            .iter()
+            .filter(|(_, w)| *w > 0.0)
+            .flat_map(|(ops, w)| ops.iter().map(move |o| (o, *w)))
+            .collect();
+        if used.is_empty() {
             return;
         }
         let (kt, kf) = (self.opts.k_to, self.opts.k_from);
         let mut xx = Mat::<f64>::zeros(kf, kf);
         let mut yy = Mat::<f64>::zeros(kt, kt);
-        let q = ops.len();
+        let q = used.len();
         let mut px = Mat::<f64>::zeros(kf * kf, q);
         let mut py = Mat::<f64>::zeros(kt * kt, q);
-        for (qi, (x, y)) in ops.iter().enumerate() {
-            xx += a_bt(x.as_ref(), x.as_ref());
-            yy += at_b(y.as_ref(), y.as_ref());
+        for (qi, ((x, y), w)) in used.iter().enumerate() {
+            xx += a_bt(x.as_ref(), x.as_ref()) * faer::Scale(*w);
+            yy += at_b(y.as_ref(), y.as_ref()) * faer::Scale(*w);
             for jp in 0..kf {
                 for j in 0..kf {
-                    px[(j + jp * kf, qi)] = x[(j, jp)];
+                    px[(j + jp * kf, qi)] = w * x[(j, jp)];
                 }
             }
             for ip in 0..kt {
@@ -379,7 +372,7 @@ impl FitProblem {
                         if j == jp {
                             v += yy[(i, ip)];
                         }
-                        h[(row, col)] += w * v;
+                        h[(row, col)] += v;
                     }
                 }
             }
@@ -410,8 +403,13 @@ impl FitProblem {
                 h[(i + j * kt, i + j * kt)] += o.laplacian_weight * self.mu[(i, j)];
             }
         }
-        self.add_commutator(&mut h, &self.commutators, o.commutativity_weight);
-        self.add_commutator(&mut h, &self.orientations, o.orientation_weight);
+        self.add_commutators(
+            &mut h,
+            &[
+                (&self.commutators, o.commutativity_weight),
+                (&self.orientations, o.orientation_weight),
+            ],
+        );
         // A ridge of 1e-10 of the mean diagonal: it changes the minimiser by ~1e-10 where the
         // energy is definite and picks the smallest C along directions it leaves free (equal
         // eigenvalues and dependent descriptors, e.g. on a symmetric shape).

@@ -18,13 +18,20 @@
 //! candidates, and the f64 comparison among them decides, ties to the lower index.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 use crate::error::MatchError;
 
 /// Query rows per GEMM block: the block's scores (targets × BLOCK f32) stay near the core's L2.
 const BLOCK: usize = 64;
+/// Score buffers up to this many f32 stay with their thread for the next block or call.
+const KEEP: usize = 4 << 20;
+
+thread_local! {
+    static SCORES: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// f32 lanes per vectorised pass.
 const LANES: usize = 16;
 
@@ -177,61 +184,80 @@ pub(crate) fn nearest(
     let floor = 1e-30;
     let arch = pulp::Arch::new();
     let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
-    let scratch = || (Mat::<f32>::zeros(target.nrows(), BLOCK), Vec::new());
+    let nt = target.nrows();
+    let block = |r0: usize, buf: &mut [f32]| -> Vec<usize> {
+        let rows = BLOCK.min(source.nrows() - r0);
+        let mut kept = Vec::new();
+        let mut g = MatMut::from_column_major_slice_mut(&mut buf[..nt * rows], nt, rows);
+        matmul(
+            g.as_mut(),
+            Accum::Replace,
+            t32.as_ref(),
+            s32.subrows(r0, rows).transpose(),
+            1.0f32,
+            Par::Seq,
+        );
+        (0..rows)
+            .map(|c| {
+                let i = r0 + c;
+                let col = g.as_ref().col(c).try_as_col_major().map(|c| c.as_slice());
+                let scores: &[f32] = match col {
+                    Some(s) => s,
+                    None => unreachable!("a column-major buffer's column is contiguous"),
+                };
+                let min = arch.dispatch(ColumnMin(scores));
+                if min == f32::INFINITY {
+                    // Every score NaN (a NaN query): no target wins.
+                    return 0;
+                }
+                let q = norm2(source, i).sqrt();
+                let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
+                // Rounded to f32 with a margin of 4 ulp, so that it is never below the
+                // f64 threshold.
+                let t = f64::from(min) + 2.0 * bound;
+                let threshold = (t
+                    + t.abs() * 4.0 * f64::from(f32::EPSILON)
+                    + f64::from(f32::MIN_POSITIVE)) as f32;
+                kept.clear();
+                arch.dispatch(Below {
+                    scores,
+                    threshold,
+                    keep: |j| kept.push(j),
+                });
+                let mut best = (f64::INFINITY, usize::MAX);
+                for &j in kept.iter() {
+                    let d = distance(source, i, target, j);
+                    if d < best.0 {
+                        best = (d, j);
+                    }
+                }
+                if best.1 == usize::MAX {
+                    kept.first().copied().unwrap_or(0)
+                } else {
+                    best.1
+                }
+            })
+            .collect()
+    };
+    // Runs of blocks, a few per thread, each with one score buffer: a per-thread buffer kept
+    // between calls when it is small (no zeroing, no page faults), else one allocation per run.
+    let runs = starts.len().min(4 * rayon::current_num_threads()).max(1);
+    let per = starts.len().div_ceil(runs);
     let parts: Vec<Vec<usize>> = starts
-        .par_iter()
-        .map_init(scratch, |(g, kept), &r0| {
-            let rows = BLOCK.min(source.nrows() - r0);
-            let mut g = g.as_mut().subcols_mut(0, rows);
-            matmul(
-                g.as_mut(),
-                Accum::Replace,
-                t32.as_ref(),
-                s32.subrows(r0, rows).transpose(),
-                1.0f32,
-                Par::Seq,
-            );
-            (0..rows)
-                .map(|c| {
-                    let i = r0 + c;
-                    let col = g.as_ref().col(c).try_as_col_major().map(|c| c.as_slice());
-                    let scores: &[f32] = match col {
-                        Some(s) => s,
-                        None => unreachable!("a freshly allocated column is contiguous"),
-                    };
-                    let min = arch.dispatch(ColumnMin(scores));
-                    if min == f32::INFINITY {
-                        // Every score NaN (a NaN query): no target wins.
-                        return 0;
-                    }
-                    let q = norm2(source, i).sqrt();
-                    let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
-                    // Rounded to f32 with a margin of 4 ulp, so that it is never below the
-                    // f64 threshold.
-                    let t = f64::from(min) + 2.0 * bound;
-                    let threshold = (t
-                        + t.abs() * 4.0 * f64::from(f32::EPSILON)
-                        + f64::from(f32::MIN_POSITIVE)) as f32;
-                    kept.clear();
-                    arch.dispatch(Below {
-                        scores,
-                        threshold,
-                        keep: |j| kept.push(j),
-                    });
-                    let mut best = (f64::INFINITY, usize::MAX);
-                    for &j in kept.iter() {
-                        let d = distance(source, i, target, j);
-                        if d < best.0 {
-                            best = (d, j);
-                        }
-                    }
-                    if best.1 == usize::MAX {
-                        kept.first().copied().unwrap_or(0)
-                    } else {
-                        best.1
-                    }
-                })
-                .collect()
+        .par_chunks(per)
+        .map(|run| {
+            let mut buf = SCORES.with_borrow_mut(std::mem::take);
+            if buf.len() < nt * BLOCK {
+                buf = vec![0.0; nt * BLOCK];
+            }
+            let mut out = Vec::with_capacity(run.len() * BLOCK);
+            for &r0 in run {
+                out.extend(block(r0, &mut buf));
+            }
+            if buf.len() <= KEEP {
+                SCORES.with_borrow_mut(|b| *b = buf);
+            }
+            out
         })
         .collect();
     Ok(parts.into_iter().flatten().collect())
