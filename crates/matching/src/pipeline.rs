@@ -87,7 +87,10 @@ pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 /// Every option of every pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineOptions {
-    /// The pipeline.
+    /// The pipeline. Default `FmapZoomOut`: over FAUST_r, TOSCA_r (iso and non-iso) and the
+    /// synthetic collection (40 pairs each, both ways) its error is on average 1.075 of each
+    /// collection's best single pipeline, against 1.048 for `Discrete` at three times the time
+    /// and 1.082 for `ZoomOut` (README, "Choosing the default pipeline").
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
     /// weight defaults to [`ORIENTATION_WEIGHT`] here (0 in [`FitOptions::default`], which may
