@@ -84,19 +84,23 @@ pub(crate) fn fit_rows(
             Ok(at_b(weighted.as_ref(), gathered))
         }
         None => {
-            let gram = at_b(to_rows, to_rows);
+            let llt = gram_factor(to_rows)?;
             let mut rhs = at_b(to_rows, gathered);
-            let llt = gram.llt(Side::Lower).map_err(|e| {
-                MatchError::Numerical(format!(
-                    "the {} sampled rows do not span {} basis functions ({e:?}); use more samples",
-                    to_rows.nrows(),
-                    to_rows.ncols()
-                ))
-            })?;
             llt.solve_in_place(rhs.as_mut());
             Ok(rhs)
         }
     }
+}
+
+/// The Cholesky factorisation of `rowsᵀ rows`, or why the rows cannot carry their columns.
+fn gram_factor(rows: MatRef<'_, f64>) -> Result<faer::linalg::solvers::Llt<f64>, MatchError> {
+    at_b(rows, rows).llt(Side::Lower).map_err(|e| {
+        MatchError::Numerical(format!(
+            "the {} sampled rows do not span {} basis functions ({e:?}); use more samples",
+            rows.nrows(),
+            rows.ncols()
+        ))
+    })
 }
 
 /// [`fit_rows`] prepared for one set of rows and every leading size up to theirs, as ZoomOut
@@ -113,17 +117,7 @@ impl<'a> RowFit<'a> {
     pub(crate) fn new(rows: MatRef<'a, f64>, mass: Option<&'a [f64]>) -> Result<Self, MatchError> {
         let factor = match mass {
             Some(_) => None,
-            None => {
-                let gram = at_b(rows, rows);
-                let llt = gram.llt(Side::Lower).map_err(|e| {
-                    MatchError::Numerical(format!(
-                        "the {} sampled rows do not span {} basis functions ({e:?}); use more samples",
-                        rows.nrows(),
-                        rows.ncols()
-                    ))
-                })?;
-                Some(llt.L().to_owned())
-            }
+            None => Some(gram_factor(rows)?.L().to_owned()),
         };
         Ok(RowFit { rows, mass, factor })
     }

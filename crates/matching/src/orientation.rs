@@ -32,6 +32,21 @@ fn face_geometry(mesh: &TriMesh) -> Vec<FaceGeometry> {
         .collect()
 }
 
+/// Basis function `c` on a face: `(A/3) Σ_{v∈F} φ_c(v)` (its weight in S) and its gradient.
+fn basis_on_face(
+    face: &FaceGeometry,
+    tri: [usize; 3],
+    phi: MatRef<'_, f64>,
+    c: usize,
+) -> (f64, Vector3<f64>) {
+    let (_, g, third) = face;
+    let corner = tri.map(|v| phi[(v, c)]);
+    (
+        third * (corner[0] + corner[1] + corner[2]),
+        g[0] * corner[0] + g[1] * corner[1] + g[2] * corner[2],
+    )
+}
+
 /// `O_f` in the first `k` eigenvectors of `basis` (k × k), for a per-vertex function `f` on
 /// `mesh` (the basis' vertices). Piecewise-linear gradients per face; the per-face value
 /// `⟨n × ∇f, ∇g⟩` is lumped to the face's three vertices with a third of its area each. The
@@ -91,12 +106,11 @@ pub fn orientation_operators(
             let mut grad_phi = vec![0.0; 3 * k * nb];
             let mut rotated = vec![0.0; 3 * p * nb];
             for i in 0..nb {
-                let (normal, g, third) = &geometry[f0 + i];
+                let (normal, g, _) = &geometry[f0 + i];
                 let tri = tris[f0 + i].map(|v| v as usize);
                 for c in 0..k {
-                    let corner = tri.map(|v| phi[(v, c)]);
-                    left[(i, c)] = third * (corner[0] + corner[1] + corner[2]);
-                    let gc = g[0] * corner[0] + g[1] * corner[1] + g[2] * corner[2];
+                    let (weight, gc) = basis_on_face(&geometry[f0 + i], tri, phi, c);
+                    left[(i, c)] = weight;
                     for d in 0..3 {
                         grad_phi[(d * k + c) * nb + i] = gc[d];
                     }
@@ -172,9 +186,8 @@ pub fn orientation_operators_of_coefficients(
             let e2 = normal.cross(&e1);
             let tri = tris[f0 + i].map(|v| v as usize);
             for c in 0..k {
-                let corner = tri.map(|v| phi[(v, c)]);
-                left[(i, c)] = third * (corner[0] + corner[1] + corner[2]);
-                let gc = g[0] * corner[0] + g[1] * corner[1] + g[2] * corner[2];
+                let (weight, gc) = basis_on_face(&geometry[f0 + i], tri, phi, c);
+                left[(i, c)] = weight;
                 u[c * nb + i] = area * gc.dot(&e1);
                 w[c * nb + i] = gc.dot(&e2);
             }
