@@ -1,6 +1,7 @@
 //! Exact nearest neighbours at single-precision speed: the distances are screened by an f32 GEMM
 //! (twice the throughput of f64, half the memory traffic), every target that a rounding bound
-//! cannot rule out is kept, and the kept few are compared in f64 directly, Σ (q − p)².
+//! cannot rule out is kept, and the kept few are compared in f64 directly, Σ (q − p)² (divided by
+//! the largest entry when the squares overflow).
 //!
 //! Why it is exact. For a query q and target p_j the GEMM computes s_j = ‖p_j‖² − 2 q·p_j (the
 //! query's own ‖q‖² does not change the order), as one dot product of length k + 1 of the
@@ -134,10 +135,11 @@ impl<F: FnMut(usize)> pulp::WithSimd for Below<'_, F> {
     }
 }
 
-/// Σ (a_c − b_c)² in f64 over rows `i` of `a` and `j` of `b`.
-fn distance(a: MatRef<'_, f64>, i: usize, b: MatRef<'_, f64>, j: usize) -> f64 {
+/// Σ ((a_c − b_c) / scale)² in f64 over rows `i` of `a` and `j` of `b` (`scale` 1 unless the
+/// squares overflow).
+fn distance(a: MatRef<'_, f64>, i: usize, b: MatRef<'_, f64>, j: usize, scale: f64) -> f64 {
     (0..a.ncols())
-        .map(|c| (a[(i, c)] - b[(j, c)]).powi(2))
+        .map(|c| ((a[(i, c)] - b[(j, c)]) / scale).powi(2))
         .sum()
 }
 
@@ -224,12 +226,21 @@ pub(crate) fn nearest(
                     threshold,
                     keep: |j| kept.push(j),
                 });
-                let mut best = (f64::INFINITY, usize::MAX);
-                for &j in kept.iter() {
-                    let d = distance(source, i, target, j);
-                    if d < best.0 {
-                        best = (d, j);
+                let closest = |scale: f64| {
+                    let mut best = (f64::INFINITY, usize::MAX);
+                    for &j in kept.iter() {
+                        let d = distance(source, i, target, j, scale);
+                        if d < best.0 {
+                            best = (d, j);
+                        }
                     }
+                    best
+                };
+                let mut best = closest(1.0);
+                if best.1 == usize::MAX && scale > 1.0 {
+                    // Every candidate's square overflowed (entries near 1e154 and above):
+                    // compare them divided by the largest entry instead.
+                    best = closest(scale);
                 }
                 if best.1 == usize::MAX {
                     kept.first().copied().unwrap_or(0)

@@ -73,7 +73,19 @@ fn the_single_precision_screen_never_changes_the_answer() {
         brute(&s, &t)
     );
 
-    // Every scale: the answer depends only on the order of the distances.
+    // Every scale: the answer depends only on the order of the distances. At 1e200 the squares
+    // overflow f64, so the answer must be the one at scale 1.
+    let at_one = {
+        let ts = Mat::from_fn(t.nrows(), k, |j, c| t[(j, c)] - 1e3);
+        let ss = Mat::from_fn(s.nrows(), k, |i, c| s[(i, c)] - 1e3);
+        brute(&ss, &ts)
+    };
+    let ts = Mat::from_fn(t.nrows(), k, |j, c| 1e200 * (t[(j, c)] - 1e3));
+    let ss = Mat::from_fn(s.nrows(), k, |i, c| 1e200 * (s[(i, c)] - 1e3));
+    assert_eq!(
+        nearest_neighbours(ss.as_ref(), ts.as_ref()).unwrap(),
+        at_one
+    );
     for scale in [1e-30, 1e-8, 1.0, 1e8, 1e30] {
         let ts = Mat::from_fn(t.nrows(), k, |j, c| scale * (t[(j, c)] - 1e3));
         let ss = Mat::from_fn(s.nrows(), k, |i, c| scale * (s[(i, c)] - 1e3));
