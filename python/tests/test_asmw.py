@@ -156,26 +156,56 @@ def test_bad_input_raises_never_crashes(torus, call, exc, text):
     assert issubclass(asmw.DescriptorError, asmw.AsmwError)
 
 
-def test_the_gil_is_released_two_threads_run_in_parallel(torus):
+def test_the_gil_is_released_during_a_call(torus):
+    # A Python thread counts while the main thread is inside describe: it can only count if the
+    # call has let go of the interpreter. The count is compared with the count during a sleep
+    # of the same length, which releases it. A call that held it (checked with a long builtin
+    # `sum`) lets the counter run only at its edges: about 3 % of the sleep's count. No timing
+    # ratio between serial and threaded runs: that check once failed under another job's load.
     V, F = torus
-    job = lambda: asmw.describe(V, F, "asmwd", k=100, threads=1)  # noqa: E731
-    job()  # warm
-    t = time.perf_counter()
-    job()
-    job()
-    serial = time.perf_counter() - t
-    threads = [threading.Thread(target=job) for _ in range(2)]
-    t = time.perf_counter()
+    asmw.describe(V, F, "asmwd", k=100, threads=1)  # warm
+    ticks = 0
+    started, stop = threading.Event(), threading.Event()
+
+    def count():
+        nonlocal ticks
+        started.set()
+        while not stop.is_set():
+            ticks += 1
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    started.wait()
+    try:
+        before = ticks
+        t = time.perf_counter()
+        asmw.describe(V, F, "asmwd", k=100, threads=1)
+        seconds = time.perf_counter() - t
+        during = ticks - before
+        before = ticks
+        time.sleep(seconds)
+        sleeping = ticks - before
+    finally:
+        stop.set()
+        counter.join()
+    print(f"a Python thread counted {during} times during a {seconds:.2f} s describe, "
+          f"{sleeping} during a sleep as long")
+    assert during > 0.25 * sleeping, (during, sleeping)
+
+    # And two calls from two threads both finish, with the right values.
+    out = [None, None]
+
+    def job(i):
+        out[i] = asmw.describe(V, F, "asmwd", k=100, threads=1)
+
+    threads = [threading.Thread(target=job, args=(i,)) for i in range(2)]
     for th in threads:
         th.start()
     for th in threads:
         th.join()
-    parallel = time.perf_counter() - t
-    print(f"two describe(threads=1): serial {serial:.2f} s, two threads {parallel:.2f} s "
-          f"({os.cpu_count()} cores)")
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("one core: nothing to run in parallel")
-    assert parallel < 0.8 * serial, (serial, parallel)
+    reference = asmw.describe(V, F, "asmwd", k=100, threads=1)
+    for o in out:
+        np.testing.assert_array_equal(np.asarray(o), np.asarray(reference))
 
 
 def test_ctrl_c_interrupts_a_long_call(bodies):
