@@ -15,6 +15,26 @@ fn squared_norms(m: MatRef<'_, f64>) -> Vec<f64> {
         .collect()
 }
 
+/// Source and target rows of the same dimension, or the error naming both.
+pub(crate) fn same_columns(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+) -> Result<(), MatchError> {
+    if source.ncols() != target.ncols() {
+        return Err(MatchError::Dimension(format!(
+            "descriptors of {} and {} dimensions",
+            source.ncols(),
+            target.ncols()
+        )));
+    }
+    Ok(())
+}
+
+/// The source rows of the ground-truth pairs, in their order.
+fn truth_rows(source: MatRef<'_, f64>, truth: &[(usize, usize)]) -> Mat<f64> {
+    Mat::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)])
+}
+
 /// Calls `f(source_row, distances²)` for every source row, with the squared distances to all
 /// target rows in one contiguous slice; results in source order. The distances come from one
 /// GEMM per block of source rows, `T Sᵀ` (column-major, so a source's column is contiguous),
@@ -24,13 +44,7 @@ fn for_each_row<R: Send>(
     target: MatRef<'_, f64>,
     f: impl Fn(usize, &[f64]) -> R + Sync,
 ) -> Result<Vec<R>, MatchError> {
-    if source.ncols() != target.ncols() {
-        return Err(MatchError::Dimension(format!(
-            "descriptors of {} and {} dimensions",
-            source.ncols(),
-            target.ncols()
-        )));
-    }
+    same_columns(source, target)?;
     let tn = squared_norms(target);
     let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
     // One GEMM output per worker, reused block after block (no zeroing per block).
@@ -142,9 +156,17 @@ pub fn true_ranks(
     truth: &[(usize, usize)],
 ) -> Result<Vec<usize>, MatchError> {
     check_truth(source, target, truth)?;
-    let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    ranks_of_rows(truth_rows(source, truth).as_ref(), target, truth)
+}
+
+/// [`true_ranks`] for the truth pairs' source rows already gathered (row i for pair i).
+fn ranks_of_rows(
+    sub: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    truth: &[(usize, usize)],
+) -> Result<Vec<usize>, MatchError> {
     let arch = pulp::Arch::new();
-    for_each_row(sub.as_ref(), target, |i, d| {
+    for_each_row(sub, target, |i, d| {
         1 + arch.dispatch(Closer {
             d,
             threshold: d[truth[i].1],
@@ -169,8 +191,9 @@ pub fn nearest_and_true_ranks(
     target: MatRef<'_, f64>,
     truth: &[(usize, usize)],
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
-    let ranks = true_ranks(source, target, truth)?;
-    let sub = Mat::<f64>::from_fn(truth.len(), source.ncols(), |i, c| source[(truth[i].0, c)]);
+    check_truth(source, target, truth)?;
+    let sub = truth_rows(source, truth);
+    let ranks = ranks_of_rows(sub.as_ref(), target, truth)?;
     Ok((nearest_neighbours(sub.as_ref(), target)?, ranks))
 }
 

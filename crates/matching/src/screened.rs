@@ -149,13 +149,7 @@ pub(crate) fn nearest(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, MatchError> {
-    if source.ncols() != target.ncols() {
-        return Err(MatchError::Dimension(format!(
-            "descriptors of {} and {} dimensions",
-            source.ncols(),
-            target.ncols()
-        )));
-    }
+    crate::nearest::same_columns(source, target)?;
     if source.nrows() == 0 {
         return Ok(Vec::new());
     }
