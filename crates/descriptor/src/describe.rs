@@ -630,7 +630,7 @@ fn column_count(cfg: &DescriptorConfig) -> usize {
 
 /// What `describe_all_with` will hold (see [`MemoryPlan`]): the assembled operators, the kept
 /// spectra, every descriptor's columns twice (blocks and the assembled matrix), DEP's f32
-/// distances and the per-face geometry; per solve, the eigensolver's estimate and the spectrum.
+/// distances and iteration vectors, and the per-face geometry; per solve, the eigensolver's estimate and the spectrum.
 fn memory_plan(
     n: usize,
     cfgs: &[DescriptorConfig],
@@ -644,11 +644,12 @@ fn memory_plan(
     let operators = count * nnz * 8 + nnz * 8 + (n + 1) * 8;
     let kept = keep.iter().filter(|&&x| x).count() * n * k * 8;
     let columns: usize = cfgs.iter().map(|c| 2 * n * column_count(c) * 8).sum();
-    let dep = if cfgs.iter().any(|c| c.kind == DescriptorKind::Dep) {
-        4 * n * n + n * k * 8
-    } else {
-        0
-    };
+    let dep = cfgs
+        .iter()
+        .filter(|c| c.kind == DescriptorKind::Dep)
+        .map(|c| 4 * n * n + n * k * 8 + c.dep.workspace_bytes(n))
+        .max()
+        .unwrap_or(0);
     // Frames, curvatures and the assembler's per-face data: about 64 doubles per vertex.
     let geometry = 64 * 8 * n;
     MemoryPlan {

@@ -191,14 +191,15 @@ fn awft_at_zero_anisotropy_is_wft() {
 }
 
 /// The dense reference: W_q, P = W Ω, ρ(P) from a dense symmetric eigensolve, u = (I − rP)⁻¹ 1
-/// by LU, on a small mesh.
+/// by LU, on a small mesh; and the descriptor, u normalised.
 #[test]
 fn dep_matches_the_dense_process() {
     let mesh = small_shape(2);
     let s = dense_spectrum(&mesh);
     let n = s.vertex_count();
+    // 20 scales: SIMD groups of scales and a narrower tail.
     let opts = DepOptions {
-        deltas: vec![0.04, 0.2, 0.5, 1.0],
+        deltas: (0..20).map(|q| 0.04 + 0.96 * q as f64 / 19.0).collect(),
         ..DepOptions::default()
     };
     let process = DepProcess::new(&s, &opts).unwrap();
@@ -244,6 +245,7 @@ fn dep_matches_the_dense_process() {
         r.push(opts.c / top);
     }
     let u = process.evolution(&r);
+    let descriptor = process.descriptor(opts.c);
     for (q, &delta) in opts.deltas.iter().enumerate() {
         let p = DMatrix::from_fn(n, n, |i, j| {
             let d = process.distance(i, j);
@@ -258,6 +260,17 @@ fn dep_matches_the_dense_process() {
                 "δ {delta}, vertex {i}: {} vs {}",
                 u[(i, q)],
                 want[i]
+            );
+        }
+        // The descriptor (Perron roots and u from one Krylov space per scale, confirmed by
+        // the fixed point) against the dense u, min–max normalised.
+        let (lo, hi) = (want.min(), want.max());
+        for i in 0..n {
+            let w = (want[i] - lo) / (hi - lo);
+            assert!(
+                (descriptor[(i, q)] - w).abs() <= 1e-8,
+                "δ {delta}, vertex {i}: descriptor {} vs {w}",
+                descriptor[(i, q)]
             );
         }
     }

@@ -9,6 +9,11 @@ use rayon::prelude::*;
 
 use crate::error::DescriptorError;
 
+mod kernel;
+mod krylov;
+
+use kernel::Scales;
+
 /// DEP's choices. The 48-D recipe (48 scales) is ours; the authors used 2 for landmarks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepOptions {
@@ -42,6 +47,12 @@ impl DepOptions {
     /// ```
     pub fn max_vertices(&self) -> usize {
         ((self.memory_budget / 4) as f64).sqrt().floor() as usize
+    }
+
+    /// Bytes DEP holds on `n` vertices besides its distances: the iteration's vectors (one
+    /// column per scale) and the Lanczos vectors kept for the evolution's solve.
+    pub(crate) fn workspace_bytes(&self, n: usize) -> usize {
+        (krylov::KEPT + 5) * n * self.deltas.len() * 8
     }
 
     /// Refuses a mesh of `n` vertices whose distances would not fit the budget.
@@ -87,12 +98,7 @@ pub struct DepProcess {
     distances: Vec<f32>,
     mass: Vec<f64>,
     deltas: Vec<f64>,
-    /// The largest δ: pairs farther apart take part in no scale.
-    last: f64,
 }
-
-/// At most this many Lanczos steps for the Perron roots.
-const LANCZOS_STEPS: usize = 300;
 
 impl DepProcess {
     /// The biharmonic distances `D(i, j) = ‖e_i − e_j‖`, `e = (φ_l / λ_l)_{l ≥ 2}` (unit-area
@@ -157,7 +163,6 @@ impl DepProcess {
             distances,
             mass: iso.mass().to_vec(),
             deltas: opts.deltas.clone(),
-            last: opts.deltas.last().copied().unwrap_or(0.0),
         })
     }
 
@@ -166,121 +171,68 @@ impl DepProcess {
         self.distances[i * self.n + j] as f64
     }
 
-    /// `Y[:, q] = W_q X[:, q]` for every scale at once (X, Y n × Q row-major), where
-    /// `W_q(i, j) = 1 − D(i, j)` if `D(i, j) ≤ δ_q`, else 0.
-    fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let (n, nq) = (self.n, self.deltas.len());
-        let arch = pulp::Arch::new();
-        y.par_chunks_mut(nq).enumerate().for_each(|(i, acc)| {
-            arch.dispatch(Row {
-                distances: &self.distances[i * n..(i + 1) * n],
-                deltas: &self.deltas,
-                last: self.last,
-                x,
-                acc,
-            })
-        });
-    }
-
     /// The Perron roots ρ(W_q Ω) of every scale: the largest eigenvalue of the symmetric
     /// `Ω^{1/2} W_q Ω^{1/2}` (same spectrum), by Lanczos from `Ω^{1/2} 1` for all scales at
-    /// once, until the top Ritz value moves less than a relative 1e-12 (power iteration needs
-    /// hundreds of passes on the small scales, where the gap is small).
+    /// once, until the top Ritz value moves less than a relative 1e-12.
     pub fn perron_roots(&self) -> Vec<f64> {
-        self.perron_roots_until(&|| false)
-    }
-
-    /// [`Self::perron_roots`], giving up (with the estimates so far) once `stop()` says so.
-    fn perron_roots_until(&self, stop: &dyn Fn() -> bool) -> Vec<f64> {
-        let (n, nq) = (self.n, self.deltas.len());
-        let sq: Vec<f64> = self.mass.iter().map(|m| m.sqrt()).collect();
-        let mut v = vec![0.0; n * nq];
-        for i in 0..n {
-            v[i * nq..(i + 1) * nq].fill(sq[i]);
-        }
-        normalise_columns(&mut v, nq);
-        let mut previous = vec![0.0; n * nq];
-        let mut w = vec![0.0; n * nq];
-        let mut alphas: Vec<Vec<f64>> = vec![Vec::new(); nq];
-        let mut betas: Vec<Vec<f64>> = vec![Vec::new(); nq];
-        let mut rho = vec![0.0f64; nq];
-        let mut active = vec![true; nq];
-        for _ in 0..LANCZOS_STEPS {
-            if stop() {
-                break;
-            }
-            let z: Vec<f64> = (0..n * nq).map(|t| v[t] * sq[t / nq]).collect();
-            self.apply(&z, &mut w);
-            for t in 0..n * nq {
-                w[t] *= sq[t / nq];
-            }
-            let mut norms = vec![0.0f64; nq];
-            for q in 0..nq {
-                if !active[q] {
-                    continue;
-                }
-                let beta = betas[q].last().copied().unwrap_or(0.0);
-                let alpha: f64 = (0..n).map(|i| w[i * nq + q] * v[i * nq + q]).sum();
-                for i in 0..n {
-                    let t = i * nq + q;
-                    w[t] -= alpha * v[t] + beta * previous[t];
-                }
-                norms[q] = (0..n).map(|i| w[i * nq + q].powi(2)).sum::<f64>().sqrt();
-                alphas[q].push(alpha);
-                let top = tridiagonal_top(&alphas[q], &betas[q]);
-                let converged = (top - rho[q]).abs() <= 1e-12 * top.abs();
-                rho[q] = top;
-                // Converged, or an invariant subspace reached (then the Ritz value is exact).
-                if converged || norms[q] <= 1e-14 * top.abs() {
-                    active[q] = false;
-                } else {
-                    betas[q].push(norms[q]);
-                }
-            }
-            if !active.iter().any(|&a| a) {
-                break;
-            }
-            for t in 0..n * nq {
-                let q = t % nq;
-                if active[q] {
-                    previous[t] = v[t];
-                    v[t] = w[t] / norms[q];
-                }
-            }
-        }
-        rho
+        self.krylov(None, &|| false).rho
     }
 
     /// `u_q = Σ_{l ≥ 0} r_q^l P_q^l 1 = (I − r_q P_q)⁻¹ 1`, `P_q = W_q Ω`, by the fixed point
-    /// `u ← 1 + r W (Ω u)` (rate `r ρ`), to a relative 1e-15: n × Q, column q for `r[q]`.
+    /// `u ← 1 + r W (Ω u)` from `u = 1` (rate `r ρ`), to a relative 1e-15: n × Q, column q for
+    /// `r[q]`. The descriptor itself starts the fixed point from the Krylov solve instead.
     pub fn evolution(&self, r: &[f64]) -> Mat<f64> {
-        self.evolution_until(r, &|| false)
+        let nq = self.deltas.len();
+        let u = vec![1.0; self.n * nq];
+        let mass_u = (0..self.n * nq).map(|t| self.mass[t / nq]).collect();
+        let u = self.fixed_point(r, u, mass_u, true, &|| false);
+        Mat::from_fn(self.n, nq, |i, q| u[i * nq + q])
     }
 
-    /// [`Self::evolution`], giving up (with the iterate so far) once `stop()` says so.
-    fn evolution_until(&self, r: &[f64], stop: &dyn Fn() -> bool) -> Mat<f64> {
+    /// The fixed point `u ← 1 + r W (Ω u)` from `Ω u = mass_u` (and `u`, when `check_first`
+    /// says it is the iterate that `mass_u` came from), each scale until its iterate moves less
+    /// than a relative 1e-15 in the max norm; only the scales still moving are applied.
+    fn fixed_point(
+        &self,
+        r: &[f64],
+        mut u: Vec<f64>,
+        mut mass_u: Vec<f64>,
+        check_first: bool,
+        stop: &dyn Fn() -> bool,
+    ) -> Vec<f64> {
         let (n, nq) = (self.n, self.deltas.len());
-        let mut u = vec![1.0; n * nq];
         let mut y = vec![0.0; n * nq];
-        for _ in 0..200 {
+        let mut moving = vec![true; nq];
+        for pass in 0..200 {
             if stop() {
                 break;
             }
-            let z: Vec<f64> = (0..n * nq).map(|t| u[t] * self.mass[t / nq]).collect();
-            self.apply(&z, &mut y);
-            let mut change = 0.0f64;
-            let mut size = 0.0f64;
-            for t in 0..n * nq {
-                let next = 1.0 + r[t % nq] * y[t];
-                change = change.max((next - u[t]).abs());
-                size = size.max(next.abs());
-                u[t] = next;
-            }
-            if change <= 1e-15 * size {
+            let Some(range) = Scales::covering(&moving) else {
                 break;
+            };
+            self.apply(&mass_u, &mut y, range);
+            let mut change = vec![0.0f64; nq];
+            let mut size = vec![0.0f64; nq];
+            for i in 0..n {
+                for q in range.lo..range.hi {
+                    if !moving[q] {
+                        continue;
+                    }
+                    let t = i * nq + q;
+                    let next = 1.0 + r[q] * y[t];
+                    change[q] = change[q].max((next - u[t]).abs());
+                    size[q] = size[q].max(next.abs());
+                    u[t] = next;
+                    mass_u[t] = next * self.mass[i];
+                }
+            }
+            if pass > 0 || check_first {
+                for q in range.lo..range.hi {
+                    moving[q] &= change[q] > 1e-15 * size[q];
+                }
             }
         }
-        Mat::from_fn(n, nq, |i, q| u[i * nq + q])
+        u
     }
 
     /// The descriptor: each scale's `u_q` min–max normalised (a constant column stays 0).
@@ -289,13 +241,15 @@ impl DepProcess {
     }
 
     /// [`Self::descriptor`], cut short once `stop()` says so (the caller then discards it).
+    /// The Perron roots and a Galerkin solve for u come from one Krylov space per scale; the
+    /// fixed point then confirms u (two passes when the solve converged).
     pub(crate) fn descriptor_until(&self, c: f64, stop: &dyn Fn() -> bool) -> Mat<f64> {
-        let r: Vec<f64> = self
-            .perron_roots_until(stop)
-            .iter()
-            .map(|&rho| if rho > 0.0 { c / rho } else { 0.0 })
-            .collect();
-        let mut u = self.evolution_until(&r, stop);
+        let (n, nq) = (self.n, self.deltas.len());
+        let k = self.krylov(Some(c), stop);
+        let r: Vec<f64> = k.rho.iter().map(|&rho| krylov::ratio(c, rho)).collect();
+        let mass_u = k.mass_u.unwrap_or_else(|| vec![0.0; n * nq]);
+        let u = self.fixed_point(&r, vec![0.0; n * nq], mass_u, false, stop);
+        let mut u = Mat::from_fn(n, nq, |i, q| u[i * nq + q]);
         for q in 0..u.ncols() {
             let col = u.col_as_slice_mut(q);
             let lo = col.iter().copied().fold(f64::MAX, f64::min);
@@ -306,90 +260,4 @@ impl DepProcess {
         }
         u
     }
-}
-
-/// One row of `W_q X` for every scale: `acc[q] = Σ_j [D_ij ≤ δ_q] (1 − D_ij) X[j, q]`,
-/// branch-free over the scales (a select per lane) and compiled for the machine's SIMD by pulp:
-/// the baseline build's per-pair loops were several times slower.
-struct Row<'a> {
-    distances: &'a [f32],
-    deltas: &'a [f64],
-    last: f64,
-    x: &'a [f64],
-    acc: &'a mut [f64],
-}
-
-impl pulp::WithSimd for Row<'_> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let nq = self.deltas.len();
-        self.acc.iter_mut().for_each(|a| *a = 0.0);
-        for (j, &dij) in self.distances.iter().enumerate() {
-            let dij = dij as f64;
-            if dij > self.last {
-                continue;
-            }
-            let w = 1.0 - dij;
-            let xj = &self.x[j * nq..(j + 1) * nq];
-            for ((a, xv), &dq) in self.acc.iter_mut().zip(xj).zip(self.deltas) {
-                *a += if dij <= dq { w * xv } else { 0.0 };
-            }
-        }
-    }
-}
-
-fn normalise_columns(x: &mut [f64], nq: usize) {
-    let mut norms = vec![0.0f64; nq];
-    for (t, v) in x.iter().enumerate() {
-        norms[t % nq] += v * v;
-    }
-    for (t, v) in x.iter_mut().enumerate() {
-        let s = norms[t % nq].sqrt();
-        if s > 0.0 {
-            *v /= s;
-        }
-    }
-}
-
-/// The largest eigenvalue of the symmetric tridiagonal matrix with diagonal `a` and
-/// off-diagonal `b` (`b.len() ≥ a.len() − 1`), by Sturm-sequence bisection to rounding.
-fn tridiagonal_top(a: &[f64], b: &[f64]) -> f64 {
-    let m = a.len();
-    // Gershgorin bounds.
-    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
-    for i in 0..m {
-        let r = if i > 0 { b[i - 1].abs() } else { 0.0 } + if i + 1 < m { b[i].abs() } else { 0.0 };
-        lo = lo.min(a[i] - r);
-        hi = hi.max(a[i] + r);
-    }
-    // Eigenvalues strictly greater than x: sign changes of the Sturm sequence.
-    let above = |x: f64| {
-        let mut count = 0;
-        let mut d = 1.0f64;
-        for i in 0..m {
-            let off = if i > 0 { b[i - 1] * b[i - 1] } else { 0.0 };
-            d = a[i] - x - if i > 0 { off / d } else { 0.0 };
-            if d == 0.0 {
-                d = -f64::EPSILON * (x.abs() + 1.0);
-            }
-            if d > 0.0 {
-                count += 1;
-            }
-        }
-        count
-    };
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if above(mid) >= 1 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
