@@ -101,35 +101,6 @@ fn check_truth(
     }
 }
 
-/// `#{x < threshold}` of a row, branch-free and vectorised (NaN never counted).
-struct Closer<'a> {
-    d: &'a [f64],
-    threshold: f64,
-}
-
-impl pulp::WithSimd for Closer<'_> {
-    type Output = usize;
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> usize {
-        const LANES: usize = 8;
-        let mut c = [0u64; LANES];
-        let mut chunks = self.d.chunks_exact(LANES);
-        for ch in &mut chunks {
-            for l in 0..LANES {
-                c[l] += u64::from(ch[l] < self.threshold);
-            }
-        }
-        let mut count: u64 = chunks
-            .remainder()
-            .iter()
-            .map(|&x| u64::from(x < self.threshold))
-            .sum();
-        count += c.iter().sum::<u64>();
-        count as usize
-    }
-}
-
 /// For every source row, the index of the nearest target row (Euclidean; ties to the lower
 /// index; rows with NaN never win). Exact, at f32 GEMM speed: distances are screened in single
 /// precision with a rounding bound, and the few targets the bound cannot rule out are compared
@@ -149,34 +120,20 @@ pub fn nearest_neighbours(
 }
 
 /// For each `(source row, true target row)`, the rank (1-based) of the true target among all
-/// target rows ordered by descriptor distance to the source row.
+/// target rows ordered by descriptor distance to the source row: one more than the number of
+/// rows strictly nearer (a true target at a NaN distance ranks last). Exact, from the same
+/// screened f32 scores as [`nearest_neighbours`].
 pub fn true_ranks(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
     truth: &[(usize, usize)],
 ) -> Result<Vec<usize>, MatchError> {
-    check_truth(source, target, truth)?;
-    ranks_of_rows(truth_rows(source, truth).as_ref(), target, truth)
-}
-
-/// [`true_ranks`] for the truth pairs' source rows already gathered (row i for pair i).
-fn ranks_of_rows(
-    sub: MatRef<'_, f64>,
-    target: MatRef<'_, f64>,
-    truth: &[(usize, usize)],
-) -> Result<Vec<usize>, MatchError> {
-    let arch = pulp::Arch::new();
-    for_each_row(sub, target, |i, d| {
-        1 + arch.dispatch(Closer {
-            d,
-            threshold: d[truth[i].1],
-        })
-    })
+    Ok(nearest_and_true_ranks(source, target, truth)?.1)
 }
 
 /// For each `(source row, true target row)`: the nearest target row and the rank (1-based) of
-/// the true one — what an evaluation needs for its map and its CMC curve at once:
-/// [`nearest_neighbours`] on those rows and [`true_ranks`].
+/// the true one — what an evaluation needs for its map and its CMC curve at once, from one
+/// screened f32 GEMM: [`nearest_neighbours`] on those rows and [`true_ranks`].
 ///
 /// ```
 /// use faer::Mat;
@@ -193,8 +150,8 @@ pub fn nearest_and_true_ranks(
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
     check_truth(source, target, truth)?;
     let sub = truth_rows(source, truth);
-    let ranks = ranks_of_rows(sub.as_ref(), target, truth)?;
-    Ok((nearest_neighbours(sub.as_ref(), target)?, ranks))
+    let targets: Vec<usize> = truth.iter().map(|&(_, t)| t).collect();
+    crate::screened::nearest_and_ranks(sub.as_ref(), target, &targets)
 }
 
 /// For every source row, its `r` nearest target rows, nearest first (ties to the lower index).

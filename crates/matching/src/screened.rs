@@ -1,7 +1,7 @@
-//! Exact nearest neighbours at single-precision speed: the distances are screened by an f32 GEMM
-//! (twice the throughput of f64, half the memory traffic), every target that a rounding bound
-//! cannot rule out is kept, and the kept few are compared in f64 directly, Σ (q − p)² (divided by
-//! the largest entry when the squares overflow).
+//! Exact nearest neighbours, and the ranks of given targets, at single-precision speed: the
+//! distances are screened by an f32 GEMM (twice the throughput of f64, half the memory traffic),
+//! every target that a rounding bound cannot rule out is kept, and the kept few are compared in
+//! f64 directly, Σ (q − p)² (divided by the largest entry when the squares overflow).
 //!
 //! Why it is exact. For a query q and target p_j the GEMM computes s_j = ‖p_j‖² − 2 q·p_j (the
 //! query's own ‖q‖² does not change the order), as one dot product of length k + 1 of the
@@ -16,7 +16,9 @@
 //! (γ_{k+1} bounds any order of summation of the length-(k+1) dot product, with or without FMA;
 //! 3u covers the rounding of q, p and ‖p‖² to f32). So the true nearest target has s̃ ≤ min s̃ + 2B
 //! and every target above that threshold is farther than it: those at or below are the
-//! candidates, and the f64 comparison among them decides, ties to the lower index.
+//! candidates, and the f64 comparison among them decides, ties to the lower index. A rank counts
+//! the same way: targets more than 2B below the true target's score are nearer, those more than
+//! 2B above are not, and the f64 comparison decides the rest.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
@@ -135,6 +137,60 @@ impl<F: FnMut(usize)> pulp::WithSimd for Below<'_, F> {
     }
 }
 
+/// Counts the scores below `lower` and calls `between(j)` for every j with
+/// `lower ≤ scores[j] ≤ upper`, in order (chunks tested branch-free; NaN in neither).
+struct Between<'a, F: FnMut(usize)> {
+    scores: &'a [f32],
+    lower: f32,
+    upper: f32,
+    between: F,
+}
+
+impl<F: FnMut(usize)> pulp::WithSimd for Between<'_, F> {
+    type Output = usize;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(mut self, _simd: S) -> usize {
+        let (lo, hi) = (self.lower, self.upper);
+        let mut below = [0u32; LANES];
+        let mut chunks = self.scores.chunks_exact(LANES);
+        let mut base = 0;
+        for ch in &mut chunks {
+            let mut any = false;
+            for (l, &x) in ch.iter().enumerate() {
+                below[l] += u32::from(x < lo);
+                any |= x >= lo && x <= hi;
+            }
+            if any {
+                for (l, &x) in ch.iter().enumerate() {
+                    if x >= lo && x <= hi {
+                        (self.between)(base + l);
+                    }
+                }
+            }
+            base += LANES;
+        }
+        let mut count: usize = below.iter().map(|&c| c as usize).sum();
+        for (l, &x) in chunks.remainder().iter().enumerate() {
+            count += usize::from(x < lo);
+            if x >= lo && x <= hi {
+                (self.between)(base + l);
+            }
+        }
+        count
+    }
+}
+
+/// `x` rounded to an f32 never below it (a margin of 4 ulp and the smallest normal).
+fn up(x: f64) -> f32 {
+    (x + x.abs() * 4.0 * f64::from(f32::EPSILON) + f64::from(f32::MIN_POSITIVE)) as f32
+}
+
+/// `x` rounded to an f32 never above it.
+fn down(x: f64) -> f32 {
+    -up(-x)
+}
+
 /// Σ ((a_c − b_c) / scale)² in f64 over rows `i` of `a` and `j` of `b` (`scale` 1 unless the
 /// squares overflow).
 fn distance(a: MatRef<'_, f64>, i: usize, b: MatRef<'_, f64>, j: usize, scale: f64) -> f64 {
@@ -149,9 +205,45 @@ pub(crate) fn nearest(
     source: MatRef<'_, f64>,
     target: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, MatchError> {
+    Ok(screen(source, target, None)?.0)
+}
+
+/// [`nearest`], and for source row i the rank (1-based) of target row `truth[i]`: one more than
+/// the number of target rows strictly nearer than it, by the same exact comparison (a true
+/// target at a NaN distance ranks last). The ranks come from the same f32 scores: rows below
+/// the true row's score by more than 2B are nearer, rows above by more than 2B are not, and
+/// the few between are compared in f64.
+pub(crate) fn nearest_and_ranks(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    truth: &[usize],
+) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
+    if truth.len() != source.nrows() {
+        return Err(MatchError::Dimension(format!(
+            "{} true targets for {} source rows",
+            truth.len(),
+            source.nrows()
+        )));
+    }
+    if let Some(&t) = truth.iter().find(|&&t| t >= target.nrows()) {
+        return Err(MatchError::Dimension(format!(
+            "true target row {t} of {}",
+            target.nrows()
+        )));
+    }
+    let (nearest, ranks) = screen(source, target, Some(truth))?;
+    Ok((nearest, ranks.unwrap_or_default()))
+}
+
+/// [`nearest`] and, with `truth`, the ranks of [`nearest_and_ranks`].
+fn screen(
+    source: MatRef<'_, f64>,
+    target: MatRef<'_, f64>,
+    truth: Option<&[usize]>,
+) -> Result<(Vec<usize>, Option<Vec<usize>>), MatchError> {
     crate::nearest::same_columns(source, target)?;
     if source.nrows() == 0 {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), truth.map(|_| Vec::new())));
     }
     if target.nrows() == 0 {
         return Err(MatchError::Dimension(
@@ -181,7 +273,42 @@ pub(crate) fn nearest(
     let arch = pulp::Arch::new();
     let starts: Vec<usize> = (0..source.nrows()).step_by(BLOCK).collect();
     let nt = target.nrows();
-    let block = |r0: usize, buf: &mut [f32]| -> Vec<usize> {
+    // The rank of target `t` for source row `i` from its scores, ambiguous rows in f64.
+    let rank = |i: usize, t: usize, scores: &[f32], bound: f64| -> usize {
+        let exact = |j: usize, scale: f64| distance(source, i, target, j, scale);
+        // The f64 comparison's scale: 1, unless the true distance's square overflows.
+        let scale_t = if exact(t, 1.0).is_finite() || scale <= 1.0 {
+            1.0
+        } else {
+            scale
+        };
+        let dt = exact(t, scale_t);
+        if dt.is_nan() {
+            return nt;
+        }
+        let st = scores[t];
+        if !st.is_finite() {
+            // The screen says nothing (a NaN or infinite entry): every row in f64.
+            return 1 + (0..nt).filter(|&j| exact(j, scale_t) < dt).count();
+        }
+        let (lower, upper) = (
+            down(f64::from(st) - 2.0 * bound),
+            up(f64::from(st) + 2.0 * bound),
+        );
+        let mut ambiguous = 0;
+        let below = arch.dispatch(Between {
+            scores,
+            lower,
+            upper,
+            between: |j| {
+                if j != t && exact(j, scale_t) < dt {
+                    ambiguous += 1;
+                }
+            },
+        });
+        1 + below + ambiguous
+    };
+    let block = |r0: usize, buf: &mut [f32]| -> Vec<(usize, usize)> {
         let rows = BLOCK.min(source.nrows() - r0);
         let mut kept = Vec::new();
         let mut g = MatMut::from_column_major_slice_mut(&mut buf[..nt * rows], nt, rows);
@@ -202,18 +329,14 @@ pub(crate) fn nearest(
                     None => unreachable!("a column-major buffer's column is contiguous"),
                 };
                 let min = arch.dispatch(ColumnMin(scores));
+                let rank = |bound: f64| truth.map_or(0, |t| rank(i, t[i], scores, bound));
                 if min == f32::INFINITY {
                     // Every score NaN (a NaN query): no target wins.
-                    return 0;
+                    return (0, rank(0.0));
                 }
                 let q = norm2(source, i).sqrt();
                 let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
-                // Rounded to f32 with a margin of 4 ulp, so that it is never below the
-                // f64 threshold.
-                let t = f64::from(min) + 2.0 * bound;
-                let threshold = (t
-                    + t.abs() * 4.0 * f64::from(f32::EPSILON)
-                    + f64::from(f32::MIN_POSITIVE)) as f32;
+                let threshold = up(f64::from(min) + 2.0 * bound);
                 kept.clear();
                 arch.dispatch(Below {
                     scores,
@@ -236,19 +359,21 @@ pub(crate) fn nearest(
                     // compare them divided by the largest entry instead.
                     best = closest(scale);
                 }
-                if best.1 == usize::MAX {
+                let nearest = if best.1 == usize::MAX {
                     kept.first().copied().unwrap_or(0)
                 } else {
                     best.1
-                }
+                };
+                (nearest, rank(bound))
             })
             .collect()
     };
+
     // Runs of blocks, a few per thread, each with one score buffer: a per-thread buffer kept
     // between calls when it is small (no zeroing, no page faults), else one allocation per run.
     let runs = starts.len().min(4 * rayon::current_num_threads()).max(1);
     let per = starts.len().div_ceil(runs);
-    let parts: Vec<Vec<usize>> = starts
+    let parts: Vec<Vec<(usize, usize)>> = starts
         .par_chunks(per)
         .map(|run| {
             let mut buf = SCORES.with_borrow_mut(std::mem::take);
@@ -265,5 +390,6 @@ pub(crate) fn nearest(
             out
         })
         .collect();
-    Ok(parts.into_iter().flatten().collect())
+    let (nearest, ranks): (Vec<usize>, Vec<usize>) = parts.into_iter().flatten().unzip();
+    Ok((nearest, truth.map(|_| ranks)))
 }

@@ -1,7 +1,7 @@
 //! Nearest neighbours and ranks against brute force.
 #![allow(clippy::needless_range_loop)]
 
-use asmw_match::{nearest_neighbours, true_ranks};
+use asmw_match::{nearest_and_true_ranks, nearest_neighbours, true_ranks};
 use faer::Mat;
 
 #[test]
@@ -53,6 +53,40 @@ fn brute(s: &Mat<f64>, t: &Mat<f64>) -> Vec<usize> {
         .collect()
 }
 
+/// The rank of each pair's true target by direct f64 distances: one more than the rows strictly
+/// nearer, last when the true distance is NaN (the definition the screened ranks reproduce).
+fn brute_ranks(s: &Mat<f64>, t: &Mat<f64>, truth: &[(usize, usize)]) -> Vec<usize> {
+    let d = |i: usize, j: usize| {
+        (0..s.ncols())
+            .map(|c| (s[(i, c)] - t[(j, c)]).powi(2))
+            .sum::<f64>()
+    };
+    truth
+        .iter()
+        .map(|&(i, j)| {
+            let dt = d(i, j);
+            if dt.is_nan() {
+                t.nrows()
+            } else {
+                1 + (0..t.nrows()).filter(|&x| d(i, x) < dt).count()
+            }
+        })
+        .collect()
+}
+
+/// Both answers of `nearest_and_true_ranks` against brute force, and `true_ranks` the same.
+fn assert_ranks(s: &Mat<f64>, t: &Mat<f64>, truth: &[(usize, usize)], what: &str) {
+    let (near, ranks) = nearest_and_true_ranks(s.as_ref(), t.as_ref(), truth).unwrap();
+    let rows = Mat::from_fn(truth.len(), s.ncols(), |r, c| s[(truth[r].0, c)]);
+    assert_eq!(near, brute(&rows, t), "{what}: nearest");
+    assert_eq!(ranks, brute_ranks(s, t, truth), "{what}: ranks");
+    assert_eq!(
+        true_ranks(s.as_ref(), t.as_ref(), truth).unwrap(),
+        ranks,
+        "{what}"
+    );
+}
+
 #[test]
 fn the_single_precision_screen_never_changes_the_answer() {
     // Targets that f32 cannot tell apart: one point and copies moved by 1e-9 of its size,
@@ -72,6 +106,17 @@ fn the_single_precision_screen_never_changes_the_answer() {
         nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(),
         brute(&s, &t)
     );
+    // Ranks among the near-copies: the true target is the query's own copy, one of its
+    // cluster's, or an exact duplicate's lower or higher index.
+    let truth: Vec<(usize, usize)> = (0..120)
+        .map(|i| {
+            (
+                i,
+                [(i * 37) % 300, (i * 37 + 3 * (i % 5)) % 300, i % 300][i % 3],
+            )
+        })
+        .collect();
+    assert_ranks(&s, &t, &truth, "near-copies");
 
     // Every scale: the answer depends only on the order of the distances. At 1e200 the squares
     // overflow f64, so the answer must be the one at scale 1.
@@ -94,7 +139,18 @@ fn the_single_precision_screen_never_changes_the_answer() {
             brute(&ss, &ts),
             "scale {scale}"
         );
+        assert_ranks(&ss, &ts, &truth, &format!("scale {scale}"));
     }
+    // At 1e200 the ranks, too, are those at scale 1.
+    let rows_one = {
+        let ts = Mat::from_fn(t.nrows(), k, |j, c| t[(j, c)] - 1e3);
+        let ss = Mat::from_fn(s.nrows(), k, |i, c| s[(i, c)] - 1e3);
+        brute_ranks(&ss, &ts, &truth)
+    };
+    assert_eq!(
+        true_ranks(ss.as_ref(), ts.as_ref(), &truth).unwrap(),
+        rows_one
+    );
 }
 
 #[test]
@@ -116,9 +172,21 @@ fn nan_rows_never_win_and_degenerate_shapes_are_answered() {
         nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(),
         vec![0, 0]
     );
+    // Ranks: a NaN query or a NaN true target ranks last; NaN rows are never nearer.
+    assert_eq!(
+        true_ranks(s.as_ref(), t.as_ref(), &[(0, 1), (1, 0), (0, 4), (0, 2)]).unwrap(),
+        vec![5, 5, 4, 1]
+    );
+    assert_ranks(
+        &s,
+        &t,
+        &[(0, 1), (1, 0), (0, 4), (0, 0), (0, 2)],
+        "NaN rows",
+    );
     let s = Mat::from_fn(1, 2, |_, c| (2 + c) as f64 + 0.1);
     let near = nearest_neighbours(s.as_ref(), t.as_ref()).unwrap();
     assert_eq!(near, brute(&s, &t));
+    assert!(true_ranks(s.as_ref(), t.as_ref(), &[(0, 5)]).is_err());
     // Zero columns: every target is at distance 0, the first wins.
     let (s0, t0) = (Mat::<f64>::zeros(3, 0), Mat::<f64>::zeros(4, 0));
     assert_eq!(
@@ -163,5 +231,11 @@ proptest::proptest! {
             if i % 4 == 0 { t[((i * 29) % 257, c)] } else { scale * rnd() }
         });
         proptest::prop_assert_eq!(nearest_neighbours(s.as_ref(), t.as_ref()).unwrap(), brute(&s, &t));
+        // Each query's true target: its own copy, a duplicated row or any row.
+        let truth: Vec<(usize, usize)> = (0..65)
+            .map(|i| (i, [(i * 29) % 257, (i * 5 * (5 + dup)) % 257, (i * 71) % 257][i % 3]))
+            .collect();
+        let ranks = true_ranks(s.as_ref(), t.as_ref(), &truth).unwrap();
+        proptest::prop_assert_eq!(ranks, brute_ranks(&s, &t, &truth));
     }
 }
