@@ -242,13 +242,22 @@ impl DepProcess {
 
     /// [`Self::descriptor`], cut short once `stop()` says so (the caller then discards it).
     /// The Perron roots and a Galerkin solve for u come from one Krylov space per scale; the
-    /// fixed point then confirms u (two passes when the solve converged).
+    /// fixed point then confirms u (one pass when the solve converged and every mass is
+    /// positive, else two).
     pub(crate) fn descriptor_until(&self, c: f64, stop: &dyn Fn() -> bool) -> Mat<f64> {
         let (n, nq) = (self.n, self.deltas.len());
         let k = self.krylov(Some(c), stop);
         let r: Vec<f64> = k.rho.iter().map(|&rho| krylov::ratio(c, rho)).collect();
         let mass_u = k.mass_u.unwrap_or_else(|| vec![0.0; n * nq]);
-        let u = self.fixed_point(&r, vec![0.0; n * nq], mass_u, false, stop);
+        // The solve's own u = Ω⁻¹ (Ω u), when every mass is positive: then the first pass can
+        // already confirm it; otherwise the second pass does.
+        let positive = self.mass.iter().all(|&m| m > 0.0 && m.is_finite());
+        let u0 = if positive {
+            (0..n * nq).map(|t| mass_u[t] / self.mass[t / nq]).collect()
+        } else {
+            vec![0.0; n * nq]
+        };
+        let u = self.fixed_point(&r, u0, mass_u, positive, stop);
         let mut u = Mat::from_fn(n, nq, |i, q| u[i * nq + q]);
         for q in 0..u.ncols() {
             let col = u.col_as_slice_mut(q);
