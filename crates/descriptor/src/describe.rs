@@ -630,7 +630,8 @@ fn column_count(cfg: &DescriptorConfig) -> usize {
 
 /// What `describe_all_with` will hold (see [`MemoryPlan`]): the assembled operators, the kept
 /// spectra, every descriptor's columns twice (blocks and the assembled matrix), DEP's f32
-/// distances and iteration vectors, and the per-face geometry; per solve, the eigensolver's estimate and the spectrum.
+/// distances and iteration vectors, and the per-face geometry; per solve, the eigensolver's
+/// estimate and the spectrum.
 fn memory_plan(
     n: usize,
     cfgs: &[DescriptorConfig],

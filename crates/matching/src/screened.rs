@@ -100,45 +100,9 @@ impl pulp::WithSimd for ColumnMin<'_> {
     }
 }
 
-/// Calls `keep(j)` for every j with `scores[j] ≤ threshold`, in order (chunks tested branch-free).
-struct Below<'a, F: FnMut(usize)> {
-    scores: &'a [f32],
-    threshold: f32,
-    keep: F,
-}
-
-impl<F: FnMut(usize)> pulp::WithSimd for Below<'_, F> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(mut self, _simd: S) {
-        let t = self.threshold;
-        let mut chunks = self.scores.chunks_exact(LANES);
-        let mut base = 0;
-        for ch in &mut chunks {
-            let mut any = false;
-            for &x in ch {
-                any |= x <= t;
-            }
-            if any {
-                for (l, &x) in ch.iter().enumerate() {
-                    if x <= t {
-                        (self.keep)(base + l);
-                    }
-                }
-            }
-            base += LANES;
-        }
-        for (l, &x) in chunks.remainder().iter().enumerate() {
-            if x <= t {
-                (self.keep)(base + l);
-            }
-        }
-    }
-}
-
 /// Counts the scores below `lower` and calls `between(j)` for every j with
-/// `lower ≤ scores[j] ≤ upper`, in order (chunks tested branch-free; NaN in neither).
+/// `lower ≤ scores[j] ≤ upper`, in order (chunks tested branch-free; NaN in neither). With
+/// `lower` = −∞ it visits every score up to `upper`, as the nearest neighbour's candidates.
 struct Between<'a, F: FnMut(usize)> {
     scores: &'a [f32],
     lower: f32,
@@ -218,19 +182,8 @@ pub(crate) fn nearest_and_ranks(
     target: MatRef<'_, f64>,
     truth: &[usize],
 ) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
-    if truth.len() != source.nrows() {
-        return Err(MatchError::Dimension(format!(
-            "{} true targets for {} source rows",
-            truth.len(),
-            source.nrows()
-        )));
-    }
-    if let Some(&t) = truth.iter().find(|&&t| t >= target.nrows()) {
-        return Err(MatchError::Dimension(format!(
-            "true target row {t} of {}",
-            target.nrows()
-        )));
-    }
+    // The caller (`nearest_and_true_ranks`) has checked the pairs (`check_truth`).
+    debug_assert!(truth.len() == source.nrows() && truth.iter().all(|&t| t < target.nrows()));
     let (nearest, ranks) = screen(source, target, Some(truth))?;
     Ok((nearest, ranks.unwrap_or_default()))
 }
@@ -277,12 +230,10 @@ fn screen(
     let rank = |i: usize, t: usize, scores: &[f32], bound: f64| -> usize {
         let exact = |j: usize, scale: f64| distance(source, i, target, j, scale);
         // The f64 comparison's scale: 1, unless the true distance's square overflows.
-        let scale_t = if exact(t, 1.0).is_finite() || scale <= 1.0 {
-            1.0
-        } else {
-            scale
+        let (scale_t, dt) = match exact(t, 1.0) {
+            d if d.is_finite() || scale <= 1.0 => (1.0, d),
+            _ => (scale, exact(t, scale)),
         };
-        let dt = exact(t, scale_t);
         if dt.is_nan() {
             return nt;
         }
@@ -338,10 +289,11 @@ fn screen(
                 let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
                 let threshold = up(f64::from(min) + 2.0 * bound);
                 kept.clear();
-                arch.dispatch(Below {
+                arch.dispatch(Between {
                     scores,
-                    threshold,
-                    keep: |j| kept.push(j),
+                    lower: f32::NEG_INFINITY,
+                    upper: threshold,
+                    between: |j| kept.push(j),
                 });
                 let closest = |scale: f64| {
                     let mut best = (f64::INFINITY, usize::MAX);

@@ -31,7 +31,6 @@ impl DepProcess {
         debug_assert!(s.lo < s.hi && s.hi <= nq);
         let arch = pulp::Arch::new();
         let deltas = &self.deltas[s.lo..s.hi];
-        let last = deltas[deltas.len() - 1];
         y.par_chunks_mut(nq)
             .for_each(|row| row[s.lo..s.hi].iter_mut().for_each(|a| *a = 0.0));
         // Column blocks whose rows of X stay in the core's cache while every row passes.
@@ -42,7 +41,6 @@ impl DepProcess {
                 arch.dispatch(Row {
                     distances: &self.distances[i * n + j0..i * n + j1],
                     deltas,
-                    last,
                     x: &x[j0 * nq..],
                     stride: nq,
                     offset: s.lo,
@@ -64,8 +62,8 @@ const COLUMN_BLOCK_BYTES: usize = 256 << 10;
 /// group takes the generic loop.
 struct Row<'a> {
     distances: &'a [f32],
+    /// Ascending: pairs farther apart than the last take part in no scale of the range.
     deltas: &'a [f64],
-    last: f64,
     /// n × stride, row-major; this range is columns `offset..offset + deltas.len()`.
     x: &'a [f64],
     stride: usize,
@@ -112,11 +110,12 @@ impl pulp::WithSimd for Row<'_> {
             return;
         }
         let deltas = &self.deltas[g0..];
+        let last = deltas[deltas.len() - 1];
         let acc = &mut self.acc[g0..];
         let rest = width - g0;
         for (j, &dij) in self.distances.iter().enumerate() {
             let dij = dij as f64;
-            if dij > self.last {
+            if dij > last {
                 continue;
             }
             let w = 1.0 - dij;
