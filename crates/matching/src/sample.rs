@@ -1,9 +1,18 @@
 //! Farthest-point sampling of vertices (Euclidean, in 3-D), for subsampled refinement of large
 //! meshes.
+//!
+//! The points are split once into small spatial clusters (a median k-d split), each with a
+//! bounding sphere and the largest distance to the chosen set among its members. A new sample
+//! can only lower the distances of a cluster whose sphere comes nearer to it than that largest
+//! distance, so late steps, when the distances are small, visit a few clusters instead of every
+//! point. The result is the plain O(n · count) definition's, vertex for vertex.
+
+/// Points per cluster, at most.
+const LEAF: usize = 64;
 
 /// `count` vertex indices spread over `points`: the first is the vertex farthest from the
-/// centroid (deterministic), each next the one farthest from all chosen so far. O(n · count).
-/// Returns every vertex when `count ≥ points.len()`.
+/// centroid (deterministic), each next the one farthest from all chosen so far, ties to the
+/// lower index. Returns every vertex when `count ≥ points.len()`.
 pub fn farthest_points(points: &[[f64; 3]], count: usize) -> Vec<usize> {
     let n = points.len();
     if count >= n {
@@ -24,95 +33,133 @@ pub fn farthest_points(points: &[[f64; 3]], count: usize) -> Vec<usize> {
     let first = (0..n)
         .max_by(|&a, &b| d2(points[a], centroid).total_cmp(&d2(points[b], centroid)))
         .unwrap_or(0);
-    // Coordinates apart, and the min and the argmax as separate passes, so that both vectorise.
-    let (xs, ys, zs): (Vec<f64>, Vec<f64>, Vec<f64>) =
-        points.iter().map(|p| (p[0], p[1], p[2])).fold(
-            (
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-            ),
-            |(mut a, mut b, mut c), (x, y, z)| {
-                a.push(x);
-                b.push(y);
-                c.push(z);
-                (a, b, c)
-            },
-        );
+    let mut clusters = Clusters::new(points);
     let mut chosen = Vec::with_capacity(count);
-    let mut dist = vec![f64::INFINITY; n];
     let mut next = first;
-    let arch = pulp::Arch::new();
     for _ in 0..count {
         chosen.push(next);
-        // The first vertex at the largest distance (chosen vertices are at 0, so never again
-        // while any other remains).
-        next = arch.dispatch(Update {
-            dist: &mut dist,
-            coords: [&xs, &ys, &zs],
-            point: points[next],
-        });
+        next = clusters.add(points[next]);
     }
     chosen
 }
 
-/// `dist ← min(dist, |x − point|²)` over every vertex, returning the first vertex at the largest
-/// new distance; one vectorised pass (each lane keeps its first maximum, the lanes' are merged
-/// by value, then index).
-struct Update<'a> {
-    dist: &'a mut [f64],
-    coords: [&'a [f64]; 3],
-    point: [f64; 3],
+/// The points in cluster order, with each cluster's sphere and largest distance.
+struct Clusters {
+    /// Coordinates and original index of every point, cluster by cluster.
+    xyz: Vec<[f64; 3]>,
+    index: Vec<usize>,
+    /// Squared distance of each point (in cluster order) to the chosen set.
+    dist: Vec<f64>,
+    /// Cluster c holds the points `start[c] .. start[c + 1]`.
+    start: Vec<usize>,
+    centre: Vec<[f64; 3]>,
+    /// The largest distance from the centre to a member.
+    radius: Vec<f64>,
+    /// The largest squared distance among the members, and the lowest original index at it.
+    far: Vec<(f64, usize)>,
 }
 
-impl pulp::WithSimd for Update<'_> {
-    type Output = usize;
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> usize {
-        const LANES: usize = 8;
-        let [px, py, pz] = self.point;
-        let [xs, ys, zs] = self.coords;
-        let mut far = [f64::NEG_INFINITY; LANES];
-        let mut at = [0usize; LANES];
-        let n = self.dist.len();
-        let whole = n - n % LANES;
-        for b in (0..whole).step_by(LANES) {
-            let d = &mut self.dist[b..b + LANES];
-            let (x, y, z) = (&xs[b..b + LANES], &ys[b..b + LANES], &zs[b..b + LANES]);
-            for l in 0..LANES {
-                let e = (x[l] - px) * (x[l] - px)
-                    + (y[l] - py) * (y[l] - py)
-                    + (z[l] - pz) * (z[l] - pz);
-                d[l] = d[l].min(e);
-                let up = d[l] > far[l];
-                far[l] = if up { d[l] } else { far[l] };
-                at[l] = if up { b + l } else { at[l] };
+impl Clusters {
+    fn new(points: &[[f64; 3]]) -> Self {
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        let mut start = vec![0];
+        split(points, &mut order, 0, &mut start);
+        let xyz: Vec<[f64; 3]> = order.iter().map(|&i| points[i]).collect();
+        let (mut centre, mut radius) = (Vec::new(), Vec::new());
+        for w in start.windows(2) {
+            let members = &xyz[w[0]..w[1]];
+            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for p in members {
+                for c in 0..3 {
+                    lo[c] = lo[c].min(p[c]);
+                    hi[c] = hi[c].max(p[c]);
+                }
             }
+            let m: [f64; 3] = std::array::from_fn(|c| 0.5 * (lo[c] + hi[c]));
+            let r = members.iter().map(|p| distance(*p, m)).fold(0.0, f64::max);
+            centre.push(m);
+            radius.push(r);
         }
-        let (mut best, mut index) = (f64::NEG_INFINITY, usize::MAX);
-        for l in 0..LANES {
-            if far[l] > best || (far[l] == best && at[l] < index) {
-                best = far[l];
-                index = at[l];
-            }
-        }
-        for i in whole..n {
-            let e = (xs[i] - px) * (xs[i] - px)
-                + (ys[i] - py) * (ys[i] - py)
-                + (zs[i] - pz) * (zs[i] - pz);
-            self.dist[i] = self.dist[i].min(e);
-            if self.dist[i] > best {
-                best = self.dist[i];
-                index = i;
-            }
-        }
-        if index == usize::MAX {
-            0
-        } else {
-            index
+        let clusters = start.len() - 1;
+        Clusters {
+            dist: vec![f64::INFINITY; xyz.len()],
+            xyz,
+            index: order,
+            start,
+            centre,
+            radius,
+            far: vec![(f64::INFINITY, 0); clusters],
         }
     }
+
+    /// Adds `p` to the chosen set and returns the first vertex at the largest new distance.
+    fn add(&mut self, p: [f64; 3]) -> usize {
+        let mut best = (f64::NEG_INFINITY, usize::MAX);
+        for c in 0..self.far.len() {
+            // Every member is at least `gap` from p (less a margin far above the rounding of the
+            // distance and the radius): if even that is above the cluster's largest distance
+            // (with a margin far above the rounding of a squared distance), nothing changes.
+            let (d, r) = (distance(self.centre[c], p), self.radius[c]);
+            let gap = d - r - 1e-12 * (d + r);
+            if !(gap > 0.0 && gap * gap > self.far[c].0 * (1.0 + 1e-9)) {
+                let (a, b) = (self.start[c], self.start[c + 1]);
+                let mut far = (f64::NEG_INFINITY, usize::MAX);
+                for i in a..b {
+                    let x = self.xyz[i];
+                    let e = (x[0] - p[0]) * (x[0] - p[0])
+                        + (x[1] - p[1]) * (x[1] - p[1])
+                        + (x[2] - p[2]) * (x[2] - p[2]);
+                    let d = self.dist[i].min(e);
+                    self.dist[i] = d;
+                    let v = self.index[i];
+                    if d > far.0 || (d == far.0 && v < far.1) {
+                        far = (d, v);
+                    }
+                }
+                self.far[c] = far;
+            }
+            let f = self.far[c];
+            if f.0 > best.0 || (f.0 == best.0 && f.1 < best.1) {
+                best = f;
+            }
+        }
+        if best.1 == usize::MAX {
+            0
+        } else {
+            best.1
+        }
+    }
+}
+
+/// Euclidean distance.
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Splits `order` (positions `offset ..` of the whole order) at the median of its longest axis
+/// until each part holds at most [`LEAF`] points, pushing each part's end onto `start`.
+fn split(points: &[[f64; 3]], order: &mut [usize], offset: usize, start: &mut Vec<usize>) {
+    if order.len() <= LEAF {
+        start.push(offset + order.len());
+        return;
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for &i in order.iter() {
+        for c in 0..3 {
+            lo[c] = lo[c].min(points[i][c]);
+            hi[c] = hi[c].max(points[i][c]);
+        }
+    }
+    let axis = (0..3)
+        .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+        .unwrap_or(0);
+    let half = order.len() / 2;
+    order.select_nth_unstable_by(half, |&a, &b| {
+        points[a][axis].total_cmp(&points[b][axis]).then(a.cmp(&b))
+    });
+    let (left, right) = order.split_at_mut(half);
+    split(points, left, offset, start);
+    split(points, right, offset + half, start);
 }
 
 #[cfg(test)]
@@ -159,26 +206,65 @@ mod tests {
         out
     }
 
-    #[test]
-    fn the_vectorised_pass_picks_what_the_definition_picks() {
-        // A grid, where many vertices tie at the largest distance, and scattered points; sizes
-        // that are not multiples of the lane count.
-        let grid: Vec<[f64; 3]> = (0..11 * 7 * 3)
-            .map(|i| [(i % 11) as f64, ((i / 11) % 7) as f64, (i / 77) as f64])
-            .collect();
-        let mut state = 3u64;
-        let scattered: Vec<[f64; 3]> = (0..1003)
+    /// A seeded point cloud in the unit cube.
+    fn scattered(n: usize, seed: u64) -> Vec<[f64; 3]> {
+        let mut state = seed;
+        (0..n)
             .map(|_| {
                 std::array::from_fn(|_| {
                     state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
                     (state >> 11) as f64 / (1u64 << 53) as f64
                 })
             })
+            .collect()
+    }
+
+    #[test]
+    fn the_clustered_sampling_picks_what_the_definition_picks() {
+        // A grid, where many vertices tie at the largest distance (and whole clusters tie with
+        // each other); scattered points; a thin shell far from the origin, where the distances
+        // are small against the coordinates; duplicated points. Sizes that are not multiples of
+        // the cluster size, counts up to every point.
+        let grid: Vec<[f64; 3]> = (0..11 * 7 * 3)
+            .map(|i| [(i % 11) as f64, ((i / 11) % 7) as f64, (i / 77) as f64])
             .collect();
-        for pts in [&grid, &scattered] {
-            for count in [1, 7, 50, 200] {
+        let shell: Vec<[f64; 3]> = scattered(3001, 11)
+            .into_iter()
+            .map(|[a, b, _]| {
+                let (t, f) = (a * std::f64::consts::TAU, b * std::f64::consts::PI);
+                [
+                    1e4 + t.cos() * f.sin(),
+                    1e4 + t.sin() * f.sin(),
+                    1e4 + f.cos(),
+                ]
+            })
+            .collect();
+        let mut doubled = scattered(300, 5);
+        doubled.extend(scattered(300, 5));
+        for pts in [&grid, &scattered(1003, 3), &shell, &doubled] {
+            for count in [1, 7, 50, 200, pts.len() - 1] {
                 assert_eq!(farthest_points(pts, count), naive(pts, count), "{count}");
             }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        #[test]
+        fn clustered_sampling_equals_the_definition(
+            n in 2usize..400,
+            seed in 0u64..1000,
+            count in 1usize..400,
+            snap in proptest::prelude::any::<bool>(),
+        ) {
+            // Snapped to a coarse lattice, many distances tie exactly.
+            let pts: Vec<[f64; 3]> = scattered(n, seed)
+                .into_iter()
+                .map(|p| if snap { p.map(|x| (x * 4.0).round()) } else { p })
+                .collect();
+            // (All n come back in index order; fewer in the definition's.)
+            let count = count.min(n - 1);
+            proptest::prop_assert_eq!(farthest_points(&pts, count), naive(&pts, count));
         }
     }
 }
