@@ -96,31 +96,39 @@ pub struct FitProblem {
 /// An operator on each side, (X on `from`, Y on `to`), as the commutator terms pair them.
 type OperatorPair = (Mat<f64>, Mat<f64>);
 
-/// `Φᵀ M diag(r f_q) Φ` (k × k) for every column f_q of `f`, summed over cache-sized blocks of
-/// vertices for all columns at once (see `blocked.rs`).
+/// `Φᵀ M diag(r f_q) Φ` (k × k) for every column f_q of `f`. Each is symmetric, so all of them
+/// come from one product: `Pᵀ W` (k(k+1)/2 × p), where row i of P holds the products
+/// φ_c(i) φ_c'(i) for c ≤ c' and W = r M F, summed over cache-sized blocks of vertices (see
+/// `blocked.rs`) — half the arithmetic of multiplying Φᵀ by each M diag(f_q) Φ.
 fn multiplication_operators(basis: &Basis<'_>, f: &Mat<f64>, r: f64, k: usize) -> Vec<Mat<f64>> {
     let phi = basis.leading(k);
     let (n, p) = (phi.nrows(), f.ncols());
-    crate::blocked::operators(n, k, k, p, |v0, mut left, mut right| {
+    let pairs = k * (k + 1) / 2;
+    // Column of the pair (c, c') for c ≤ c'.
+    let pair = |c: usize, d: usize| c * k - c * (c + 1) / 2 + d;
+    let sums = crate::blocked::operators(n, pairs, p, 1, |v0, mut left, mut right| {
         let nb = left.nrows();
         for c in 0..k {
-            let src = phi.col(c).subrows(v0, nb);
-            for (i, x) in left.as_mut().col_mut(c).iter_mut().enumerate() {
-                *x = src[i];
-            }
-        }
-        for q in 0..p {
-            let w: Vec<f64> = (0..nb)
-                .map(|i| basis.mass()[v0 + i] * r * f[(v0 + i, q)])
-                .collect();
-            for c in 0..k {
-                let src = phi.col(c).subrows(v0, nb);
-                for (i, x) in right.as_mut().col_mut(q * k + c).iter_mut().enumerate() {
-                    *x = w[i] * src[i];
+            let a = phi.col(c).subrows(v0, nb);
+            for d in c..k {
+                let b = phi.col(d).subrows(v0, nb);
+                for (i, x) in left.as_mut().col_mut(pair(c, d)).iter_mut().enumerate() {
+                    *x = a[i] * b[i];
                 }
             }
         }
+        let mass = &basis.mass()[v0..v0 + nb];
+        for q in 0..p {
+            let fq = f.col(q).subrows(v0, nb);
+            for (i, x) in right.as_mut().col_mut(q).iter_mut().enumerate() {
+                *x = mass[i] * r * fq[i];
+            }
+        }
     })
+    .swap_remove(0);
+    (0..p)
+        .map(|q| Mat::from_fn(k, k, |c, d| sums[(pair(c.min(d), c.max(d)), q)]))
+        .collect()
 }
 
 /// `‖C X − Y C‖²_F`.
@@ -435,4 +443,36 @@ pub fn fit_functional_map(
     opts: &FitOptions,
 ) -> Result<FunctionalMap, MatchError> {
     FitProblem::new(from, to, opts)?.solve()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_multiplication_operators_are_their_definition() {
+        // Φᵀ M diag(r f_q) Φ, formed entry by entry, on more vertices than one block.
+        let (n, k, p) = (203, 7, 3);
+        let phi = Mat::from_fn(n, k, |i, c| ((i * (c + 2)) as f64 * 0.37 + c as f64).sin());
+        let mass: Vec<f64> = (0..n).map(|i| 0.5 + (i % 5) as f64 * 0.1).collect();
+        let values: Vec<f64> = (0..k).map(|c| c as f64).collect();
+        let basis = Basis::new(&values, phi.as_ref(), &mass).unwrap();
+        let f = Mat::from_fn(n, p, |i, q| ((i + 3 * q) as f64 * 0.11).cos());
+        let r = 1.7;
+        let ops = multiplication_operators(&basis, &f, r, k);
+        assert_eq!(ops.len(), p);
+        for (q, op) in ops.iter().enumerate() {
+            for c in 0..k {
+                for d in 0..k {
+                    let want: f64 = (0..n)
+                        .map(|i| phi[(i, c)] * mass[i] * r * f[(i, q)] * phi[(i, d)])
+                        .sum();
+                    assert!(
+                        (op[(c, d)] - want).abs() < 1e-12 * want.abs().max(1.0),
+                        "{q} {c} {d}"
+                    );
+                }
+            }
+        }
+    }
 }
