@@ -280,11 +280,9 @@ pub fn describe_all_with(
 
     // The factor's length from the symbolic analysis of the operators' one pattern: the memory
     // plan is checked before frames, operators or any eigensolve are allocated.
-    let (symbolic, nnz) = {
-        let pattern = StiffnessPattern::new(mesh);
-        let symbolic = SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?;
-        (symbolic, pattern.nnz())
-    };
+    let pattern = std::sync::Arc::new(StiffnessPattern::new(mesh));
+    let symbolic = SymbolicShiftInvert::for_eigensolver(pattern.symbolic().as_ref())?;
+    let nnz = pattern.nnz();
     let eig_cfg = first.eigs_config();
     let threads = cfgs.iter().map(|c| c.threads).max().unwrap_or(0);
     let threads = if threads == 0 {
@@ -351,7 +349,8 @@ pub fn describe_all_with(
 
     let t = Instant::now();
     let mass = MassMatrix::new(mesh, first.vertex_areas);
-    let assembler = AlboAssembler::new(mesh, &frames)?;
+    // The operators share the pattern the plan was made from.
+    let assembler = AlboAssembler::with_pattern(mesh, &frames, pattern)?;
     let stiffness: Vec<_> = ops
         .iter()
         .map(|&(a, th)| Albo::new(a, th).map(|albo| assembler.stiffness(&albo)))

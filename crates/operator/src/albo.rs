@@ -115,11 +115,32 @@ impl AlboAssembler {
         Self::with_min_area_ratio(mesh, frames, DEFAULT_MIN_ANGLE_SINE)
     }
 
+    /// As [`AlboAssembler::new`], on a pattern the caller has already built for `mesh` (e.g.
+    /// to plan memory from its symbolic analysis first), checked against the mesh
+    /// ([`StiffnessPattern::check`]) instead of built again.
+    pub fn with_pattern(
+        mesh: &TriMesh,
+        frames: &CurvatureFrames,
+        pattern: Arc<StiffnessPattern>,
+    ) -> Result<Self, OperatorError> {
+        pattern.check(mesh)?;
+        Self::assemble(mesh, frames, DEFAULT_MIN_ANGLE_SINE, Some(pattern))
+    }
+
     /// As [`AlboAssembler::new`], with the floor of `2·area / ℓ²` chosen by the caller.
     pub fn with_min_area_ratio(
         mesh: &TriMesh,
         frames: &CurvatureFrames,
         min_area_ratio: f64,
+    ) -> Result<Self, OperatorError> {
+        Self::assemble(mesh, frames, min_area_ratio, None)
+    }
+
+    fn assemble(
+        mesh: &TriMesh,
+        frames: &CurvatureFrames,
+        min_area_ratio: f64,
+        pattern: Option<Arc<StiffnessPattern>>,
     ) -> Result<Self, OperatorError> {
         if frames.len() != mesh.face_count() {
             return Err(OperatorError::FramesMismatch {
@@ -150,7 +171,7 @@ impl AlboAssembler {
             })
             .collect();
         Ok(AlboAssembler {
-            pattern: Arc::new(StiffnessPattern::new(mesh)),
+            pattern: pattern.unwrap_or_else(|| Arc::new(StiffnessPattern::new(mesh))),
             faces,
             face_edges: mesh.topology().face_edges.clone(),
         })

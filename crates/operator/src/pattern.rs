@@ -1,6 +1,8 @@
 //! `StiffnessPattern`: the sparsity of every operator of one mesh, computed once.
 
 use asmw_mesh::TriMesh;
+
+use crate::error::OperatorError;
 use faer::sparse::SymbolicSparseColMat;
 
 /// Compressed-column pattern of an N×N matrix with an entry at every vertex (the diagonal) and
@@ -59,6 +61,42 @@ impl StiffnessPattern {
             symbolic,
             diagonal_slot,
             edge_slots,
+        }
+    }
+
+    /// Checks that this is the pattern of `mesh`'s operators, in O(vertices + edges) without
+    /// building it again: one diagonal slot per vertex in its own column and row, and for every
+    /// edge of the mesh slots in the right columns holding the right rows.
+    pub fn check(&self, mesh: &TriMesh) -> Result<(), OperatorError> {
+        let n = mesh.vertex_count();
+        let edges = &mesh.topology().edges;
+        let (col_ptr, row_idx) = (self.symbolic.col_ptr(), self.symbolic.row_idx());
+        if self.dim() != n
+            || self.edge_slots.len() != edges.len()
+            || self.nnz() != n + 2 * edges.len()
+        {
+            return Err(OperatorError::PatternMismatch);
+        }
+        // Entry (i, j) at `slot`: in column j, on row i.
+        let holds = |slot: usize, i: usize, j: usize| {
+            (col_ptr[j]..col_ptr[j + 1]).contains(&slot) && row_idx[slot] == i
+        };
+        let diagonal = self
+            .diagonal_slot
+            .iter()
+            .enumerate()
+            .all(|(v, &s)| holds(s, v, v));
+        let off = edges
+            .iter()
+            .zip(&self.edge_slots)
+            .all(|(&[a, b], &[ab, ba])| {
+                let (a, b) = (a as usize, b as usize);
+                holds(ab, a, b) && holds(ba, b, a)
+            });
+        if diagonal && off {
+            Ok(())
+        } else {
+            Err(OperatorError::PatternMismatch)
         }
     }
 

@@ -4,7 +4,9 @@
 use std::f64::consts::{PI, TAU};
 
 use asmw_mesh::{primitives, CurvatureFrames, CurvatureOptions, TriMesh, VertexAreas};
-use asmw_operator::{Albo, AlboAssembler, MassMatrix, OperatorError, Stiffness};
+use std::sync::Arc;
+
+use asmw_operator::{Albo, AlboAssembler, MassMatrix, OperatorError, Stiffness, StiffnessPattern};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
@@ -345,4 +347,49 @@ fn mass_matrix_rules_and_faer_form() {
         }
     }
     assert_eq!((s.get(n, 0), s.get(0, n)), (0.0, 0.0));
+}
+
+#[test]
+fn a_given_pattern_is_checked_against_the_mesh_and_gives_the_same_operator() {
+    let mesh = shape(0, 5);
+    let fr = frames(&mesh);
+    let albo = Albo::new(8.0, 0.7).unwrap();
+    let pattern = Arc::new(StiffnessPattern::new(&mesh));
+    let given = AlboAssembler::with_pattern(&mesh, &fr, Arc::clone(&pattern)).unwrap();
+    assert!(Arc::ptr_eq(given.pattern(), &pattern));
+    let built = AlboAssembler::new(&mesh, &fr).unwrap();
+    assert_eq!(
+        given.stiffness(&albo).values(),
+        built.stiffness(&albo).values()
+    );
+
+    // The same sphere with its vertices renumbered: the same counts of everything, so only the
+    // slot-by-slot check can tell that the pattern is not this mesh's.
+    let n = mesh.vertex_count();
+    let renumber = |v: u32| ((v as usize * 7 + 3) % n) as u32;
+    assert!(n % 7 != 0, "7 must be invertible mod n for a permutation");
+    let mut positions = vec![[0.0; 3]; n];
+    for (v, p) in mesh.positions().iter().enumerate() {
+        positions[renumber(v as u32) as usize] = *p;
+    }
+    let triangles = mesh.triangles().iter().map(|t| t.map(renumber)).collect();
+    let renumbered = TriMesh::new(positions, triangles).unwrap();
+    assert_eq!(renumbered.edge_count(), mesh.edge_count());
+    let fr2 = frames(&renumbered);
+    assert_eq!(
+        pattern.check(&renumbered),
+        Err(OperatorError::PatternMismatch)
+    );
+    assert!(matches!(
+        AlboAssembler::with_pattern(&renumbered, &fr2, Arc::clone(&pattern)),
+        Err(OperatorError::PatternMismatch)
+    ));
+    assert_eq!(
+        StiffnessPattern::new(&renumbered).check(&renumbered),
+        Ok(())
+    );
+
+    // Another mesh altogether.
+    let torus = shape(1, 5);
+    assert_eq!(pattern.check(&torus), Err(OperatorError::PatternMismatch));
 }
