@@ -1,9 +1,9 @@
 //! `StiffnessPattern`: the sparsity of every operator of one mesh, computed once.
 
 use asmw_mesh::TriMesh;
+use faer::sparse::SymbolicSparseColMat;
 
 use crate::error::OperatorError;
-use faer::sparse::SymbolicSparseColMat;
 
 /// Compressed-column pattern of an N×N matrix with an entry at every vertex (the diagonal) and
 /// at both `(i, j)` and `(j, i)` of every edge; rows sorted within each column. Shared by the
