@@ -41,11 +41,14 @@ struct Args {
     both: bool,
     /// Midpoint subdivisions of every mesh (larger meshes with the same landmarks).
     subdivide: usize,
+    /// Farthest-point samples for ZoomOut's intermediate iterations (None: the default; Some(0):
+    /// every vertex).
+    samples: Option<usize>,
 }
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -59,6 +62,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         peer: true,
         both: false,
         subdivide: 0,
+        samples: None,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -78,6 +82,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     .and_then(|v| v.parse().ok())
                     .filter(|&n| n <= 4)
                     .ok_or("--subdivide needs 0..4")?
+            }
+            "--samples" => {
+                a.samples = Some(
+                    it.next()
+                        .and_then(|v| v.parse().ok())
+                        .ok_or("--samples needs a count (0: every vertex)")?,
+                )
             }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
@@ -353,7 +364,10 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         .collect::<BTreeSet<_>>()
         .into_iter()
         .collect();
-    let opts = PipelineOptions::default();
+    let mut opts = PipelineOptions::default();
+    if let Some(n) = a.samples {
+        opts.samples = (n > 0).then_some(n);
+    }
     let k = opts.zoomout.k_final.max(opts.fit.k_from);
     let mut shapes = HashMap::new();
     for (i, n) in names.iter().enumerate() {
@@ -486,6 +500,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "simd": simd,
         "threads": threads,
         "pipeline": opts.refinement.name(),
+        "samples": opts.samples,
         "ours": summary(&ours, &directed),
         "ours_zoomout": summary(&ours_zoomout, &directed),
         "ours_stage_seconds_per_pair": stage_sums

@@ -73,6 +73,7 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     let stages = bench["ours_stage_seconds_per_pair"].as_object().unwrap();
     assert!(stages.contains_key("functional map fit") && stages.contains_key("zoomout"));
     assert_eq!(bench["subdivisions"], 0);
+    assert_eq!(bench["samples"], 2000);
     let coarse = bench["vertices_per_shape"].as_f64().unwrap();
 
     // --subdivide: the same landmarks on meshes of about four times the vertices.
@@ -84,6 +85,8 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
             "1",
             "--subdivide",
             "1",
+            "--samples",
+            "600",
             "--no-peer",
             "--dataset",
         ])
@@ -96,6 +99,7 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     let bench: serde_json::Value =
         serde_json::from_slice(&std::fs::read(fine.join("bench.json")).unwrap()).unwrap();
     assert_eq!(bench["subdivisions"], 1);
+    assert_eq!(bench["samples"], 600);
     let v = bench["vertices_per_shape"].as_f64().unwrap();
     assert!(v > 3.5 * coarse && v < 4.5 * coarse, "{coarse} -> {v}");
     let err = bench["ours"]["mean_geodesic_error"].as_f64().unwrap();
@@ -106,6 +110,7 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
         vec!["bench-maps", "--pairs", "0"],
         vec!["bench-maps", "--frobnicate"],
         vec!["bench-maps", "--subdivide", "9"],
+        vec!["bench-maps", "--samples", "many"],
     ] {
         let o = xtask().args(&args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
