@@ -627,10 +627,14 @@ fn column_count(cfg: &DescriptorConfig) -> usize {
     }
 }
 
-/// What `describe_all_with` will hold (see [`MemoryPlan`]): the assembled operators, the kept
-/// spectra, every descriptor's columns twice (blocks and the assembled matrix), DEP's f32
-/// distances and iteration vectors, and the per-face geometry; per solve, the eigensolver's
-/// estimate and the spectrum.
+/// The process itself, whatever the mesh: code, thread stacks, allocator arenas, the GEMM
+/// scratch (measured: 41 MB peak for a 2.5K-vertex ASMWD whose data the plan puts at 34 MB).
+const RUNTIME: usize = 32 << 20;
+
+/// What `describe_all_with` will hold (see [`MemoryPlan`]): the process, the assembled
+/// operators, the kept spectra, every descriptor's columns twice (blocks and the assembled
+/// matrix), DEP's f32 distances and iteration vectors, and the per-face geometry; per solve, the
+/// eigensolver's estimate and the spectrum.
 fn memory_plan(
     n: usize,
     cfgs: &[DescriptorConfig],
@@ -654,7 +658,7 @@ fn memory_plan(
     let geometry = 64 * 8 * n;
     MemoryPlan {
         vertices: n,
-        fixed: operators + kept + columns + dep + geometry,
+        fixed: RUNTIME + operators + kept + columns + dep + geometry,
         per_solve: eig_cfg.memory_estimate(n, factor_len) + n * 8 * 8,
         operators: count,
     }

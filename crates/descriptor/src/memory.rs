@@ -10,8 +10,9 @@ use crate::error::DescriptorError;
 pub struct MemoryPlan {
     /// Vertices.
     pub vertices: usize,
-    /// Held for the whole call: the assembled operators, the spectra kept for descriptors that
-    /// read several at once, the columns of every descriptor, DEP's distances.
+    /// Held for the whole call: the process itself (code, stacks, arenas), the assembled
+    /// operators, the spectra kept for descriptors that read several at once, the columns of
+    /// every descriptor, DEP's distances.
     pub fixed: usize,
     /// Held by one eigensolve (see `asmw_eigs::EigsConfig::memory_estimate`) and the spectrum
     /// it returns.

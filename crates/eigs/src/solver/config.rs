@@ -126,14 +126,23 @@ impl Default for EigsConfig {
 impl EigsConfig {
     /// An estimate from above of the bytes one solve of an `n × n` problem holds at its peak,
     /// given the length of its factor (`SymbolicShiftInvert::factor_len`, known from the
-    /// symbolic analysis before any numeric factorisation): the Krylov basis with its block
-    /// temporaries, the returned eigenvectors and their copy, the polish's second basis when
-    /// it is on, and two factors (an interior shift's probe, the polish or the repair hold one
-    /// while another exists) with their index arrays.
+    /// symbolic analysis before any numeric factorisation). The phases of a solve do not hold
+    /// their vectors at once, so the dense part is the largest phase's, in n-vectors:
+    /// - the Lanczos iteration: the Krylov basis (m + 2p) with the block's images and products
+    ///   (4p), beside k vectors that may still be alive from before it (a failed interior
+    ///   attempt, whose fallback runs below the spectrum; the slices solved so far);
+    /// - what follows it: the Ritz vectors and their sorted copy (2k); the polish's image of Φ and
+    ///   its adoption (2k); the repair's images (3 per repaired pair, at most 16 pairs) beside Φ,
+    ///   then its sorted copy;
+    /// - with slices, their vectors, the concatenation and its mass image (3k).
+    ///
+    /// Then two factors (an interior shift's probe, the polish or the repair hold one while
+    /// another exists) with their index arrays. Until 2026-12-17 the phases were added up, 1.6×
+    /// the measured peak at 80K vertices (K = 200).
     ///
     /// ```
     /// let cfg = asmw_eigs::EigsConfig::default();
-    /// // 1M unknowns, K = 200: the dense part dominates (about 5.4 GB here).
+    /// // 1M unknowns, K = 200: the dense part dominates (about 4.9 GB here).
     /// let bytes = cfg.memory_estimate(1_000_000, 20_000_000);
     /// assert!(bytes > 8 * 1_000_000 * (300 + 200));
     /// ```
@@ -144,11 +153,14 @@ impl EigsConfig {
             .basis_size
             .unwrap_or((3 * k / 2).max(k + 4 * p))
             .max(k + p);
-        // Basis (m + 2p), the block's images and products (4p), the result and its copy (2k).
-        let mut columns = m + 2 * p + 4 * p + 2 * k;
-        if self.polish {
-            columns += k;
-        }
+        let lanczos = m + 2 * p + 4 * p + k;
+        let after = 2 * k + if self.polish { 3 * 16 } else { 0 };
+        let sliced = if self.slices.unwrap_or(1) > 1 {
+            3 * k
+        } else {
+            0
+        };
+        let columns = lanczos.max(after).max(sliced);
         // Values (8 bytes) and row indices (8) of two factors.
         8 * n * columns + 2 * 16 * factor_len
     }
