@@ -837,12 +837,24 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             let mut line = line;
             for (j, &secs) in p.refined_seconds.iter().enumerate() {
                 let (ki, r) = refine.slot(j);
+                let e = &p.partial[cfgs.len() + j];
                 line.push(format!(
                     "{}+{} {:.3}",
                     cfgs[ki].kind.name(),
                     r.name(),
-                    mean(&p.partial[cfgs.len() + j].direct)
+                    mean(&e.direct)
                 ));
+                // Where the collection has a mirror ground truth: the share of matches that land
+                // nearer the mirror point (a wholly mirrored map shows as about 1).
+                if let Some(sym) = &e.symmetric {
+                    let near = e.direct.iter().zip(sym).filter(|(d, s)| s < d).count();
+                    line.push(format!(
+                        "{}+{}/mirror {:.2}",
+                        cfgs[ki].kind.name(),
+                        r.name(),
+                        near as f64 / e.direct.len().max(1) as f64
+                    ));
+                }
                 refined_seconds[j] += secs;
             }
             for (ki, e) in p.partial.into_iter().enumerate() {
