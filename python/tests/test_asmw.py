@@ -5,6 +5,7 @@ import _thread
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import threading
 import time
@@ -219,15 +220,21 @@ def test_ctrl_c_interrupts_a_long_call(bodies):
         while not done.wait(0.5):
             _thread.interrupt_main()
 
+    # Ctrl-C reaches a Python that handles SIGINT, as an interactive one does. A process started
+    # in the background by a shell without job control inherits SIGINT ignored, and Python then
+    # leaves it ignored, so interrupt_main does nothing (this test once failed so, under a CI
+    # run started with `&`): the default handler is put in place for the test's duration.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     presser = threading.Thread(target=press, daemon=True)
     t = time.perf_counter()
     presser.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            asmw.describe(V, F, "dep", k=200)  # about 20 s when not interrupted
+            asmw.describe(V, F, "dep", k=200)  # 20-40 s when not interrupted
     finally:
         done.set()
         presser.join()
+        signal.signal(signal.SIGINT, previous)
     elapsed = time.perf_counter() - t
     assert elapsed < 5.0, elapsed
     # The computation itself was stopped, not left running: its worker thread is gone.
