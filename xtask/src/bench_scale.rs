@@ -1,8 +1,8 @@
 //! `cargo xtask bench-scale`: the default ASMWD of FAUST_r tr_reg_000 (or the embedded torus)
 //! midpoint-subdivided 0–4 times (5K to 1.28M vertices), each through `asmw describe` in a
 //! fresh process (file to .npy, 2 threads), with its wall time and peak resident memory; a
-//! table (`scale.md`), `scale.json` and a plot (`scale.png`, `scale.svg`: both against N on
-//! log axes).
+//! table (`scale.md`), `scale.json` and two plots against N on log axes (`scale_time` and
+//! `scale_memory`, the peak beside the plan, each as .png and .svg).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
@@ -95,7 +95,12 @@ fn chart(points: &[Point]) -> Vec<(&'static str, LineChart)> {
     );
     let line = |name: &str, f: &dyn Fn(&Point) -> f64, color| Series {
         name: name.into(),
-        points: points.iter().map(|p| (lx(p), f(p).log10())).collect(),
+        // A value not measured (0 or NaN in an older scale.json) is left out.
+        points: points
+            .iter()
+            .map(|p| (lx(p), f(p).log10()))
+            .filter(|q| q.1.is_finite())
+            .collect(),
         color,
         dashed: false,
     };
@@ -114,6 +119,15 @@ fn chart(points: &[Point]) -> Vec<(&'static str, LineChart)> {
         ..line("of which eigensolves", &|p| p.eigensolver, [30, 30, 200])
     };
     let memory = line("peak RSS (GB)", &|p| p.peak as f64 / 1e9, [20, 140, 60]);
+    // The plan beside the measurement: it must stay above it.
+    let planned = Series {
+        dashed: true,
+        ..line("planned (GB)", &|p| p.planned as f64 / 1e9, [120, 60, 160])
+    };
+    let (m_lo, m_hi) = {
+        let (a, b) = (range(&memory), range(&planned));
+        (a.0.min(b.0), a.1.max(b.1))
+    };
     let (t_lo, t_hi) = range(&time);
     let (e_lo, _) = range(&eig);
     vec![
@@ -131,12 +145,12 @@ fn chart(points: &[Point]) -> Vec<(&'static str, LineChart)> {
         (
             "scale_memory",
             LineChart {
-                title: "ASMWD describe: peak memory".into(),
+                title: "ASMWD describe: memory".into(),
                 x_label: "log10 vertices".into(),
                 y_label: "log10 GB".into(),
                 x_range,
-                y_range: range(&memory),
-                series: vec![memory],
+                y_range: (m_lo, m_hi),
+                series: vec![memory, planned],
             },
         ),
     ]
