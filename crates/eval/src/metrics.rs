@@ -17,6 +17,16 @@ pub struct PairErrors {
     pub negative_distances: Vec<f64>,
 }
 
+impl PairErrors {
+    /// Matches strictly nearer the symmetric ground truth than the direct one (the flip rate's
+    /// numerator), where the dataset has a symmetric ground truth.
+    pub fn flips(&self) -> Option<usize> {
+        self.symmetric
+            .as_ref()
+            .map(|s| self.direct.iter().zip(s).filter(|(d, s)| s < d).count())
+    }
+}
+
 /// Aggregated metrics over pairs.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Evaluation {
@@ -58,12 +68,8 @@ pub fn evaluate(pairs: &[PairErrors]) -> Evaluation {
     for p in pairs {
         match &p.symmetric {
             Some(s) => {
-                for (d, s) in p.direct.iter().zip(s) {
-                    tolerant.push(d.min(*s));
-                    if s < d {
-                        flips += 1;
-                    }
-                }
+                tolerant.extend(p.direct.iter().zip(s).map(|(d, s)| d.min(*s)));
+                flips += p.flips().unwrap_or(0);
             }
             None => tolerant.extend(p.direct.iter().copied()),
         }

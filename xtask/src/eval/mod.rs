@@ -846,8 +846,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 ));
                 // Where the collection has a mirror ground truth: the share of matches that land
                 // nearer the mirror point (a wholly mirrored map shows as about 1).
-                if let Some(sym) = &e.symmetric {
-                    let near = e.direct.iter().zip(sym).filter(|(d, s)| s < d).count();
+                if let Some(near) = e.flips() {
                     line.push(format!(
                         "{}+{}/mirror {:.2}",
                         cfgs[ki].kind.name(),
