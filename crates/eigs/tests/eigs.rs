@@ -47,6 +47,25 @@ fn random_spd(n: usize, seed: u64) -> SparseColMat<usize, f64> {
     SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
 }
 
+/// `B − c·M` for the c that puts the smallest eigenvalue at a twentieth of the spread of the
+/// k smallest: a spectrum that starts near zero, as a surface's does (the interior shift's
+/// Weyl estimate assumes it; `random_spd`'s start far from zero).
+fn from_zero(
+    b: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    m: &[f64],
+    k: usize,
+) -> SparseColMat<usize, f64> {
+    let (all, _) = dense_generalized(b, &Mass::Diagonal(m), Par::Seq).unwrap();
+    let c = all[0] - 0.05 * (all[k - 1] - all[0]);
+    let mut t = Vec::new();
+    for j in 0..b.ncols() {
+        for (i, v) in b.row_idx_of_col(j).zip(b.val_of_col(j)) {
+            t.push(Triplet::new(i, j, if i == j { v - c * m[i] } else { *v }));
+        }
+    }
+    SparseColMat::try_new_from_triplets(b.nrows(), b.ncols(), &t).unwrap()
+}
+
 fn laplacian(mesh: &TriMesh) -> (asmw_operator::Stiffness, MassMatrix) {
     let fr = CurvatureFrames::compute(mesh, &CurvatureOptions::default());
     let b = AlboAssembler::new(mesh, &fr)
@@ -239,6 +258,51 @@ proptest! {
         prop_assert!(orth <= 1e-10 && rel <= 1e-8, "orth {} res {}", orth, rel);
         polish_keeps(b.as_ref(), mass, k, &pairs)?;
     }
+}
+
+/// Problems where the interior shift needed more than six trial factorisations (the first) or
+/// its run missed the lowest eigenvalue, far below σ (the second; completed from a shift below
+/// the spectrum): both fell back to the shift below the spectrum before, and now keep σ inside.
+#[test]
+fn hard_interior_shifts_stay_interior_and_match_the_dense_solver() {
+    for (seed, n, k) in [
+        (14286622397609136421u64, 595, 27),
+        (74227151866643088, 499, 46),
+    ] {
+        let b = random_spd(n, seed);
+        let mut r = Lcg(seed ^ 13);
+        let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
+        let mass = Mass::Diagonal(&m);
+        let pairs = solve(b.as_ref(), mass, &krylov(k, Target::Smallest)).unwrap();
+        assert!(
+            pairs.sigma > pairs.values[k / 4] && pairs.sigma < pairs.values[3 * k / 4],
+            "seed {seed}: σ {} outside {} .. {}",
+            pairs.sigma,
+            pairs.values[0],
+            pairs.values[k - 1]
+        );
+        matches_dense(b.as_ref(), &mass, &pairs).unwrap();
+        let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+        assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
+    }
+}
+
+/// An isolated λ₀ near zero: the interior run stalls (a spurious Ritz value below the
+/// unconverged λ₀ never converges and ranks first), gives up after `max_restarts`, and the
+/// shift below the spectrum answers, with the dense solver's pairs. (Measured on 3000 such
+/// problems: 18 stall; the problems `random_spd` makes, with λ₀ far from zero, never do.)
+#[test]
+fn a_stalled_interior_run_falls_back_to_the_dense_answer() {
+    let (seed, n, k) = (982810623060473344u64, 472, 34);
+    let mut r = Lcg(seed ^ 13);
+    let m: Vec<f64> = (0..n).map(|_| 0.5 + r.next()).collect();
+    let b = from_zero(random_spd(n, seed).as_ref(), &m, k);
+    let mass = Mass::Diagonal(&m);
+    let pairs = solve(b.as_ref(), mass, &krylov(k, Target::Smallest)).unwrap();
+    assert!(pairs.sigma < pairs.values[0], "σ {}", pairs.sigma);
+    matches_dense(b.as_ref(), &mass, &pairs).unwrap();
+    let (orth, rel) = contracts(b.as_ref(), &mass, &pairs);
+    assert!(orth <= 1e-10 && rel <= 1e-8, "orth {orth} res {rel}");
 }
 
 /// Locking with multiple eigenvalues: a tight basis on the icosphere locks some vectors of a

@@ -5,7 +5,10 @@
 use faer::sparse::SparseColMatRef;
 use faer::Par;
 
-use super::pairs::max_relative_residual;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat};
+
+use super::pairs::{max_relative_residual, rayleigh_pairs, sorted};
 use super::{EigenSolver, Partial, Run};
 use crate::error::EigsError;
 use crate::factor::ShiftInvert;
@@ -29,9 +32,36 @@ pub(super) const MIN_GAP: f64 = 0.25;
 /// At most this many moves of an interior shift (each one probe and one factorisation).
 pub(super) const MAX_MOVES: usize = 3;
 
+/// At most this many trial factorisations place an interior shift. On a mesh the Weyl guess
+/// (or the last accepted shift) lands in one or two; a spectrum far from linear in j (offset
+/// from zero, then clustered) needs the bracket's interpolation: 7 of the first 3000 random
+/// SPD problems of `tests/eigs.rs` took 7 to 9 (measured; none more), and with six they fell back.
+pub(super) const MAX_PROBES: usize = 12;
+
 /// Below this many wanted pairs, [`Target::Smallest`] keeps its shift below the spectrum: the
 /// interior shift's inertia checks cost more factorisations than its fewer solves save.
 pub(super) const INTERIOR_MIN_K: usize = 24;
+
+/// The interior run's check: exactly `below` (the inertia of `B − σM`) of its values lie below
+/// σ, and every relative residual is within `tol` (an unstable LDLᵀ, which does not pivot,
+/// shows as residuals beyond what the tolerance allows).
+pub(super) fn interior_check(
+    run: &Run,
+    below: usize,
+    b_norm: f64,
+    tol: f64,
+) -> Result<(), EigsError> {
+    let sigma = run.sigma;
+    let found = run.values.iter().filter(|&&v| v < sigma).count();
+    let accurate = max_relative_residual(&run.residuals, run.vectors.as_ref(), b_norm) <= tol;
+    if found == below && accurate {
+        return Ok(());
+    }
+    Err(EigsError::InvalidOption(format!(
+        "interior shift {sigma}: {found} of the {below} eigenvalues below it found (accurate: \
+         {accurate})"
+    )))
+}
 
 impl EigenSolver {
     /// The k smallest by shift-invert about an interior σ near λ_{k/2}: the wanted pairs then
@@ -39,8 +69,10 @@ impl EigenSolver {
     /// twice those seen from a σ below the spectrum (measured at K = 200 on FAUST_r's 5K
     /// vertices, with the start block of `lanczos`: 426 solves against 642). σ comes from a Weyl estimate (λ_j grows linearly in
     /// j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
-    /// below σ) until that count lies in [0.45k, 0.65k] (at most six trial factorisations).
-    /// The result is checked: every one of those eigenvalues must be among the k returned, and
+    /// below σ) until that count lies in [0.45k, 0.65k] (at most [`MAX_PROBES`] trial factorisations).
+    /// Eigenvalues below σ the run did not find (its lowest) are completed from a shift below
+    /// the spectrum ([`EigenSolver::complete_below`]). The result is checked: every one of
+    /// those eigenvalues must be among the k returned, and
     /// every residual within max(10·tol, 10⁻⁹)·‖B‖; otherwise the caller falls back to the
     /// shift below the spectrum.
     #[allow(clippy::too_many_arguments)]
@@ -69,7 +101,7 @@ impl EigenSolver {
         // The nearest shifts tried with too few (lower) and too many (upper) below them.
         let mut lower: Option<(f64, usize)> = None;
         let mut upper: Option<(f64, usize)> = None;
-        for _ in 0..6 {
+        for _ in 0..MAX_PROBES {
             if !(sigma.is_finite() && sigma > sigma0) {
                 break;
             }
@@ -121,22 +153,113 @@ impl EigenSolver {
         };
         let mut run = self.lanczos(&factor, b, mass, k, p, m, par, order)?;
         run.applications += probes * nearest::SOLVES;
-        let found_below = run.values.iter().filter(|&&v| v < sigma).count();
-        // An unstable LDLᵀ (no pivoting) shows as residuals beyond what the tolerance allows.
-        let accurate = max_relative_residual(&run.residuals, run.vectors.as_ref(), scale.b_norm)
-            <= (10.0 * self.cfg.tol).max(1e-9);
-        if found_below != below || !accurate {
-            return Err(Partial::failed(
-                n,
-                sigma,
-                EigsError::InvalidOption(format!(
-                    "interior shift {sigma}: {found_below} of the {below} eigenvalues below it \
-                     found (accurate: {accurate})"
-                )),
-            ));
+        let found = run.values.iter().filter(|&&v| v < sigma).count();
+        if found < below {
+            run = self.complete_below(b, mass, run, sigma0, below - found, p, par)?;
+        }
+        let tol = (10.0 * self.cfg.tol).max(1e-9);
+        if let Err(e) = interior_check(&run, below, scale.b_norm, tol) {
+            return Err(Partial::failed(n, sigma, e));
         }
         self.sigma_hint = Some(sigma);
         Ok(run)
+    }
+
+    /// The interior run completed with the `missing` eigenvalues below σ it did not find. They
+    /// are its lowest: λ far below σ is μ = 1/(λ − σ) near zero, next to the unwanted λ > λ_k,
+    /// and the subspace iteration of the start block damps it. That happens when the spectrum's
+    /// low end lies much farther below σ than λ_k above it (a spectrum offset from zero, or an
+    /// isolated λ₀: 13 of the first 3000 random SPD problems of `tests/eigs.rs`; never seen on
+    /// a mesh, whose λ_j grow linearly from 0). The lowest `missing + p` pairs, from the shift
+    /// `sigma0` below the spectrum where they are the extreme ones, are M-orthogonalised
+    /// against the run's vectors (twice); those that keep at least half their norm are new
+    /// (eigenvectors of other eigenvalues are M-orthogonal; a repeat of a found pair keeps
+    /// only its error). The union, as Rayleigh quotients, ascending, is cut to the k smallest.
+    /// The caller's inertia check then decides as before.
+    #[allow(clippy::too_many_arguments)]
+    fn complete_below(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: &Mass<'_>,
+        run: Run,
+        sigma0: f64,
+        missing: usize,
+        p: usize,
+        par: Par,
+    ) -> Result<Run, Box<Partial>> {
+        let (n, k) = (run.vectors.nrows(), run.values.len());
+        let q = missing + p;
+        let basis = (2 * q).max(q + 4 * p);
+        if basis + 2 * p > n {
+            return Ok(run);
+        }
+        let low = self.krylov(b, mass, sigma0, true, q, p, basis, par)?;
+        let mut x = low.vectors;
+        let mut mx = Mat::<f64>::zeros(n, x.ncols());
+        for _ in 0..2 {
+            mass.apply(x.as_ref(), mx.as_mut(), par);
+            let mut coef = Mat::<f64>::zeros(k, x.ncols());
+            matmul(
+                coef.as_mut(),
+                Accum::Replace,
+                run.vectors.as_ref().transpose(),
+                mx.as_ref(),
+                1.0,
+                par,
+            );
+            matmul(
+                x.as_mut(),
+                Accum::Add,
+                run.vectors.as_ref(),
+                coef.as_ref(),
+                -1.0,
+                par,
+            );
+        }
+        mass.apply(x.as_ref(), mx.as_mut(), par);
+        let new: Vec<usize> = (0..x.ncols())
+            .filter(|&j| {
+                let norm2: f64 = x
+                    .col(j)
+                    .iter()
+                    .zip(mx.col(j).iter())
+                    .map(|(a, b)| a * b)
+                    .sum();
+                norm2 >= 0.25
+            })
+            .collect();
+        let total = k + new.len();
+        let mut phi = Mat::<f64>::zeros(n, total);
+        phi.as_mut()
+            .subcols_mut(0, k)
+            .copy_from(run.vectors.as_ref());
+        for (c, &j) in new.iter().enumerate() {
+            let norm2: f64 = x
+                .col(j)
+                .iter()
+                .zip(mx.col(j).iter())
+                .map(|(a, b)| a * b)
+                .sum();
+            let scale = 1.0 / norm2.sqrt();
+            for i in 0..n {
+                phi[(i, k + c)] = x[(i, j)] * scale;
+            }
+        }
+        let (values, res) = rayleigh_pairs(b, mass, phi.as_ref(), par);
+        let (mut values, vectors, mut residuals) = sorted(values, phi, res);
+        values.truncate(k);
+        residuals.truncate(k);
+        Ok(Run {
+            values,
+            vectors: vectors.subcols(0, k).to_owned(),
+            residuals,
+            restarts: run.restarts + low.restarts,
+            applications: run.applications + low.applications,
+            sigma: run.sigma,
+            refined: run.refined || low.refined,
+            polish_steps: 0,
+            repaired: 0,
+        })
     }
 
     /// An interior shift `factor.sigma()` nearer an eigenvalue than [`MIN_GAP`] mean spacings

@@ -94,10 +94,12 @@ fn good_below(run: &Run) -> usize {
     run.values.iter().filter(|&&v| v < run.sigma).count()
 }
 
-/// The inertia check refuses a run that misses eigenvalues below σ: here a lower bound
-/// placed above the three smallest makes the ranking drop them.
+/// The interior shift on the path graph gives the analytic spectrum at every tolerance; a run
+/// whose ranking drops the three smallest (a lower bound placed above them) is completed from
+/// below to the same spectrum; and the inertia check refuses a run missing an eigenvalue below
+/// σ or one with a residual past the tolerance.
 #[test]
-fn interior_shift_rejects_a_run_that_misses_eigenvalues() {
+fn interior_shift_completes_or_rejects_a_run_that_misses_eigenvalues() {
     let (n, k) = (400, 40);
     let b = path(n);
     let exact: Vec<f64> = (0..k)
@@ -132,14 +134,37 @@ fn interior_shift_rejects_a_run_that_misses_eigenvalues() {
         assert!(pairs.sigma > exact[k / 4], "tol {tol}: σ {}", pairs.sigma);
     }
     let floor = 0.5 * (exact[2] + exact[3]);
-    match solver.interior(b.as_ref(), &Mass::Identity, scale, floor, k, p, m, Par::Seq) {
-        Ok(_) => panic!("a run missing three eigenvalues passed the check"),
-        Err(e) => match e.error {
-            Some(EigsError::InvalidOption(msg)) => {
-                let want = format!("{} of the {}", good_below(&good) - 3, good_below(&good));
-                assert!(msg.contains(&want), "{msg}");
-            }
-            other => panic!("failed otherwise: {other:?}"),
-        },
+    let done = solver
+        .interior(b.as_ref(), &Mass::Identity, scale, floor, k, p, m, Par::Seq)
+        .unwrap_or_else(|e| panic!("{:?}", e.error));
+    assert_eq!(good_below(&done), good_below(&good));
+    for (got, want) in done.values.iter().zip(&exact) {
+        assert!((got - want).abs() <= 1e-10, "completed: {got} vs {want}");
+    }
+    let below = good_below(&good);
+    let tol = 1e-9;
+    assert!(interior::interior_check(&good, below, scale.b_norm, tol).is_ok());
+    let mut short = Run {
+        values: good.values[1..].to_vec(),
+        vectors: good.vectors.subcols(1, k - 1).to_owned(),
+        residuals: good.residuals[1..].to_vec(),
+        ..good
+    };
+    match interior::interior_check(&short, below, scale.b_norm, tol) {
+        Err(EigsError::InvalidOption(msg)) => {
+            assert!(
+                msg.contains(&format!("{} of the {below}", below - 1)),
+                "{msg}"
+            )
+        }
+        other => panic!("a run missing λ₀ passed the check: {other:?}"),
+    }
+    short.values.insert(0, exact[0]);
+    short.residuals.insert(0, 0.0);
+    short.vectors = done.vectors.clone();
+    short.residuals[5] = 1e-6 * scale.b_norm;
+    match interior::interior_check(&short, below, scale.b_norm, tol) {
+        Err(EigsError::InvalidOption(msg)) => assert!(msg.contains("accurate: false"), "{msg}"),
+        other => panic!("a residual of 1e-6 passed the check: {other:?}"),
     }
 }
