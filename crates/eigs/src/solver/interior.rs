@@ -71,8 +71,8 @@ impl EigenSolver {
     /// j on a surface), corrected by the inertia of `B − σM` (the exact count of eigenvalues
     /// below σ) until that count lies in [0.45k, 0.65k] (at most [`MAX_PROBES`] trial factorisations).
     /// Eigenvalues below σ the run did not find (its lowest) are completed from a shift below
-    /// the spectrum ([`EigenSolver::complete_below`]). The result is checked: every one of
-    /// those eigenvalues must be among the k returned, and
+    /// the spectrum ([`EigenSolver::complete_below`]). The result is checked
+    /// ([`interior_check`]): every one of those eigenvalues must be among the k returned, and
     /// every residual within max(10·tol, 10⁻⁹)·‖B‖; otherwise the caller falls back to the
     /// shift below the spectrum.
     #[allow(clippy::too_many_arguments)]
@@ -217,29 +217,25 @@ impl EigenSolver {
             );
         }
         mass.apply(x.as_ref(), mx.as_mut(), par);
-        let new: Vec<usize> = (0..x.ncols())
-            .filter(|&j| {
-                let norm2: f64 = x
-                    .col(j)
-                    .iter()
-                    .zip(mx.col(j).iter())
-                    .map(|(a, b)| a * b)
-                    .sum();
-                norm2 >= 0.25
+        let new: Vec<(usize, f64)> = (0..x.ncols())
+            .map(|j| {
+                (
+                    j,
+                    x.col(j)
+                        .iter()
+                        .zip(mx.col(j).iter())
+                        .map(|(a, b)| a * b)
+                        .sum(),
+                )
             })
+            .filter(|&(_, norm2)| norm2 >= 0.25)
             .collect();
         let total = k + new.len();
         let mut phi = Mat::<f64>::zeros(n, total);
         phi.as_mut()
             .subcols_mut(0, k)
             .copy_from(run.vectors.as_ref());
-        for (c, &j) in new.iter().enumerate() {
-            let norm2: f64 = x
-                .col(j)
-                .iter()
-                .zip(mx.col(j).iter())
-                .map(|(a, b)| a * b)
-                .sum();
+        for (c, &(j, norm2)) in new.iter().enumerate() {
             let scale = 1.0 / norm2.sqrt();
             for i in 0..n {
                 phi[(i, k + c)] = x[(i, j)] * scale;
