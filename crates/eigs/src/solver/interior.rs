@@ -174,7 +174,8 @@ impl EigenSolver {
     /// `sigma0` below the spectrum where they are the extreme ones, are M-orthogonalised
     /// against the run's vectors (twice); those that keep at least half their norm are new
     /// (eigenvectors of other eigenvalues are M-orthogonal; a repeat of a found pair keeps
-    /// only its error). The union, as Rayleigh quotients, ascending, is cut to the k smallest.
+    /// only its error), then made M-orthonormal among themselves. The union, as Rayleigh
+    /// quotients, ascending, is cut to the k smallest.
     /// The caller's inertia check then decides as before.
     #[allow(clippy::too_many_arguments)]
     fn complete_below(
@@ -230,17 +231,43 @@ impl EigenSolver {
             })
             .filter(|&(_, norm2)| norm2 >= 0.25)
             .collect();
+        if new.is_empty() {
+            return Ok(run);
+        }
+        // The new columns, M-orthonormal among themselves (Cholesky of their Gram matrix; they
+        // were before the projection, which moved them by the error of a repeat at most).
+        let fresh = Mat::<f64>::from_fn(n, new.len(), |i, c| x[(i, new[c].0)]);
+        let mut mfresh = Mat::<f64>::zeros(n, new.len());
+        mass.apply(fresh.as_ref(), mfresh.as_mut(), par);
+        let mut gram = Mat::<f64>::zeros(new.len(), new.len());
+        matmul(
+            gram.as_mut(),
+            Accum::Replace,
+            fresh.as_ref().transpose(),
+            mfresh.as_ref(),
+            1.0,
+            par,
+        );
+        let gram = Mat::<f64>::from_fn(new.len(), new.len(), |i, j| {
+            0.5 * (gram[(i, j)] + gram[(j, i)])
+        });
+        let Ok(llt) = gram.llt(faer::Side::Lower) else {
+            return Ok(run);
+        };
+        let mut fresh_t = fresh.transpose().to_owned();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            llt.L(),
+            fresh_t.as_mut(),
+            par,
+        );
         let total = k + new.len();
         let mut phi = Mat::<f64>::zeros(n, total);
         phi.as_mut()
             .subcols_mut(0, k)
             .copy_from(run.vectors.as_ref());
-        for (c, &(j, norm2)) in new.iter().enumerate() {
-            let scale = 1.0 / norm2.sqrt();
-            for i in 0..n {
-                phi[(i, k + c)] = x[(i, j)] * scale;
-            }
-        }
+        phi.as_mut()
+            .subcols_mut(k, new.len())
+            .copy_from(fresh_t.transpose());
         let (values, res) = rayleigh_pairs(b, mass, phi.as_ref(), par);
         let (mut values, vectors, mut residuals) = sorted(values, phi, res);
         values.truncate(k);
