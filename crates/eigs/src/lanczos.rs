@@ -196,7 +196,7 @@ fn frobenius_m(w: &Mat<f64>, mass: &Mass<'_>, par: Par) -> f64 {
 }
 
 /// One classical Gram–Schmidt sweep of `w` against the M-orthonormal `basis`.
-fn block_orthogonalise_once(
+pub(crate) fn block_orthogonalise_once(
     basis: MatRef<'_, f64>,
     w: &mut Mat<f64>,
     mass: &Mass<'_>,

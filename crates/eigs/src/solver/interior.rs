@@ -5,14 +5,13 @@
 use faer::sparse::SparseColMatRef;
 use faer::Par;
 
-use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat};
+use faer::Mat;
 
-use super::pairs::{max_relative_residual, rayleigh_pairs, sorted};
+use super::pairs::{m_orthonormalised, mass_gram, max_relative_residual, rayleigh_pairs, sorted};
 use super::{EigenSolver, Partial, Run};
 use crate::error::EigsError;
 use crate::factor::ShiftInvert;
-use crate::lanczos::RitzOrder;
+use crate::lanczos::{block_orthogonalise_once, RitzOrder};
 use crate::nearest;
 use crate::operator::Mass;
 
@@ -196,70 +195,22 @@ impl EigenSolver {
         }
         let low = self.krylov(b, mass, sigma0, true, q, p, basis, par)?;
         let mut x = low.vectors;
-        let mut mx = Mat::<f64>::zeros(n, x.ncols());
         for _ in 0..2 {
-            mass.apply(x.as_ref(), mx.as_mut(), par);
-            let mut coef = Mat::<f64>::zeros(k, x.ncols());
-            matmul(
-                coef.as_mut(),
-                Accum::Replace,
-                run.vectors.as_ref().transpose(),
-                mx.as_ref(),
-                1.0,
-                par,
-            );
-            matmul(
-                x.as_mut(),
-                Accum::Add,
-                run.vectors.as_ref(),
-                coef.as_ref(),
-                -1.0,
-                par,
-            );
+            block_orthogonalise_once(run.vectors.as_ref(), &mut x, mass, par);
         }
-        mass.apply(x.as_ref(), mx.as_mut(), par);
-        let new: Vec<(usize, f64)> = (0..x.ncols())
-            .map(|j| {
-                (
-                    j,
-                    x.col(j)
-                        .iter()
-                        .zip(mx.col(j).iter())
-                        .map(|(a, b)| a * b)
-                        .sum(),
-                )
-            })
-            .filter(|&(_, norm2)| norm2 >= 0.25)
-            .collect();
+        // Kept: the columns with at least half their M-norm left (the Gram's diagonal), made
+        // M-orthonormal among themselves (they were before the projection, which moved them by
+        // the error of a repeat at most).
+        let gram = mass_gram(x.as_ref(), mass, par);
+        let new: Vec<usize> = (0..x.ncols()).filter(|&j| gram[(j, j)] >= 0.25).collect();
         if new.is_empty() {
             return Ok(run);
         }
-        // The new columns, M-orthonormal among themselves (Cholesky of their Gram matrix; they
-        // were before the projection, which moved them by the error of a repeat at most).
-        let fresh = Mat::<f64>::from_fn(n, new.len(), |i, c| x[(i, new[c].0)]);
-        let mut mfresh = Mat::<f64>::zeros(n, new.len());
-        mass.apply(fresh.as_ref(), mfresh.as_mut(), par);
-        let mut gram = Mat::<f64>::zeros(new.len(), new.len());
-        matmul(
-            gram.as_mut(),
-            Accum::Replace,
-            fresh.as_ref().transpose(),
-            mfresh.as_ref(),
-            1.0,
-            par,
-        );
-        let gram = Mat::<f64>::from_fn(new.len(), new.len(), |i, j| {
-            0.5 * (gram[(i, j)] + gram[(j, i)])
-        });
-        let Ok(llt) = gram.llt(faer::Side::Lower) else {
+        let kept = Mat::<f64>::from_fn(n, new.len(), |i, c| x[(i, new[c])]);
+        let kept_gram = Mat::<f64>::from_fn(new.len(), new.len(), |i, j| gram[(new[i], new[j])]);
+        let Some(fresh) = m_orthonormalised(kept.as_ref(), &kept_gram, par) else {
             return Ok(run);
         };
-        let mut fresh_t = fresh.transpose().to_owned();
-        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-            llt.L(),
-            fresh_t.as_mut(),
-            par,
-        );
         let total = k + new.len();
         let mut phi = Mat::<f64>::zeros(n, total);
         phi.as_mut()
@@ -267,7 +218,7 @@ impl EigenSolver {
             .copy_from(run.vectors.as_ref());
         phi.as_mut()
             .subcols_mut(k, new.len())
-            .copy_from(fresh_t.transpose());
+            .copy_from(fresh.as_ref());
         let (values, res) = rayleigh_pairs(b, mass, phi.as_ref(), par);
         let (mut values, vectors, mut residuals) = sorted(values, phi, res);
         values.truncate(k);

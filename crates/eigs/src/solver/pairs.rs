@@ -234,6 +234,32 @@ pub(crate) fn lower_projections(
     (g, h)
 }
 
+/// `XᵀMX`, symmetrised: the M-Gram matrix of X's columns.
+pub(super) fn mass_gram(x: MatRef<'_, f64>, mass: &Mass<'_>, par: Par) -> Mat<f64> {
+    let (n, c) = (x.nrows(), x.ncols());
+    let mut mx = Mat::<f64>::zeros(n, c);
+    mass.apply(x, mx.as_mut(), par);
+    let mut gram = Mat::<f64>::zeros(c, c);
+    matmul(
+        gram.as_mut(),
+        Accum::Replace,
+        x.transpose(),
+        mx.as_ref(),
+        1.0,
+        par,
+    );
+    Mat::<f64>::from_fn(c, c, |i, j| 0.5 * (gram[(i, j)] + gram[(j, i)]))
+}
+
+/// `X L⁻ᵀ` for `gram = XᵀMX = LLᵀ` ([`mass_gram`]): X's columns made exactly M-orthonormal,
+/// spanning what they spanned. `None` when the Gram matrix is not positive definite.
+pub(super) fn m_orthonormalised(x: MatRef<'_, f64>, gram: &Mat<f64>, par: Par) -> Option<Mat<f64>> {
+    let llt = gram.llt(faer::Side::Lower).ok()?;
+    let mut t = x.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(llt.L(), t.as_mut(), par);
+    Some(t.transpose().to_owned())
+}
+
 /// Residuals `‖B φ_i − λ_i M φ_i‖₂`.
 pub(super) fn residuals(
     b: SparseColMatRef<'_, usize, f64>,

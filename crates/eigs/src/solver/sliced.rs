@@ -4,7 +4,7 @@
 use faer::sparse::SparseColMatRef;
 use faer::{Mat, Par};
 
-use super::pairs::{rayleigh_pairs, sorted};
+use super::pairs::{m_orthonormalised, mass_gram, rayleigh_pairs, sorted};
 use super::{EigenSolver, Partial, Run};
 use crate::operator::Mass;
 
@@ -125,26 +125,9 @@ impl EigenSolver {
         owned_cols.truncate(k);
         let mut phi = columns(n, &owned_cols);
         // Exact M-orthonormality across slices, then Rayleigh quotients.
-        let mut mphi = Mat::<f64>::zeros(n, k);
-        mass.apply(phi.as_ref(), mphi.as_mut(), par);
-        let mut gram = Mat::<f64>::zeros(k, k);
-        faer::linalg::matmul::matmul(
-            gram.as_mut(),
-            faer::Accum::Replace,
-            phi.as_ref().transpose(),
-            mphi.as_ref(),
-            1.0,
-            par,
-        );
-        let gram = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (gram[(i, j)] + gram[(j, i)]));
-        if let Ok(llt) = gram.llt(faer::Side::Lower) {
-            let mut t = phi.as_ref().transpose().to_owned();
-            faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-                llt.L(),
-                t.as_mut(),
-                par,
-            );
-            phi = t.transpose().to_owned();
+        let gram = mass_gram(phi.as_ref(), mass, par);
+        if let Some(q) = m_orthonormalised(phi.as_ref(), &gram, par) {
+            phi = q;
         }
         let (values, res) = rayleigh_pairs(b, mass, phi.as_ref(), par);
         let (values, vectors, residuals) = sorted(values, phi, res);
