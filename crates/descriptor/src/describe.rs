@@ -615,7 +615,7 @@ fn assemble(
 }
 
 /// The columns a configuration produces.
-fn column_count(cfg: &DescriptorConfig) -> usize {
+pub(crate) fn column_count(cfg: &DescriptorConfig) -> usize {
     match cfg.kind {
         DescriptorKind::Asmwd => cfg.alphas.len() * cfg.angles * (cfg.scales.count + 1),
         DescriptorKind::Wft => cfg.wft.functions.len() * cfg.wft.taus.len(),

@@ -25,6 +25,7 @@ pub mod error;
 pub mod functions;
 pub mod heat;
 pub mod memory;
+pub mod mirror;
 pub mod normalise;
 pub mod resources;
 pub mod wft;
@@ -38,6 +39,7 @@ pub use describe::{describe, describe_all, describe_all_with, Descriptor, Timing
 pub use error::DescriptorError;
 pub use functions::InputFunction;
 pub use memory::MemoryPlan;
+pub use mirror::mirror_columns;
 pub use normalise::ColumnNormalisation;
 pub use resources::{ProgressFn, Resources};
 pub use wft::{AwftOptions, EigenvalueScaling, WftOptions};

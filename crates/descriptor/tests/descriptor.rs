@@ -340,3 +340,82 @@ fn isotropic_wavelet_on_a_sphere_is_rotationally_symmetric_about_its_centre() {
         assert!(w[0].abs() > w[mesh.vertex_count() - 1].abs());
     }
 }
+
+/// The mirror image of a mesh: x → −x with every face's winding reversed (so that the normals
+/// stay outward), in the same vertex numbering.
+fn mirror_image(mesh: &TriMesh) -> TriMesh {
+    let positions = mesh
+        .positions()
+        .iter()
+        .map(|p| [-p[0], p[1], p[2]])
+        .collect();
+    let faces = mesh
+        .triangles()
+        .iter()
+        .map(|t| [t[0], t[2], t[1]])
+        .collect();
+    TriMesh::new(positions, faces).unwrap()
+}
+
+/// Every descriptor of the mirror image of a shape without symmetries is the shape's own with
+/// its columns permuted by `mirror_columns` (the angle blocks l and L − l swapped), for both
+/// angle ranges; the permutation is not the identity where the descriptor is anisotropic, and
+/// there the unpermuted columns differ.
+#[test]
+fn a_reflection_permutes_the_descriptor_columns() {
+    let mesh = common::generic_shape(3);
+    let mirror = mirror_image(&mesh);
+    let full = DescriptorConfig {
+        angle_range: AngleRange::Full,
+        angles: 6,
+        ..cfg(DescriptorKind::Asmwd)
+    };
+    let two_alphas = DescriptorConfig {
+        alphas: vec![3.0, 30.0],
+        angles: 4,
+        ..cfg(DescriptorKind::Asmwd)
+    };
+    let mut cfgs: Vec<DescriptorConfig> = [
+        DescriptorKind::Asmwd,
+        DescriptorKind::Hks,
+        DescriptorKind::Wks,
+        DescriptorKind::Sgws,
+        DescriptorKind::Ahks,
+        DescriptorKind::Wft,
+        DescriptorKind::Awft,
+        DescriptorKind::Dep,
+    ]
+    .into_iter()
+    .map(cfg)
+    .collect();
+    cfgs.extend([full, two_alphas]);
+    let a = asmw_descriptor::describe_all(&mesh, &cfgs).unwrap();
+    let b = asmw_descriptor::describe_all(&mirror, &cfgs).unwrap();
+    for ((c, a), b) in cfgs.iter().zip(&a).zip(&b) {
+        let p = asmw_descriptor::mirror_columns(c);
+        assert_eq!(p.len(), a.values.ncols(), "{:?}", c.kind);
+        let (mut diff, mut plain, mut norm) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..a.values.nrows() {
+            for (col, &m) in p.iter().enumerate() {
+                diff += (b.values[(i, col)] - a.values[(i, m)]).powi(2);
+                plain += (b.values[(i, col)] - a.values[(i, col)]).powi(2);
+                norm += a.values[(i, col)].powi(2);
+            }
+        }
+        let (diff, plain) = ((diff / norm).sqrt(), (plain / norm).sqrt());
+        assert!(diff < 1e-6, "{:?}: mirror image off by {diff:e}", c.kind);
+        let moved = p.iter().enumerate().any(|(i, &j)| i != j);
+        let anisotropic = matches!(
+            c.kind,
+            DescriptorKind::Asmwd | DescriptorKind::Ahks | DescriptorKind::Awft
+        );
+        assert_eq!(moved, anisotropic, "{:?}", c.kind);
+        if anisotropic {
+            assert!(
+                plain > 1e-3,
+                "{:?}: unpermuted columns agree ({plain:e})",
+                c.kind
+            );
+        }
+    }
+}
