@@ -22,6 +22,7 @@ __all__ = [
     "AsmwError", "MeshError", "DescriptorError", "MatchError", "DESCRIPTORS", "REFINEMENTS",
     "BASELINE_KEYWORDS",
     "read_mesh", "write_mesh", "describe", "describe_all", "spectrum", "match", "dense_map",
+    "mirror_columns",
     "functional_map", "zoomout", "refine", "geodesics", "geodesic_errors", "evaluate", "area",
     "synthetic_bodies",
     "__version__",
@@ -30,7 +31,7 @@ __all__ = [
 #: The descriptors ``describe`` computes.
 DESCRIPTORS = ("asmwd", "hks", "wks", "sgws", "ahks", "wft", "awft", "dep")
 #: The dense-map pipelines of ``dense_map``.
-REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best")
+REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best", "oriented")
 
 
 def _vertices(V, name="V"):
@@ -178,22 +179,42 @@ def match(desc_src, desc_tgt):
 
 
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
-              k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000):
+              k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
+              mirror=None):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
 
     refine: one of ``REFINEMENTS`` — ``none`` (nearest neighbours), ``fmap`` (a functional
         map fitted on k_fit eigenfunctions), ``zoomout`` (ZoomOut from the nearest-neighbour
-        map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``.
+        map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``,
+        ``oriented`` (``fmap-zoomout`` with its flipped regions repaired; needs ``mirror``).
     orientation_weight: the fit's orientation term (None: the library default).
-    samples: farthest-point samples for the intermediate iterations (0: every vertex)."""
+    samples: farthest-point samples for the intermediate iterations (0: every vertex).
+    mirror: how a reflection permutes the descriptor columns, ``mirror_columns(...)`` with the
+        keywords the descriptors were made with (needed by ``oriented``)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
               samples=samples)
+    if mirror is not None:
+        kw["mirror"] = [int(c) for c in mirror]
     if orientation_weight is not None:
         kw["orientation_weight"] = orientation_weight
     return _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
                            _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
                            _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)
+
+
+def mirror_columns(descriptor="asmwd", *, alpha=10.0, angles=8, scales=5, angle_range="half",
+                   dimensions=48, **baseline_recipes):
+    """How a reflection of the shape permutes the columns of ``descriptor`` (int64): column c
+    of the mirror image's descriptor is column ``result[c]`` of the shape's (the angle blocks
+    l and L − l swap; the identity for the isotropic descriptors). Keywords as in ``describe``.
+
+    >>> D = asmw.describe(V, F)                                        # doctest: +SKIP
+    >>> m = asmw.dense_map(V, F, D, V2, F2, D2, "oriented", mirror=asmw.mirror_columns())  # doctest: +SKIP
+    """
+    return _asmw.mirror_columns(str(descriptor).lower(), alpha=alpha, angles=angles,
+                                scales=scales, angle_range=angle_range, dimensions=dimensions,
+                                **_baselines(baseline_recipes))
 
 
 def functional_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, *, k_fit=30, **kw):

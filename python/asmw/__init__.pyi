@@ -57,7 +57,11 @@ def dense_map(
     V_src: _Floats, F_src: _Ints, desc_src: _Floats, V_tgt: _Floats, F_tgt: _Ints,
     desc_tgt: _Floats, refine: str = "fmap-zoomout", *, k_fit: int = 30, k_init: int = 20,
     k_final: int = 100, step: int = 5, orientation_weight: Optional[float] = None,
-    samples: int = 2000,
+    samples: int = 2000, mirror: Optional[Sequence[int]] = None,
+) -> I64: ...
+def mirror_columns(
+    descriptor: str = "asmwd", *, alpha: Union[float, Sequence[float]] = 10.0, angles: int = 8,
+    scales: int = 5, angle_range: str = "half", dimensions: int = 48, **baseline_recipes: Any,
 ) -> I64: ...
 def functional_map(V_src: _Floats, F_src: _Ints, desc_src: _Floats, V_tgt: _Floats,
                    F_tgt: _Ints, desc_tgt: _Floats, *, k_fit: int = 30, **kw: Any) -> I64: ...

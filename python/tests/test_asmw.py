@@ -311,6 +311,33 @@ def test_a_shape_onto_itself(torus):
     assert (m == np.arange(V.shape[0])).mean() > 0.95
 
 
+def test_mirror_columns_and_the_oriented_pipeline(bodies):
+    m = asmw.mirror_columns()
+    assert m.dtype == np.int64 and m.shape == (48,)
+    np.testing.assert_array_equal(m[6:12], np.arange(42, 48))  # blocks θ_1 and θ_7 swap
+    np.testing.assert_array_equal(m[m], np.arange(48))
+    np.testing.assert_array_equal(asmw.mirror_columns("hks"), np.arange(48))
+    assert asmw.mirror_columns(alpha=[3.0, 30.0], angles=4).shape == (2 * 4 * 6,)
+    # The mirror image's descriptor is the shape's with its columns permuted.
+    V, F = bodies[2]
+    D = asmw.describe(V, F, k=60)
+    Vm = V * np.array([-1.0, 1.0, 1.0])
+    Dm = asmw.describe(Vm, F[:, [0, 2, 1]], k=60)
+    np.testing.assert_allclose(Dm, D[:, m], rtol=0, atol=1e-6 * np.abs(D).max())
+    V0, F0 = bodies[0]
+    D0 = asmw.describe(V0, F0, k=60)
+    p2p = asmw.dense_map(V, F, D, V0, F0, D0, "oriented", k_final=60, k_fit=30, mirror=m)
+    err = asmw.geodesic_errors(V0, F0, p2p[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    with pytest.raises(asmw.MatchError, match="mirror permutation"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "oriented", k_final=60, k_fit=30)
+    with pytest.raises(asmw.MatchError, match="not a permutation"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "oriented", k_final=60, k_fit=30,
+                       mirror=np.zeros(48, dtype=int))
+    with pytest.raises(ValueError, match="negative"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "oriented", mirror=-np.ones(48, dtype=int))
+
+
 def test_geodesics_and_metrics(bodies):
     V, F = bodies[0]
     g = asmw.geodesics(V, F, [0, 10])

@@ -20,6 +20,8 @@ use serde_json::json;
 struct Shape {
     mesh: TriMesh,
     descriptors: Mat<f64>,
+    /// How a reflection permutes the descriptor columns.
+    mirror: Vec<usize>,
     basis: Spectrum,
     /// Ground-truth landmarks in mesh numbering (None where repair removed the file vertex).
     landmarks: Vec<Option<usize>>,
@@ -149,6 +151,7 @@ fn load(collection: &Collection, name: &str, k: usize, subdivide: usize) -> Resu
     Ok(Shape {
         mesh: loaded.mesh,
         descriptors,
+        mirror: asmw_descriptor::mirror_columns(&cfg),
         basis,
         landmarks,
     })
@@ -162,6 +165,7 @@ fn map_shape(s: &Shape) -> Result<MapShape<'_>, String> {
                 .map_err(|e| e.to_string())?,
         ),
         descriptors: s.descriptors.as_ref(),
+        mirror: Some(&s.mirror),
     })
 }
 

@@ -39,8 +39,10 @@ pub struct MatchArgs {
     /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
     /// fmap-zoomout (ZoomOut from the fitted map; the best measured), discrete (the discrete
-    /// optimisation with the descriptors in every step) or best (those three and three more
-    /// from the other direction, keeping the map with the lowest unsupervised score).
+    /// optimisation with the descriptors in every step), best (those three and three more
+    /// from the other direction, keeping the map with the lowest unsupervised score) or
+    /// oriented (fmap-zoomout, then the regions it reflects sent through the target's
+    /// symmetry and ZoomOut rerun, kept where the score falls).
     #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.
@@ -176,6 +178,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
         tgt.descriptor.values.as_ref(),
     );
     let bad = |e: asmw_match::MatchError| Failure::input(e.to_string());
+    let mirror = asmw_descriptor::mirror_columns(&cfg);
     let mut stages = Vec::new();
     let nearest: Vec<Option<usize>> = if args.mutual {
         asmw_match::mutual_nearest(s_desc, t_desc).map_err(bad)?
@@ -185,11 +188,13 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 mesh: &src.loaded.mesh,
                 basis: view(bases.as_ref().map(|b| &b.0))?,
                 descriptors: s_desc,
+                mirror: Some(&mirror),
             },
             &MapShape {
                 mesh: &tgt.loaded.mesh,
                 basis: view(bases.as_ref().map(|b| &b.1))?,
                 descriptors: t_desc,
+                mirror: Some(&mirror),
             },
             &pipeline,
         )

@@ -8,6 +8,7 @@ mod columns;
 pub mod discrete;
 pub mod error;
 pub mod fit;
+pub mod flips;
 pub mod fmap;
 pub mod nearest;
 pub mod orientation;
@@ -15,12 +16,14 @@ pub mod pipeline;
 pub mod sample;
 pub mod score;
 mod screened;
+pub mod symmetry;
 pub mod zoomout;
 
 pub use basis::Basis;
 pub use discrete::{discrete_optimisation, DiscreteOptions, DiscreteResult};
 pub use error::MatchError;
 pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};
+pub use flips::{repair_flips, FlipOptions, Repaired};
 pub use fmap::{FunctionalMap, Recovery};
 pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
 pub use orientation::{
@@ -29,4 +32,5 @@ pub use orientation::{
 pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement};
 pub use sample::farthest_points;
 pub use score::{map_score, stretch};
+pub use symmetry::symmetry_map;
 pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

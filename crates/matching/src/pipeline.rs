@@ -11,10 +11,12 @@ use crate::basis::Basis;
 use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
+use crate::flips::{repair_flips, FlipOptions};
 use crate::fmap::{FunctionalMap, Recovery};
 use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
 use crate::score::map_score;
+use crate::symmetry::symmetry_map;
 use crate::zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};
 
 /// Which pipeline turns descriptors into the map.
@@ -38,17 +40,23 @@ pub enum Refinement {
     /// pair whose one direction fails is often solved the other way: on 12 hard FAUST_r pairs
     /// both ways the three one-way candidates give 0.079, all six 0.066.
     Best,
+    /// `fmap-zoomout`, then its flipped regions repaired ([`crate::flips`]): where the map
+    /// reverses orientation it is sent through the target's symmetry
+    /// ([`crate::symmetry::symmetry_map`]) and ZoomOut rerun, kept where the [`map_score`]
+    /// falls. Needs the target descriptors' mirror permutation ([`MapShape::mirror`]).
+    Oriented,
 }
 
 impl Refinement {
     /// Every pipeline, in the order of the CLI's help.
-    pub const ALL: [Refinement; 6] = [
+    pub const ALL: [Refinement; 7] = [
         Refinement::None,
         Refinement::Fmap,
         Refinement::ZoomOut,
         Refinement::FmapZoomOut,
         Refinement::Discrete,
         Refinement::Best,
+        Refinement::Oriented,
     ];
 
     /// The CLI's name.
@@ -60,6 +68,7 @@ impl Refinement {
             Refinement::FmapZoomOut => "fmap-zoomout",
             Refinement::Discrete => "discrete",
             Refinement::Best => "best",
+            Refinement::Oriented => "oriented",
         }
     }
 
@@ -102,6 +111,8 @@ pub struct PipelineOptions {
     pub zoomout: ZoomOutOptions,
     /// The discrete optimisation's terms.
     pub discrete: DiscreteOptions,
+    /// The flip repair (`oriented`).
+    pub flips: FlipOptions,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -119,6 +130,7 @@ impl Default for PipelineOptions {
             fit_recovery: Recovery::Adjoint,
             zoomout: ZoomOutOptions::default(),
             discrete: DiscreteOptions::default(),
+            flips: FlipOptions::default(),
             samples: Some(2000),
         }
     }
@@ -154,6 +166,11 @@ impl PipelineOptions {
                 )));
             }
         }
+        if self.refinement == Refinement::Oriented && self.flips.smoothing == 0 {
+            return Err(MatchError::Invalid(
+                "the flip repair's smoothing must be positive".into(),
+            ));
+        }
         if self.samples == Some(0) {
             return Err(MatchError::Invalid(
                 "0 samples: give a positive number, or None for every vertex".into(),
@@ -172,6 +189,11 @@ pub struct MapShape<'a> {
     pub basis: Option<Basis<'a>>,
     /// Its descriptors, one row per vertex.
     pub descriptors: MatRef<'a, f64>,
+    /// How a reflection of the shape permutes the descriptor columns
+    /// (`asmw_descriptor::mirror_columns`): the mirror image's descriptors are
+    /// `descriptors[:, mirror[c]]`. Needed on the target by `oriented`, which maps the target
+    /// onto its mirror image for its symmetry; `None` where unknown.
+    pub mirror: Option<&'a [usize]>,
 }
 
 /// A dense map and what it cost.
@@ -453,6 +475,27 @@ impl<'s, 'a> Prepared<'s, 'a> {
         )
     }
 
+    /// `oriented` (see [`Refinement::Oriented`]).
+    fn oriented(
+        &mut self,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        let initial = self.run(Refinement::FmapZoomOut, watch)?;
+        let symmetry = symmetry_map(self.target, self.opts)?;
+        watch.lap("target symmetry");
+        let r = repair_flips(
+            self.source,
+            self.target,
+            initial,
+            &symmetry,
+            &self.opts.zoomout,
+            self.subsample(Direction::Forward),
+            &self.opts.flips,
+        )?;
+        watch.lap("flip repair");
+        Ok((r.map, r.fmap))
+    }
+
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.
     fn run(
         &mut self,
@@ -508,6 +551,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 watch.lap("discrete optimisation");
                 (r.map, r.fmap)
             }
+            Refinement::Oriented => self.oriented(watch)?,
         })
     }
 }

@@ -148,11 +148,13 @@ fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
                 mesh,
                 basis: Some(basis(&s1)),
                 descriptors: d1.as_ref(),
+                mirror: None,
             },
             &MapShape {
                 mesh: &copy,
                 basis: Some(basis(&s2)),
                 descriptors: d2.as_ref(),
+                mirror: None,
             },
             &opts,
         )
@@ -375,11 +377,13 @@ fn the_asmwd_pipeline_finds_the_direct_map_onto_a_mirrored_pose() {
                     mesh: body,
                     basis: Some(basis(&s1)),
                     descriptors: d1.as_ref(),
+                    mirror: None,
                 },
                 &MapShape {
                     mesh: &mirror,
                     basis: Some(basis(&s2)),
                     descriptors: d2.as_ref(),
+                    mirror: None,
                 },
                 &PipelineOptions {
                     samples: Some(800),
@@ -490,6 +494,7 @@ fn bad_input_is_an_error_not_a_panic() {
         mesh: &meshes[1],
         basis: Some(b),
         descriptors: short,
+        mirror: None,
     };
     assert!(dense_map(&shape, &shape, &PipelineOptions::default()).is_err());
     let fs = FitShape {
@@ -519,6 +524,7 @@ fn bad_input_is_an_error_not_a_panic() {
         mesh: &meshes[1],
         basis: None,
         descriptors: d.as_ref(),
+        mirror: None,
     };
     assert!(dense_map(&no_basis, &no_basis, &PipelineOptions::default()).is_err());
 }
@@ -598,6 +604,7 @@ fn stretch_is_one_for_an_isometry_and_grows_for_a_torn_map() {
             mesh,
             basis: None,
             descriptors,
+            mirror: None,
         }
     }
     let side = |m| side(m, d.as_ref());

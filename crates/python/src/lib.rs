@@ -275,6 +275,48 @@ fn describe_all<'py>(
     Ok(dict)
 }
 
+/// How a reflection of the shape permutes the columns of `descriptor` (keywords as in
+/// `describe_all`): column c of the mirror image's descriptor is column `result[c]`.
+#[pyfunction]
+#[pyo3(signature = (descriptor="asmwd", alpha=None, angles=8, scales=5, angle_range="half",
+    dimensions=48, **baselines))]
+fn mirror_columns<'py>(
+    py: Python<'py>,
+    descriptor: &str,
+    alpha: Option<Bound<'py, PyAny>>,
+    angles: usize,
+    scales: usize,
+    angle_range: &str,
+    dimensions: usize,
+    baselines: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let kw = Keywords {
+        k: 200,
+        alpha: match alpha {
+            Some(a) => alphas(&a)?,
+            None => vec![10.0],
+        },
+        angles,
+        scales,
+        e_low: None,
+        angle_range,
+        area_weighted_delta: false,
+        threads: 0,
+        tol: 1e-10,
+        dimensions,
+        smoothing_rings: 2,
+        columns: "area-rms",
+        vertex_areas: "voronoi",
+        baselines,
+    };
+    let cfg = config(descriptor, &kw)?;
+    let p = asmw_descriptor::mirror_columns(&cfg);
+    Ok(PyArray1::from_vec(
+        py,
+        p.into_iter().map(|c| c as i64).collect(),
+    ))
+}
+
 /// The generalized eigenpairs of the ALBO (α, θ) (α = 0: the cotangent Laplacian) with the
 /// lumped mass: `(values (k,), vectors (n, k), mass (n,))`, vectors M-orthonormal.
 #[pyfunction]
@@ -338,7 +380,7 @@ fn match_nearest<'py>(
 #[pyfunction]
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
-    orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000))]
+    orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -355,7 +397,21 @@ fn dense_map<'py>(
     step: usize,
     orientation_weight: f64,
     samples: usize,
+    mirror: Option<Vec<i64>>,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let mirror: Option<Vec<usize>> = mirror
+        .map(|m| {
+            m.into_iter()
+                .map(|c| {
+                    usize::try_from(c).map_err(|_| {
+                        pyo3::exceptions::PyValueError::new_err(format!(
+                            "mirror: column {c} is negative"
+                        ))
+                    })
+                })
+                .collect::<PyResult<Vec<usize>>>()
+        })
+        .transpose()?;
     let refinement = Refinement::parse(refine).ok_or_else(|| {
         pyo3::exceptions::PyValueError::new_err(format!(
             "unknown refinement {refine:?}: {}",
@@ -387,7 +443,7 @@ fn dense_map<'py>(
     let dt = tgt.descriptor_in_mesh_order(&d_target, "d_target")?;
     let k = k_final.max(k_fit);
     let (src, tgt, r) = run_detached(py, move || {
-        let r = dense_map_of(&src, &tgt, &ds, &dt, &opts, k);
+        let r = dense_map_of(&src, &tgt, (&ds, &dt), mirror.as_deref(), &opts, k);
         (src, tgt, r)
     })?;
     let map = r?;
@@ -404,8 +460,8 @@ fn view(s: Option<&asmw_wavelet::Spectrum>) -> PyResult<Option<Basis<'_>>> {
 fn dense_map_of(
     src: &Prepared,
     tgt: &Prepared,
-    ds: &faer::Mat<f64>,
-    dt: &faer::Mat<f64>,
+    (ds, dt): (&faer::Mat<f64>, &faer::Mat<f64>),
+    mirror: Option<&[usize]>,
     opts: &PipelineOptions,
     k: usize,
 ) -> PyResult<Vec<usize>> {
@@ -431,11 +487,13 @@ fn dense_map_of(
             mesh: &src.mesh,
             basis: view(bases.as_ref().map(|b| &b.0))?,
             descriptors: ds.as_ref(),
+            mirror,
         },
         &MapShape {
             mesh: &tgt.mesh,
             basis: view(bases.as_ref().map(|b| &b.1))?,
             descriptors: dt.as_ref(),
+            mirror,
         },
         opts,
     )
@@ -570,6 +628,7 @@ fn _asmw(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(match_nearest, m)?)?;
     m.add_function(wrap_pyfunction!(dense_map, m)?)?;
+    m.add_function(wrap_pyfunction!(mirror_columns, m)?)?;
     m.add_function(wrap_pyfunction!(geodesics, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(area, m)?)?;

@@ -99,7 +99,7 @@ pub struct Args {
     #[arg(long, default_value = "none")]
     awft_scaling: String,
     /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
-    /// separated: fmap, zoomout, fmap-zoomout, discrete, best (default: none).
+    /// separated: fmap, zoomout, fmap-zoomout, discrete, best, oriented (default: none).
     #[arg(long, value_delimiter = ',')]
     refine: Vec<String>,
     /// Descriptors whose maps are refined (default: every evaluated descriptor).
@@ -209,6 +209,8 @@ struct Shape {
     mesh: TriMesh,
     file_to_mesh: Vec<Option<u32>>,
     descriptors: Vec<Mat<f64>>,
+    /// Per descriptor, how a reflection permutes its columns.
+    mirrors: Vec<Vec<usize>>,
     seconds: Vec<f64>,
     /// The isotropic eigenbasis the refinements work in (only when refining).
     basis: Option<Spectrum>,
@@ -417,6 +419,7 @@ fn load_shapes(
                 file_to_mesh: loaded.report.file_to_mesh(),
                 mesh: loaded.mesh,
                 descriptors,
+                mirrors: cfgs.iter().map(asmw_descriptor::mirror_columns).collect(),
                 seconds,
                 basis,
             },
@@ -435,6 +438,7 @@ fn map_shape(s: &Shape, ki: usize) -> Result<MapShape<'_>, String> {
             Basis::new(sp.values(), sp.vectors().as_ref(), sp.mass()).map_err(|e| e.to_string())?,
         ),
         descriptors: s.descriptors[ki].as_ref(),
+        mirror: Some(&s.mirrors[ki]),
     })
 }
 
@@ -984,6 +988,7 @@ mod tests {
             mesh,
             file_to_mesh: (0..n as u32).map(Some).collect(),
             descriptors: Vec::new(),
+            mirrors: Vec::new(),
             seconds: Vec::new(),
             basis: None,
         }

@@ -1,0 +1,186 @@
+//! Flipped regions of a map and their repair. A map between two near-symmetric shapes can send
+//! a region (a leg, an arm, half the body) onto the mirror side of the target, and no spectral
+//! refinement undoes it: the isotropic basis cannot tell the two sides apart. The map's own
+//! geometry can. A reflection reverses orientation, so on a flipped region the images of the
+//! source's faces turn their backs to the target's outward normals ([`face_orientation`]).
+//! Smoothed over the source ([`low_pass`]), the sign of that signal marks the flipped regions,
+//! which the target's symmetry σ_T sends back ([`unflipped`]: π ↦ σ_T ∘ π there); ZoomOut from
+//! the result makes it a smooth map again, and [`repair_flips`] keeps it if it explains itself
+//! better ([`crate::score::map_score`]). The map score decides, not the orientation: a region
+//! turned half-way round the body's axis (left and front sent to right and back) keeps its
+//! orientation and is still wrong.
+
+use asmw_mesh::TriMesh;
+use faer::Mat;
+
+use crate::basis::Basis;
+use crate::error::MatchError;
+use crate::fmap::{a_b, at_b, check_map, FunctionalMap};
+use crate::pipeline::MapShape;
+use crate::score::map_score;
+use crate::zoomout::{zoomout_from_pointwise, Subsample, ZoomOutOptions};
+
+/// The flip repair's options (`oriented`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FlipOptions {
+    /// Source eigenvectors the orientation signal is smoothed in. Default 20: on the 82 FAUST_r
+    /// pairs the default pipeline fails (one way), 10 gives 0.099, 20 0.083, 30 0.086, 40 0.084.
+    pub smoothing: usize,
+    /// Repairs tried at most, each from the last one kept (default 3; 6 changes nothing there).
+    pub rounds: usize,
+}
+
+impl Default for FlipOptions {
+    fn default() -> Self {
+        FlipOptions {
+            smoothing: 20,
+            rounds: 3,
+        }
+    }
+}
+
+/// For every source vertex, how the map orients the faces around it: the sum over those faces
+/// of `n̂(image) · (n_T(π a) + n_T(π b) + n_T(π c))`, the image face `(π a, π b, π c)` taken in
+/// the source face's winding and the target's vertex normals summed at its corners. Positive
+/// where the map keeps the orientation, negative where it reflects, 0 where every face around
+/// the vertex collapses to an edge or a point. Needs consistently oriented meshes (outward
+/// normals, as a closed mesh read and repaired by `asmw_mesh` has).
+pub fn face_orientation(
+    source: &TriMesh,
+    target: &TriMesh,
+    map: &[usize],
+) -> Result<Vec<f64>, MatchError> {
+    check_map(map, target.vertex_count(), source.vertex_count())?;
+    let normals = target.vertex_normals();
+    let p = target.positions();
+    let at = |i: usize| nalgebra::Vector3::from(p[i]);
+    let mut out = vec![0.0; source.vertex_count()];
+    for t in source.triangles() {
+        let [a, b, c] = t.map(|x| map[x as usize]);
+        let cross = (at(b) - at(a)).cross(&(at(c) - at(a)));
+        let norm = cross.norm();
+        if norm <= 0.0 || !norm.is_finite() {
+            continue;
+        }
+        let s = cross.dot(&(normals[a] + normals[b] + normals[c])) / norm;
+        for &x in t {
+            out[x as usize] += s;
+        }
+    }
+    Ok(out)
+}
+
+/// `f` smoothed: its projection onto the first `k` eigenvectors, `Φ_k Φ_kᵀ M f`.
+pub fn low_pass(basis: &Basis<'_>, f: &[f64], k: usize) -> Result<Vec<f64>, MatchError> {
+    basis.require(k, "the low-pass filter")?;
+    if f.len() != basis.vertex_count() {
+        return Err(MatchError::Dimension(format!(
+            "a function of {} values on a basis of {} vertices",
+            f.len(),
+            basis.vertex_count()
+        )));
+    }
+    let weighted = Mat::from_fn(f.len(), 1, |i, _| basis.mass()[i] * f[i]);
+    let phi = basis.leading(k);
+    let coefficients = at_b(phi, weighted.as_ref());
+    let smooth = a_b(phi, coefficients.as_ref());
+    Ok((0..f.len()).map(|i| smooth[(i, 0)]).collect())
+}
+
+/// The map with every source vertex where `signal` is negative sent through the target's
+/// symmetry (`map[x]` becomes `symmetry[map[x]]`), and how many vertices moved.
+pub fn unflipped(
+    map: &[usize],
+    signal: &[f64],
+    symmetry: &[usize],
+) -> Result<(Vec<usize>, usize), MatchError> {
+    check_map(map, symmetry.len(), signal.len())?;
+    check_map(symmetry, symmetry.len(), symmetry.len())?;
+    let mut moved = 0;
+    let out = map
+        .iter()
+        .zip(signal)
+        .map(|(&y, &s)| {
+            if s < 0.0 {
+                moved += 1;
+                symmetry[y]
+            } else {
+                y
+            }
+        })
+        .collect();
+    Ok((out, moved))
+}
+
+/// A map after [`repair_flips`].
+#[derive(Debug, Clone)]
+pub struct Repaired {
+    /// For every source vertex, a target vertex.
+    pub map: Vec<usize>,
+    /// The functional map of the last ZoomOut kept (the initial one when no repair was kept).
+    pub fmap: FunctionalMap,
+    /// Repairs kept.
+    pub kept: usize,
+    /// Repairs tried.
+    pub tried: usize,
+}
+
+/// Repairs the flipped regions of `map` (source → target, with its functional map `fmap`,
+/// target functions to the source): up to `opts.rounds` times, the vertices where the smoothed
+/// [`face_orientation`] is negative go through the target's `symmetry`, ZoomOut (`zoomout`, on
+/// `subsample` if given) is rerun from the result, and the new map is kept if its
+/// [`map_score`] (at `zoomout.k_final`) is lower; the first repair not kept, or a map without
+/// flipped vertices, ends it.
+pub fn repair_flips(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    initial: (Vec<usize>, FunctionalMap),
+    symmetry: &[usize],
+    zoomout: &ZoomOutOptions,
+    subsample: Option<Subsample<'_>>,
+    opts: &FlipOptions,
+) -> Result<Repaired, MatchError> {
+    let (bs, bt) = (
+        crate::pipeline::basis(source, "source")?,
+        crate::pipeline::basis(target, "target")?,
+    );
+    let (mut map, mut fmap) = initial;
+    check_map(&map, target.mesh.vertex_count(), source.mesh.vertex_count())?;
+    if symmetry.len() != target.mesh.vertex_count() {
+        return Err(MatchError::Dimension(format!(
+            "a symmetry of {} vertices for a target of {}",
+            symmetry.len(),
+            target.mesh.vertex_count()
+        )));
+    }
+    let smoothing = opts.smoothing.min(bs.len());
+    if smoothing == 0 {
+        return Err(MatchError::Invalid(
+            "the flip repair's smoothing must be positive".into(),
+        ));
+    }
+    let mut score = map_score(source, target, &map, zoomout.k_final)?;
+    let (mut kept, mut tried) = (0, 0);
+    for _ in 0..opts.rounds {
+        let signal = face_orientation(source.mesh, target.mesh, &map)?;
+        let smooth = low_pass(&bs, &signal, smoothing)?;
+        let (start, moved) = unflipped(&map, &smooth, symmetry)?;
+        if moved == 0 {
+            break;
+        }
+        tried += 1;
+        let r = zoomout_from_pointwise(&start, &bt, &bs, zoomout, subsample)?;
+        let s = map_score(source, target, &r.map, zoomout.k_final)?;
+        if s >= score {
+            break;
+        }
+        (map, fmap, score) = (r.map, r.fmap, s);
+        kept += 1;
+    }
+    Ok(Repaired {
+        map,
+        fmap,
+        kept,
+        tried,
+    })
+}

@@ -1,0 +1,305 @@
+//! The mirror image, the intrinsic symmetry and the flip repair against the synthetic bodies'
+//! known symmetry and known maps (same template numbering in every pose).
+
+use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
+use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_match::flips::{face_orientation, low_pass, repair_flips, unflipped, FlipOptions};
+use asmw_match::symmetry::{mirror_image, mirrored_descriptors, symmetry_map};
+use asmw_match::{
+    dense_map, Basis, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
+    ZoomOutOptions,
+};
+use asmw_mesh::TriMesh;
+use asmw_wavelet::Spectrum;
+use faer::Mat;
+
+/// Subject 0 of the synthetic collection in poses 0..3 (pose 0 symmetric), and its symmetry.
+fn bodies() -> (Vec<TriMesh>, Vec<usize>) {
+    let c = SyntheticCollection::generate(&SyntheticOptions {
+        subjects: 1,
+        poses: 3,
+        levels: 2,
+        ..Default::default()
+    })
+    .unwrap();
+    (c.shapes.into_iter().map(|s| s.mesh).collect(), c.symmetry)
+}
+
+/// A body with its basis and ASMWD.
+struct Side {
+    mesh: TriMesh,
+    spectrum: Spectrum,
+    descriptors: Mat<f64>,
+    mirror: Vec<usize>,
+}
+
+impl Side {
+    fn new(mesh: TriMesh) -> Self {
+        let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
+        Side {
+            spectrum: lbo_basis(&mesh, 100, &cfg).unwrap(),
+            descriptors: describe(&mesh, &cfg).unwrap().values,
+            mirror: mirror_columns(&cfg),
+            mesh,
+        }
+    }
+
+    fn basis(&self) -> Basis<'_> {
+        let s = &self.spectrum;
+        Basis::new(s.values(), s.vectors().as_ref(), s.mass()).unwrap()
+    }
+
+    fn shape(&self) -> MapShape<'_> {
+        MapShape {
+            mesh: &self.mesh,
+            basis: Some(self.basis()),
+            descriptors: self.descriptors.as_ref(),
+            mirror: Some(&self.mirror),
+        }
+    }
+}
+
+/// Mean Euclidean distance between `map[v]` and `truth[v]` on `mesh`, over √area.
+fn error(mesh: &TriMesh, map: &[usize], truth: &[usize]) -> f64 {
+    let p = mesh.positions();
+    let sum: f64 = map
+        .iter()
+        .zip(truth)
+        .map(|(&a, &b)| {
+            (0..3)
+                .map(|c| (p[a][c] - p[b][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum();
+    sum / map.len() as f64 / mesh.total_area().sqrt()
+}
+
+#[test]
+fn the_identity_keeps_the_orientation_and_the_symmetry_reverses_it() {
+    let (meshes, sym) = bodies();
+    let body = &meshes[1];
+    let identity: Vec<usize> = (0..body.vertex_count()).collect();
+    let kept = face_orientation(body, body, &identity).unwrap();
+    assert!(
+        kept.iter().all(|&s| s > 0.0),
+        "the identity reverses a face"
+    );
+    // The symmetry is a reflection: every face comes out the wrong way round, except near the
+    // midline where sym[v] = v and faces collapse or straddle it.
+    let flipped = face_orientation(body, body, &sym).unwrap();
+    let negative = flipped.iter().filter(|&&s| s < 0.0).count() as f64 / flipped.len() as f64;
+    assert!(
+        negative > 0.9,
+        "only {negative:.3} of the vertices reversed"
+    );
+    // Onto the mirror image the symmetry keeps the orientation, the identity reverses it.
+    let mirror = mirror_image(body).unwrap();
+    let onto = face_orientation(body, &mirror, &sym).unwrap();
+    let positive = onto.iter().filter(|&&s| s > 0.0).count() as f64 / onto.len() as f64;
+    assert!(
+        positive > 0.9,
+        "only {positive:.3} kept onto the mirror image"
+    );
+    let reversed = face_orientation(body, &mirror, &identity).unwrap();
+    assert!(reversed.iter().all(|&s| s < 0.0));
+    // A map that collapses everything to one vertex orients nothing.
+    let collapsed = face_orientation(body, body, &vec![7; body.vertex_count()]).unwrap();
+    assert!(collapsed.iter().all(|&s| s == 0.0));
+}
+
+#[test]
+fn the_low_pass_filter_keeps_the_leading_eigenvectors_and_removes_the_others() {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[0].clone());
+    let b = side.basis();
+    let phi = b.vectors();
+    let n = b.vertex_count();
+    let f: Vec<f64> = (0..n)
+        .map(|i| 3.0 * phi[(i, 4)] - 2.0 * phi[(i, 40)])
+        .collect();
+    let smooth = low_pass(&b, &f, 20).unwrap();
+    let worst = (0..n)
+        .map(|i| (smooth[i] - 3.0 * phi[(i, 4)]).abs())
+        .fold(0.0, f64::max);
+    let scale = (0..n).map(|i| phi[(i, 4)].abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-8 * scale, "off by {worst:e}");
+    assert!(low_pass(&b, &f[1..], 20).is_err());
+    assert!(low_pass(&b, &f, 101).is_err());
+}
+
+#[test]
+fn unflipped_sends_the_negative_vertices_through_the_symmetry() {
+    let symmetry = vec![2, 1, 0, 3];
+    let (map, moved) = unflipped(&[0, 0, 3], &[-1.0, 2.0, -0.5], &symmetry).unwrap();
+    assert_eq!((map, moved), (vec![2, 0, 3], 2));
+    assert!(unflipped(&[0, 4, 3], &[1.0, 1.0, 1.0], &symmetry).is_err());
+    assert!(unflipped(&[0, 1], &[1.0], &symmetry).is_err());
+}
+
+#[test]
+fn the_mirror_image_has_the_same_basis_and_permuted_descriptors() {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[2].clone());
+    let mirror = mirror_image(&side.mesh).unwrap();
+    let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
+    let direct = describe(&mirror, &cfg).unwrap().values;
+    let permuted = mirrored_descriptors(side.descriptors.as_ref(), &side.mirror).unwrap();
+    let (mut diff, mut norm) = (0.0f64, 0.0f64);
+    for j in 0..direct.ncols() {
+        for i in 0..direct.nrows() {
+            diff += (direct[(i, j)] - permuted[(i, j)]).powi(2);
+            norm += direct[(i, j)].powi(2);
+        }
+    }
+    assert!((diff / norm).sqrt() < 1e-6);
+    let again = lbo_basis(&mirror, 30, &cfg).unwrap();
+    for (a, b) in again.values().iter().zip(side.spectrum.values()) {
+        assert!((a - b).abs() <= 1e-8 * b.abs().max(1.0), "{a} vs {b}");
+    }
+    // Not a permutation, or the wrong length: refused.
+    let mut bad = side.mirror.clone();
+    bad[1] = bad[0];
+    assert!(mirrored_descriptors(side.descriptors.as_ref(), &bad).is_err());
+    assert!(mirrored_descriptors(side.descriptors.as_ref(), &bad[1..]).is_err());
+}
+
+#[test]
+fn the_symmetry_map_of_a_body_is_its_known_symmetry() {
+    let (meshes, sym) = bodies();
+    for pose in [0, 2] {
+        let side = Side::new(meshes[pose].clone());
+        let opts = PipelineOptions {
+            samples: Some(800),
+            ..Default::default()
+        };
+        let found = symmetry_map(&side.shape(), &opts).unwrap();
+        let e = error(&side.mesh, &found, &sym);
+        let identity: Vec<usize> = (0..found.len()).collect();
+        let trivial = error(&side.mesh, &identity, &sym);
+        eprintln!("pose {pose}: symmetry off by {e:.4} (the identity: {trivial:.4})");
+        // Pose 0 is itself symmetric (0.0014 measured); pose 2 is not, and its mirror image is
+        // another pose to match (0.087 measured): the flip repair's weak point.
+        let bound = if pose == 0 { 0.01 } else { 0.12 };
+        assert!(
+            e < bound && e < trivial / 2.5,
+            "pose {pose}: symmetry off by {e:.4}"
+        );
+        // Without the mirror permutation there is no symmetry to find.
+        let no_mirror = MapShape {
+            mirror: None,
+            ..side.shape()
+        };
+        let err = symmetry_map(&no_mirror, &opts).unwrap_err().to_string();
+        assert!(err.contains("mirror permutation"), "{err}");
+    }
+}
+
+/// The true map between two poses is the identity (same template numbering). One leg of it is
+/// sent through the target's symmetry — the partial flip a functional map can converge to —
+/// and the repair brings the map back to the identity.
+#[test]
+fn the_repair_undoes_a_flipped_leg() {
+    let (meshes, sym) = bodies();
+    let (source, target) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let n = source.mesh.vertex_count();
+    let identity: Vec<usize> = (0..n).collect();
+    // The leg: the lowest fifth of the body on one side of the midline (x > 0 in pose 0).
+    let rest = meshes[0].positions();
+    let mut heights: Vec<f64> = rest.iter().map(|p| p[1]).collect();
+    heights.sort_by(f64::total_cmp);
+    let low = heights[n / 5];
+    let leg: Vec<bool> = rest.iter().map(|p| p[1] < low && p[0] > 0.02).collect();
+    let flipped: Vec<usize> = (0..n).map(|v| if leg[v] { sym[v] } else { v }).collect();
+    let share = leg.iter().filter(|&&l| l).count() as f64 / n as f64;
+    assert!(share > 0.05, "the leg is only {share:.3} of the body");
+    let before = error(&target.mesh, &flipped, &identity);
+    let (bs, bt) = (source.basis(), target.basis());
+    let zoomout = ZoomOutOptions::default();
+    let fmap = FunctionalMap::from_pointwise(&flipped, &bt, &bs, 100, 100).unwrap();
+    let samples = (
+        asmw_match::farthest_points(source.mesh.positions(), 800),
+        asmw_match::farthest_points(target.mesh.positions(), 800),
+    );
+    let repaired = repair_flips(
+        &source.shape(),
+        &target.shape(),
+        (flipped.clone(), fmap),
+        &sym,
+        &zoomout,
+        Some(Subsample {
+            from: &samples.1,
+            to: &samples.0,
+        }),
+        &FlipOptions::default(),
+    )
+    .unwrap();
+    let after = error(&target.mesh, &repaired.map, &identity);
+    eprintln!(
+        "flipped leg ({share:.3} of the body): error {before:.4} -> {after:.4}, {} of {} repairs kept",
+        repaired.kept, repaired.tried
+    );
+    assert!(repaired.kept >= 1);
+    assert!(
+        after < 0.02 && after < before / 4.0,
+        "{before:.4} -> {after:.4}"
+    );
+    // The true map has nothing to repair.
+    let fmap = FunctionalMap::from_pointwise(&identity, &bt, &bs, 100, 100).unwrap();
+    let kept = repair_flips(
+        &source.shape(),
+        &target.shape(),
+        (identity.clone(), fmap),
+        &sym,
+        &zoomout,
+        None,
+        &FlipOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(kept.kept, 0);
+    assert_eq!(kept.map, identity);
+}
+
+#[test]
+fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
+    let (meshes, _) = bodies();
+    let (source, target) = (Side::new(meshes[2].clone()), Side::new(meshes[0].clone()));
+    let identity: Vec<usize> = (0..source.mesh.vertex_count()).collect();
+    let opts = PipelineOptions {
+        refinement: Refinement::Oriented,
+        samples: Some(800),
+        ..Default::default()
+    };
+    let m = dense_map(&source.shape(), &target.shape(), &opts).unwrap();
+    let e = error(&target.mesh, &m.map, &identity);
+    let plain = PipelineOptions {
+        refinement: Refinement::FmapZoomOut,
+        ..opts
+    };
+    let m0 = dense_map(&source.shape(), &target.shape(), &plain).unwrap();
+    let e0 = error(&target.mesh, &m0.map, &identity);
+    let names: Vec<&str> = m.stages.iter().map(|s| s.0).collect();
+    eprintln!("oriented: error {e:.4} (fmap-zoomout {e0:.4}), stages {names:?}");
+    // A map with nothing flipped is left as good as it was.
+    assert!(
+        e < 0.01 && e <= e0 + 1e-3,
+        "error {e:.4}, fmap-zoomout {e0:.4}"
+    );
+    assert!(names.contains(&"target symmetry") && names.contains(&"flip repair"));
+    let no_mirror = MapShape {
+        mirror: None,
+        ..target.shape()
+    };
+    let err = dense_map(&source.shape(), &no_mirror, &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("mirror permutation"), "{err}");
+    let zero = PipelineOptions {
+        flips: FlipOptions {
+            smoothing: 0,
+            ..FlipOptions::default()
+        },
+        ..opts
+    };
+    assert!(zero.check().is_err());
+}
