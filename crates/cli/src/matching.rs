@@ -40,7 +40,8 @@ pub struct MatchArgs {
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
     /// fmap-zoomout (ZoomOut from the fitted map; the best measured), discrete (the discrete
     /// optimisation with the descriptors in every step), best (those three and three more
-    /// from the other direction, keeping the map with the lowest unsupervised score) or
+    /// from the other direction, keeping the map with the lowest unsupervised score, its
+    /// flipped regions then repaired as in oriented) or
     /// oriented (fmap-zoomout, then the regions it reflects sent through the target's
     /// symmetry and ZoomOut rerun, kept where the score falls).
     #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]

@@ -119,6 +119,8 @@ pub struct Repaired {
     pub map: Vec<usize>,
     /// The functional map of the last ZoomOut kept (the initial one when no repair was kept).
     pub fmap: FunctionalMap,
+    /// Its [`map_score`] at ZoomOut's k_final.
+    pub score: f64,
     /// Repairs kept.
     pub kept: usize,
     /// Repairs tried.
@@ -180,6 +182,7 @@ pub fn repair_flips(
     Ok(Repaired {
         map,
         fmap,
+        score,
         kept,
         tried,
     })

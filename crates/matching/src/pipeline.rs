@@ -38,7 +38,10 @@ pub enum Refinement {
     /// fitted the other way (target → source), transposed; and the other direction's whole
     /// `fmap-zoomout` and `zoomout`, their final functional maps transposed and read off. A
     /// pair whose one direction fails is often solved the other way: on 12 hard FAUST_r pairs
-    /// both ways the three one-way candidates give 0.079, all six 0.066.
+    /// both ways the three one-way candidates give 0.079, all six 0.066. Where the target has
+    /// its descriptors' mirror permutation, the kept candidate's flipped regions are then
+    /// repaired as in `oriented` (on the 82 FAUST_r pairs `fmap-zoomout` fails, one way:
+    /// 0.151 without the repair, 0.070 with it; `oriented` 0.083).
     Best,
     /// `fmap-zoomout`, then its flipped regions repaired ([`crate::flips`]): where the map
     /// reverses orientation it is sent through the target's symmetry
@@ -332,9 +335,34 @@ pub fn dense_map(
         }
         watch.lap("map score");
         let (i, _) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
-        let (_, map, fmap) = made.swap_remove(i);
+        let (_, mut map, mut fmap) = made.swap_remove(i);
         // The kept one first.
         candidates.swap(0, i);
+        if target.mirror.is_some() {
+            let symmetry = symmetry_map(target, opts)?;
+            watch.lap("target symmetry");
+            let r = repair_flips(
+                source,
+                target,
+                (map, fmap),
+                &symmetry,
+                &opts.zoomout,
+                prepared.subsample(Direction::Forward),
+                &opts.flips,
+            )?;
+            watch.lap("flip repair");
+            if r.kept > 0 {
+                candidates.insert(
+                    0,
+                    Candidate {
+                        name: "repaired",
+                        score: r.score,
+                        map: r.map.clone(),
+                    },
+                );
+            }
+            (map, fmap) = (r.map, r.fmap);
+        }
         return Ok(DenseMap {
             map,
             fmap: Some(fmap),

@@ -286,10 +286,20 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         "error {e:.4}, fmap-zoomout {e0:.4}"
     );
     assert!(names.contains(&"target symmetry") && names.contains(&"flip repair"));
+    // `best` repairs its kept candidate where the target has a mirror permutation.
+    let best = PipelineOptions {
+        refinement: Refinement::Best,
+        ..opts
+    };
+    let m = dense_map(&source.shape(), &target.shape(), &best).unwrap();
+    assert!(m.stages.iter().any(|s| s.0 == "flip repair"));
+    assert!(error(&target.mesh, &m.map, &identity) < 0.01);
     let no_mirror = MapShape {
         mirror: None,
         ..target.shape()
     };
+    let m = dense_map(&source.shape(), &no_mirror, &best).unwrap();
+    assert!(m.stages.iter().all(|s| s.0 != "flip repair"));
     let err = dense_map(&source.shape(), &no_mirror, &opts)
         .unwrap_err()
         .to_string();
