@@ -46,11 +46,13 @@ struct Args {
     /// Farthest-point samples for ZoomOut's intermediate iterations (None: the default; Some(0):
     /// every vertex).
     samples: Option<usize>,
+    /// Our pipeline (None: the default).
+    refine: Option<Refinement>,
 }
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -65,6 +67,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         both: false,
         subdivide: 0,
         samples: None,
+        refine: None,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -91,6 +94,16 @@ fn parse(args: &[String]) -> Result<Args, String> {
                         .and_then(|v| v.parse().ok())
                         .ok_or("--samples needs a count (0: every vertex)")?,
                 )
+            }
+            "--refine" => {
+                let v = it.next().ok_or("--refine needs a pipeline")?;
+                a.refine = Some(
+                    Refinement::parse(v)
+                        .filter(|&r| r != Refinement::None)
+                        .ok_or_else(|| {
+                            format!("unknown pipeline {v:?}: {} (not none)", Refinement::names())
+                        })?,
+                );
             }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
@@ -371,6 +384,9 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     let mut opts = PipelineOptions::default();
     if let Some(n) = a.samples {
         opts.samples = (n > 0).then_some(n);
+    }
+    if let Some(r) = a.refine {
+        opts.refinement = r;
     }
     let k = opts.zoomout.k_final.max(opts.fit.k_from);
     let mut shapes = HashMap::new();

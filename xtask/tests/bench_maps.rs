@@ -87,6 +87,8 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
             "1",
             "--samples",
             "600",
+            "--refine",
+            "oriented",
             "--no-peer",
             "--dataset",
         ])
@@ -100,6 +102,9 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
         serde_json::from_slice(&std::fs::read(fine.join("bench.json")).unwrap()).unwrap();
     assert_eq!(bench["subdivisions"], 1);
     assert_eq!(bench["samples"], 600);
+    assert_eq!(bench["pipeline"], "oriented");
+    let stages = bench["ours_stage_seconds_per_pair"].as_object().unwrap();
+    assert!(stages.contains_key("target symmetry") && stages.contains_key("flip repair"));
     let v = bench["vertices_per_shape"].as_f64().unwrap();
     assert!(v > 3.5 * coarse && v < 4.5 * coarse, "{coarse} -> {v}");
     let err = bench["ours"]["mean_geodesic_error"].as_f64().unwrap();
@@ -111,6 +116,8 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
         vec!["bench-maps", "--frobnicate"],
         vec!["bench-maps", "--subdivide", "9"],
         vec!["bench-maps", "--samples", "many"],
+        vec!["bench-maps", "--refine", "none"],
+        vec!["bench-maps", "--refine", "sideways"],
     ] {
         let o = xtask().args(&args).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");
