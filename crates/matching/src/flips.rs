@@ -129,15 +129,17 @@ pub struct Repaired {
 
 /// Repairs the flipped regions of `map` (source → target, with its functional map `fmap`,
 /// target functions to the source): up to `opts.rounds` times, the vertices where the smoothed
-/// [`face_orientation`] is negative go through the target's `symmetry`, ZoomOut (`zoomout`, on
+/// [`face_orientation`] is negative go through the target's symmetry, ZoomOut (`zoomout`, on
 /// `subsample` if given) is rerun from the result, and the new map is kept if its
 /// [`map_score`] (at `zoomout.k_final`) is lower; the first repair not kept, or a map without
-/// flipped vertices, ends it.
+/// flipped vertices, ends it. `symmetry` is asked for the target's symmetry (for every target
+/// vertex, its mirror vertex) only when there is something to repair, at most once: a map with
+/// nothing flipped costs one orientation signal.
 pub fn repair_flips(
     source: &MapShape<'_>,
     target: &MapShape<'_>,
     initial: (Vec<usize>, FunctionalMap),
-    symmetry: &[usize],
+    symmetry: impl FnOnce() -> Result<Vec<usize>, MatchError>,
     zoomout: &ZoomOutOptions,
     subsample: Option<Subsample<'_>>,
     opts: &FlipOptions,
@@ -148,13 +150,8 @@ pub fn repair_flips(
     );
     let (mut map, mut fmap) = initial;
     check_map(&map, target.mesh.vertex_count(), source.mesh.vertex_count())?;
-    if symmetry.len() != target.mesh.vertex_count() {
-        return Err(MatchError::Dimension(format!(
-            "a symmetry of {} vertices for a target of {}",
-            symmetry.len(),
-            target.mesh.vertex_count()
-        )));
-    }
+    let mut symmetry = Some(symmetry);
+    let mut sigma: Vec<usize> = Vec::new();
     let smoothing = opts.smoothing.min(bs.len());
     if smoothing == 0 {
         return Err(MatchError::Invalid(
@@ -166,7 +163,20 @@ pub fn repair_flips(
     for _ in 0..opts.rounds {
         let signal = face_orientation(source.mesh, target.mesh, &map)?;
         let smooth = low_pass(&bs, &signal, smoothing)?;
-        let (start, moved) = unflipped(&map, &smooth, symmetry)?;
+        if smooth.iter().all(|&s| s >= 0.0) {
+            break;
+        }
+        if let Some(make) = symmetry.take() {
+            sigma = make()?;
+            if sigma.len() != target.mesh.vertex_count() {
+                return Err(MatchError::Dimension(format!(
+                    "a symmetry of {} vertices for a target of {}",
+                    sigma.len(),
+                    target.mesh.vertex_count()
+                )));
+            }
+        }
+        let (start, moved) = unflipped(&map, &smooth, &sigma)?;
         if moved == 0 {
             break;
         }

@@ -11,7 +11,7 @@ use crate::basis::Basis;
 use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
-use crate::flips::{repair_flips, FlipOptions};
+use crate::flips::{repair_flips, FlipOptions, Repaired};
 use crate::fmap::{FunctionalMap, Recovery};
 use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
@@ -236,6 +236,42 @@ impl Stopwatch {
     }
 }
 
+/// [`repair_flips`] with the target's [`symmetry_map`], made only if the map has something to
+/// repair; the stages "target symmetry" (when made) and "flip repair" (the rest).
+fn repaired(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    initial: (Vec<usize>, FunctionalMap),
+    opts: &PipelineOptions,
+    subsample: Option<Subsample<'_>>,
+    watch: &mut Stopwatch,
+) -> Result<Repaired, MatchError> {
+    let mut symmetry_time = None;
+    let r = repair_flips(
+        source,
+        target,
+        initial,
+        || {
+            let t = Instant::now();
+            let s = symmetry_map(target, opts);
+            symmetry_time = Some(t.elapsed());
+            s
+        },
+        &opts.zoomout,
+        subsample,
+        &opts.flips,
+    )?;
+    let total = watch.clock.elapsed();
+    if let Some(t) = symmetry_time {
+        watch.stages.push(("target symmetry", t));
+        watch.stages.push(("flip repair", total.saturating_sub(t)));
+    } else {
+        watch.stages.push(("flip repair", total));
+    }
+    watch.clock = Instant::now();
+    Ok(r)
+}
+
 pub(crate) fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
     s.basis.ok_or_else(|| {
         MatchError::Invalid(format!(
@@ -339,18 +375,14 @@ pub fn dense_map(
         // The kept one first.
         candidates.swap(0, i);
         if target.mirror.is_some() {
-            let symmetry = symmetry_map(target, opts)?;
-            watch.lap("target symmetry");
-            let r = repair_flips(
+            let r = repaired(
                 source,
                 target,
                 (map, fmap),
-                &symmetry,
-                &opts.zoomout,
+                opts,
                 prepared.subsample(Direction::Forward),
-                &opts.flips,
+                &mut watch,
             )?;
-            watch.lap("flip repair");
             if r.kept > 0 {
                 candidates.insert(
                     0,
@@ -508,19 +540,22 @@ impl<'s, 'a> Prepared<'s, 'a> {
         &mut self,
         watch: &mut Stopwatch,
     ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        // Refused before any work, not only when a repair needs the symmetry.
+        if self.target.mirror.is_none() {
+            return Err(MatchError::Invalid(
+                "`oriented` needs the target descriptors' mirror permutation (for its symmetry)"
+                    .into(),
+            ));
+        }
         let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        let symmetry = symmetry_map(self.target, self.opts)?;
-        watch.lap("target symmetry");
-        let r = repair_flips(
+        let r = repaired(
             self.source,
             self.target,
             initial,
-            &symmetry,
-            &self.opts.zoomout,
+            self.opts,
             self.subsample(Direction::Forward),
-            &self.opts.flips,
+            watch,
         )?;
-        watch.lap("flip repair");
         Ok((r.map, r.fmap))
     }
 

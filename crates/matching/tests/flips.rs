@@ -225,7 +225,7 @@ fn the_repair_undoes_a_flipped_leg() {
         &source.shape(),
         &target.shape(),
         (flipped.clone(), fmap),
-        &sym,
+        || Ok(sym.clone()),
         &zoomout,
         Some(Subsample {
             from: &samples.1,
@@ -244,20 +244,33 @@ fn the_repair_undoes_a_flipped_leg() {
         after < 0.02 && after < before / 4.0,
         "{before:.4} -> {after:.4}"
     );
-    // The true map has nothing to repair.
+    // The true map has nothing to repair, and the symmetry is not even asked for.
     let fmap = FunctionalMap::from_pointwise(&identity, &bt, &bs, 100, 100).unwrap();
     let kept = repair_flips(
         &source.shape(),
         &target.shape(),
         (identity.clone(), fmap),
-        &sym,
+        || Err(asmw_match::MatchError::Invalid("not needed".into())),
         &zoomout,
         None,
         &FlipOptions::default(),
     )
     .unwrap();
-    assert_eq!(kept.kept, 0);
+    assert_eq!((kept.kept, kept.tried), (0, 0));
     assert_eq!(kept.map, identity);
+    // A symmetry of the wrong size is refused when it is needed.
+    let fmap = FunctionalMap::from_pointwise(&flipped, &bt, &bs, 100, 100).unwrap();
+    let err = repair_flips(
+        &source.shape(),
+        &target.shape(),
+        (flipped.clone(), fmap),
+        || Ok(vec![0; 3]),
+        &zoomout,
+        None,
+        &FlipOptions::default(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("symmetry of 3 vertices"), "{err}");
 }
 
 #[test]
@@ -285,7 +298,7 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         e < 0.01 && e <= e0 + 1e-3,
         "error {e:.4}, fmap-zoomout {e0:.4}"
     );
-    assert!(names.contains(&"target symmetry") && names.contains(&"flip repair"));
+    assert!(names.contains(&"flip repair"));
     // `best` repairs its kept candidate where the target has a mirror permutation.
     let best = PipelineOptions {
         refinement: Refinement::Best,
