@@ -38,13 +38,14 @@ pub struct MatchArgs {
     mutual: bool,
     /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
-    /// fmap-zoomout (ZoomOut from the fitted map; the best measured), discrete (the discrete
+    /// fmap-zoomout (ZoomOut from the fitted map), discrete (the discrete
     /// optimisation with the descriptors in every step), best (those three and three more
     /// from the other direction, keeping the map with the lowest unsupervised score, its
     /// flipped regions then repaired as in oriented) or
     /// oriented (fmap-zoomout, then the regions it reflects sent through the target's
-    /// symmetry and ZoomOut rerun, kept where the score falls).
-    #[arg(long, default_value = "fmap-zoomout", value_parser = parse_refinement)]
+    /// symmetry and ZoomOut rerun, kept where the score falls; the default: more accurate
+    /// than fmap-zoomout on every collection measured, at 2–3 times its time).
+    #[arg(long, default_value = "oriented", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.
     #[arg(long, default_value_t = 20)]

@@ -530,7 +530,14 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         .mesh;
     let edge = target.mean_edge_length();
     let mut errors = Vec::new();
-    for refine in ["none", "fmap", "zoomout", "fmap-zoomout", "discrete"] {
+    for refine in [
+        "none",
+        "fmap",
+        "zoomout",
+        "fmap-zoomout",
+        "discrete",
+        "oriented",
+    ] {
         let map = dir.path().join(format!("{refine}.txt"));
         let out = asmw()
             .arg("match")
@@ -557,7 +564,7 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
     }
     // ... and the discrete optimisation lands within a fraction of an edge of the truth.
     assert!(errors[4].1 < 0.5, "discrete: {:.2} edges", errors[4].1);
-    // The default is the fmap-zoomout pipeline.
+    // The default is the oriented pipeline: fmap-zoomout and the flip repair.
     let map = dir.path().join("default.txt");
     let out = asmw()
         .arg("match")
@@ -569,7 +576,24 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         .unwrap();
     common::assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(summary["refine"], "fmap-zoomout");
+    assert_eq!(summary["refine"], "oriented");
+    let stages: Vec<&str> = summary["seconds"]["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    assert!(
+        stages.contains(&"zoomout") && stages.contains(&"flip repair"),
+        "{stages:?}"
+    );
+    let m: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
+    let e = mean_error(&m, &target) / edge;
+    assert!(
+        e <= errors[3].1 + 0.05,
+        "oriented {e:.2} edges, fmap-zoomout {:.2}",
+        errors[3].1
+    );
 }
 
 #[test]

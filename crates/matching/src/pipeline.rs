@@ -99,10 +99,12 @@ pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 /// Every option of every pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineOptions {
-    /// The pipeline. Default `FmapZoomOut`: over FAUST_r, TOSCA_r (iso and non-iso) and the
-    /// synthetic collection (40 pairs each, both ways) its error is on average 1.075 of each
-    /// collection's best single pipeline, against 1.048 for `Discrete` at three times the time
-    /// and 1.082 for `ZoomOut` (README, "Choosing the default pipeline").
+    /// The pipeline. Default `Oriented`, which needs the target's [`MapShape::mirror`]: more
+    /// accurate than `FmapZoomOut` on every collection measured (FAUST_r all 300 pairs both
+    /// ways 0.0275 against 0.0423; TOSCA_r_iso 0.0322 / 0.0391, TOSCA_r_noniso 0.2435 /
+    /// 0.2539 and the synthetic bodies on their first 40 pairs both ways), at 2–3 times its
+    /// time; `Best` is more accurate still at 3–4 times that (README, "Repairing flipped
+    /// regions"). Without a mirror permutation choose `FmapZoomOut` (`Oriented` refuses).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
     /// weight defaults to [`ORIENTATION_WEIGHT`] here (0 in [`FitOptions::default`], which may
@@ -125,7 +127,7 @@ pub struct PipelineOptions {
 impl Default for PipelineOptions {
     fn default() -> Self {
         PipelineOptions {
-            refinement: Refinement::FmapZoomOut,
+            refinement: Refinement::Oriented,
             fit: FitOptions {
                 orientation_weight: ORIENTATION_WEIGHT,
                 ..FitOptions::default()

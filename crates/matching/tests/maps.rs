@@ -133,10 +133,13 @@ fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
         descriptor(mesh, DescriptorKind::Asmwd),
         descriptor(&copy, DescriptorKind::Asmwd),
     );
+    let mirror = asmw_descriptor::mirror_columns(&DescriptorConfig::new(DescriptorKind::Asmwd));
     for refinement in [
         Refinement::FmapZoomOut,
         Refinement::ZoomOut,
         Refinement::Discrete,
+        Refinement::Oriented,
+        Refinement::Best,
     ] {
         let opts = PipelineOptions {
             refinement,
@@ -148,13 +151,13 @@ fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
                 mesh,
                 basis: Some(basis(&s1)),
                 descriptors: d1.as_ref(),
-                mirror: None,
+                mirror: Some(&mirror),
             },
             &MapShape {
                 mesh: &copy,
                 basis: Some(basis(&s2)),
                 descriptors: d2.as_ref(),
-                mirror: None,
+                mirror: Some(&mirror),
             },
             &opts,
         )
@@ -372,18 +375,19 @@ fn the_asmwd_pipeline_finds_the_direct_map_onto_a_mirrored_pose() {
         let s2 = spectrum(&mirror, 100);
         let run = |kind: DescriptorKind| {
             let (d1, d2) = (descriptor(body, kind), descriptor(&mirror, kind));
+            let columns = asmw_descriptor::mirror_columns(&DescriptorConfig::new(kind));
             let m = dense_map(
                 &MapShape {
                     mesh: body,
                     basis: Some(basis(&s1)),
                     descriptors: d1.as_ref(),
-                    mirror: None,
+                    mirror: Some(&columns),
                 },
                 &MapShape {
                     mesh: &mirror,
                     basis: Some(basis(&s2)),
                     descriptors: d2.as_ref(),
-                    mirror: None,
+                    mirror: Some(&columns),
                 },
                 &PipelineOptions {
                     samples: Some(800),
