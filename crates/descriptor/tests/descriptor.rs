@@ -341,22 +341,6 @@ fn isotropic_wavelet_on_a_sphere_is_rotationally_symmetric_about_its_centre() {
     }
 }
 
-/// The mirror image of a mesh: x → −x with every face's winding reversed (so that the normals
-/// stay outward), in the same vertex numbering.
-fn mirror_image(mesh: &TriMesh) -> TriMesh {
-    let positions = mesh
-        .positions()
-        .iter()
-        .map(|p| [-p[0], p[1], p[2]])
-        .collect();
-    let faces = mesh
-        .triangles()
-        .iter()
-        .map(|t| [t[0], t[2], t[1]])
-        .collect();
-    TriMesh::new(positions, faces).unwrap()
-}
-
 /// Every descriptor of the mirror image of a shape without symmetries is the shape's own with
 /// its columns permuted by `mirror_columns` (the angle blocks l and L − l swapped), for both
 /// angle ranges; the permutation is not the identity where the descriptor is anisotropic, and
@@ -364,7 +348,7 @@ fn mirror_image(mesh: &TriMesh) -> TriMesh {
 #[test]
 fn a_reflection_permutes_the_descriptor_columns() {
     let mesh = common::generic_shape(3);
-    let mirror = mirror_image(&mesh);
+    let mirror = mesh.mirror_image().unwrap();
     let full = DescriptorConfig {
         angle_range: AngleRange::Full,
         angles: 6,
@@ -375,19 +359,7 @@ fn a_reflection_permutes_the_descriptor_columns() {
         angles: 4,
         ..cfg(DescriptorKind::Asmwd)
     };
-    let mut cfgs: Vec<DescriptorConfig> = [
-        DescriptorKind::Asmwd,
-        DescriptorKind::Hks,
-        DescriptorKind::Wks,
-        DescriptorKind::Sgws,
-        DescriptorKind::Ahks,
-        DescriptorKind::Wft,
-        DescriptorKind::Awft,
-        DescriptorKind::Dep,
-    ]
-    .into_iter()
-    .map(cfg)
-    .collect();
+    let mut cfgs: Vec<DescriptorConfig> = DescriptorKind::ALL.into_iter().map(cfg).collect();
     cfgs.extend([full, two_alphas]);
     let a = asmw_descriptor::describe_all(&mesh, &cfgs).unwrap();
     let b = asmw_descriptor::describe_all(&mirror, &cfgs).unwrap();

@@ -9,20 +9,10 @@ use faer::{Mat, MatRef};
 use crate::error::MatchError;
 use crate::pipeline::{dense_map, MapShape, PipelineOptions, Refinement};
 
-/// The mirror image of `mesh`: x → −x, each face's winding reversed so that the normals stay
-/// outward; the vertex numbering is the mesh's.
+/// The mirror image of `mesh` ([`TriMesh::mirror_image`]), as a matching error.
 pub fn mirror_image(mesh: &TriMesh) -> Result<TriMesh, MatchError> {
-    let positions = mesh
-        .positions()
-        .iter()
-        .map(|p| [-p[0], p[1], p[2]])
-        .collect();
-    let faces = mesh
-        .triangles()
-        .iter()
-        .map(|t| [t[0], t[2], t[1]])
-        .collect();
-    TriMesh::new(positions, faces).map_err(|e| MatchError::Invalid(format!("mirror image: {e}")))
+    mesh.mirror_image()
+        .map_err(|e| MatchError::Invalid(format!("mirror image: {e}")))
 }
 
 /// The descriptors of the mirror image: column `c` is column `mirror[c]` of `descriptors`.

@@ -1,8 +1,10 @@
 //! The mirror image, the intrinsic symmetry and the flip repair against the synthetic bodies'
 //! known symmetry and known maps (same template numbering in every pose).
 
+mod common;
+use common::bodies;
+
 use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
-use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_match::flips::{face_orientation, low_pass, repair_flips, unflipped, FlipOptions};
 use asmw_match::symmetry::{mirror_image, mirrored_descriptors, symmetry_map};
 use asmw_match::{
@@ -12,18 +14,6 @@ use asmw_match::{
 use asmw_mesh::TriMesh;
 use asmw_wavelet::Spectrum;
 use faer::Mat;
-
-/// Subject 0 of the synthetic collection in poses 0..3 (pose 0 symmetric), and its symmetry.
-fn bodies() -> (Vec<TriMesh>, Vec<usize>) {
-    let c = SyntheticCollection::generate(&SyntheticOptions {
-        subjects: 1,
-        poses: 3,
-        levels: 2,
-        ..Default::default()
-    })
-    .unwrap();
-    (c.shapes.into_iter().map(|s| s.mesh).collect(), c.symmetry)
-}
 
 /// A body with its basis and ASMWD.
 struct Side {

@@ -2,8 +2,10 @@
 //! independent constructions.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+use common::bodies;
+
 use asmw_descriptor::{describe, lbo_basis, DescriptorConfig, DescriptorKind};
-use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
 use asmw_match::{
     dense_map, discrete_optimisation, farthest_points, orientation_operator, zoomout, Basis,
     DiscreteOptions, FitOptions, FitProblem, FitShape, FunctionalMap, MapShape, PipelineOptions,
@@ -14,18 +16,6 @@ use asmw_wavelet::Spectrum;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use proptest::prelude::*;
-
-/// Subject 0 of the synthetic collection at 1634 vertices in poses 0..3, and its symmetry map.
-fn bodies() -> (Vec<TriMesh>, Vec<usize>) {
-    let c = SyntheticCollection::generate(&SyntheticOptions {
-        subjects: 1,
-        poses: 3,
-        levels: 2,
-        ..Default::default()
-    })
-    .unwrap();
-    (c.shapes.into_iter().map(|s| s.mesh).collect(), c.symmetry)
-}
 
 fn spectrum(mesh: &TriMesh, k: usize) -> Spectrum {
     lbo_basis(mesh, k, &DescriptorConfig::new(DescriptorKind::Hks)).unwrap()
@@ -41,17 +31,7 @@ fn descriptor(mesh: &TriMesh, kind: DescriptorKind) -> Mat<f64> {
 
 /// The mesh mirrored through x = 0, faces rewound so that normals stay outward.
 fn mirrored(mesh: &TriMesh) -> TriMesh {
-    let p = mesh
-        .positions()
-        .iter()
-        .map(|p| [-p[0], p[1], p[2]])
-        .collect();
-    let t = mesh
-        .triangles()
-        .iter()
-        .map(|t| [t[0], t[2], t[1]])
-        .collect();
-    TriMesh::new(p, t).unwrap()
+    mesh.mirror_image().unwrap()
 }
 
 fn max_abs_diff(a: faer::MatRef<'_, f64>, b: faer::MatRef<'_, f64>) -> f64 {

@@ -132,6 +132,16 @@ impl TriMesh {
         })
     }
 
+    /// The mirror image through the plane x = 0: x → −x with every face's winding reversed, so
+    /// that outward normals stay outward; the vertex numbering is kept. It has the mesh's metric
+    /// (edge lengths, areas, the Laplacian) and the opposite sense of rotation in its tangent
+    /// planes.
+    pub fn mirror_image(&self) -> Result<TriMesh> {
+        let positions = self.positions.iter().map(|p| [-p[0], p[1], p[2]]).collect();
+        let triangles = self.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
+        TriMesh::new(positions, triangles)
+    }
+
     /// Applies `f` to every position (see [`TriMesh::with_positions`]).
     pub fn map_positions(&self, mut f: impl FnMut([f64; 3]) -> [f64; 3]) -> Result<TriMesh> {
         self.with_positions(self.positions.iter().map(|&p| f(p)).collect())

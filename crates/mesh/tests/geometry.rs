@@ -115,3 +115,39 @@ fn cotangents_and_edges_of_a_right_triangle() {
     assert_eq!(l, vec![3.0, 4.0, 5.0]);
     assert!((m.mean_edge_length() - 4.0).abs() < 1e-12);
 }
+
+/// The mirror image keeps the metric (every vertex area), reflects the vertex normals (still
+/// outward: the enclosed volume keeps its sign) and keeps the vertex numbering.
+#[test]
+fn the_mirror_image_keeps_the_metric_and_reflects_the_normals() {
+    let mesh = primitives::ellipsoid(1.5, 1.0, 0.8, 2)
+        .unwrap()
+        .map_positions(|p| [p[0] + 0.3 * p[1] * p[1], p[1], p[2] + 0.1 * p[0]])
+        .unwrap();
+    let m = mesh.mirror_image().unwrap();
+    assert_eq!(m.vertex_count(), mesh.vertex_count());
+    let (a, b) = (
+        mesh.vertex_areas(VertexAreas::MixedVoronoi),
+        m.vertex_areas(VertexAreas::MixedVoronoi),
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-12 * x.abs().max(1e-12));
+    }
+    let volume = |t: &TriMesh| -> f64 {
+        (0..t.face_count())
+            .map(|f| {
+                let [p0, p1, p2] = t.face_points(f);
+                p0.dot(&p1.cross(&p2)) / 6.0
+            })
+            .sum()
+    };
+    let (v0, v1) = (volume(&mesh), volume(&m));
+    assert!(v0 > 0.0 && (v1 - v0).abs() < 1e-12 * v0, "{v0} vs {v1}");
+    for (n, r) in mesh.vertex_normals().iter().zip(m.vertex_normals()) {
+        let reflected = Vector3::new(-n.x, n.y, n.z);
+        assert!((reflected - r).norm() < 1e-12, "{n} vs {r}");
+    }
+    for (p, q) in mesh.positions().iter().zip(m.positions()) {
+        assert_eq!([-p[0], p[1], p[2]], *q);
+    }
+}
