@@ -27,6 +27,9 @@ pub struct FlipOptions {
     /// pairs the default pipeline fails (one way), 10 gives 0.099, 20 0.083, 30 0.086, 40 0.084.
     pub smoothing: usize,
     /// Repairs tried at most, each from the last one kept (default 3; 6 changes nothing there).
+    /// Every flipped region is tried, however small: ignoring those under 2 % of the area
+    /// costs 0.003 on those 82 pairs (33 instead of 30 above 0.06) and saves no time on the
+    /// first 8 FAUST_r pairs, whose maps all have a larger one to try.
     pub rounds: usize,
 }
 
