@@ -46,7 +46,9 @@ pub enum Refinement {
     /// `fmap-zoomout`, then its flipped regions repaired ([`crate::flips`]): where the map
     /// reverses orientation it is sent through the target's symmetry
     /// ([`crate::symmetry::symmetry_map`]) and ZoomOut rerun, kept where the [`map_score`]
-    /// falls. Needs the target descriptors' mirror permutation ([`MapShape::mirror`]).
+    /// falls. Needs the target descriptors' mirror permutation ([`MapShape::mirror`]); with an
+    /// isotropic descriptor (the identity permutation) there is no symmetry to find, and the
+    /// result is `fmap-zoomout`'s.
     Oriented,
 }
 

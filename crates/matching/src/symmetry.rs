@@ -50,8 +50,9 @@ pub(crate) fn check_mirror(mirror: &[usize], columns: usize) -> Result<(), Match
 /// For every vertex of `shape`, the vertex at its mirror position: ZoomOut from the descriptors'
 /// nearest neighbours on the shape's mirror image (same basis, mirrored descriptors). The
 /// identity maps the shape onto its mirror image too, but reverses orientation; the anisotropic
-/// descriptors single out the symmetry. Measured on the 45 FAUST_r shapes of the 82 pairs the
-/// default pipeline fails, against the dataset's symmetric landmarks (mean Euclidean error /
+/// descriptors single out the symmetry (an isotropic descriptor, whose permutation is the
+/// identity, cannot: its map is about the identity). Measured on the 45 FAUST_r shapes of the
+/// 82 pairs `fmap-zoomout` fails, against the dataset's symmetric landmarks (mean Euclidean error /
 /// √area): this map 0.066 (15 shapes above 0.05), `fmap-zoomout` 0.081 (13), `best` 0.081
 /// (13), `discrete` 0.087 (16), ZoomOut from the diagonal map of the descriptors' signs 0.15.
 /// The flip repair on those pairs (one way) gives 0.083 with this map, 0.095 with
