@@ -48,7 +48,7 @@ pub enum Refinement {
     /// ([`crate::symmetry::symmetry_map`]) and ZoomOut rerun, kept where the [`map_score`]
     /// falls. Needs the target descriptors' mirror permutation ([`MapShape::mirror`]); with an
     /// isotropic descriptor (the identity permutation) there is no symmetry to find, and the
-    /// result is `fmap-zoomout`'s.
+    /// repair can only rerun ZoomOut from the same map.
     Oriented,
 }
 
