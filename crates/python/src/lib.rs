@@ -280,6 +280,7 @@ fn describe_all<'py>(
 #[pyfunction]
 #[pyo3(signature = (descriptor="asmwd", alpha=None, angles=8, scales=5, angle_range="half",
     dimensions=48, **baselines))]
+#[allow(clippy::too_many_arguments)]
 fn mirror_columns<'py>(
     py: Python<'py>,
     descriptor: &str,
