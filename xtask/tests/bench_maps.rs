@@ -46,7 +46,7 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     assert!(o.status.success(), "{err}");
     assert!(err.contains("peer disabled"), "{err}");
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("ours: ASMWD fmap-zoomout"), "{table}");
+    assert!(table.contains("ours: ASMWD oriented"), "{table}");
     let bench: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
     assert_eq!(bench["pairs"], 2);
@@ -104,7 +104,8 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     assert_eq!(bench["samples"], 600);
     assert_eq!(bench["pipeline"], "oriented");
     let stages = bench["ours_stage_seconds_per_pair"].as_object().unwrap();
-    assert!(stages.contains_key("target symmetry") && stages.contains_key("flip repair"));
+    // The target's symmetry is made only for a map with a flipped region.
+    assert!(stages.contains_key("flip repair"), "{stages:?}");
     let v = bench["vertices_per_shape"].as_f64().unwrap();
     assert!(v > 3.5 * coarse && v < 4.5 * coarse, "{coarse} -> {v}");
     let err = bench["ours"]["mean_geodesic_error"].as_f64().unwrap();
