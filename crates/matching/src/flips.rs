@@ -24,7 +24,7 @@ use crate::zoomout::{zoomout_from_pointwise, Subsample, ZoomOutOptions};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FlipOptions {
     /// Source eigenvectors the orientation signal is smoothed in. Default 20: on the 82 FAUST_r
-    /// pairs the default pipeline fails (one way), 10 gives 0.099, 20 0.083, 30 0.086, 40 0.084.
+    /// pairs `fmap-zoomout` fails (one way), 10 gives 0.099, 20 0.083, 30 0.086, 40 0.084.
     pub smoothing: usize,
     /// Repairs tried at most, each from the last one kept (default 3; 6 changes nothing there).
     /// Every flipped region is tried, however small: ignoring those under 2 % of the area

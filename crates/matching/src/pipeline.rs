@@ -243,13 +243,11 @@ impl Stopwatch {
 /// [`repair_flips`] with the target's [`symmetry_map`], made only if the map has something to
 /// repair; the stages "target symmetry" (when made) and "flip repair" (the rest).
 fn repaired(
-    source: &MapShape<'_>,
-    target: &MapShape<'_>,
+    prepared: &Prepared<'_, '_>,
     initial: (Vec<usize>, FunctionalMap),
-    opts: &PipelineOptions,
-    subsample: Option<Subsample<'_>>,
     watch: &mut Stopwatch,
 ) -> Result<Repaired, MatchError> {
+    let (source, target, opts) = (prepared.source, prepared.target, prepared.opts);
     let mut symmetry_time = None;
     let r = repair_flips(
         source,
@@ -257,12 +255,12 @@ fn repaired(
         initial,
         || {
             let t = Instant::now();
-            let s = symmetry_map(target, opts);
+            let s = symmetry_map(target, &opts.zoomout, prepared.target_samples());
             symmetry_time = Some(t.elapsed());
             s
         },
         &opts.zoomout,
-        subsample,
+        prepared.subsample(Direction::Forward),
         &opts.flips,
     )?;
     let total = watch.clock.elapsed();
@@ -379,14 +377,7 @@ pub fn dense_map(
         // The kept one first.
         candidates.swap(0, i);
         if target.mirror.is_some() {
-            let r = repaired(
-                source,
-                target,
-                (map, fmap),
-                opts,
-                prepared.subsample(Direction::Forward),
-                &mut watch,
-            )?;
+            let r = repaired(&prepared, (map, fmap), &mut watch)?;
             if r.kept > 0 {
                 candidates.insert(
                     0,
@@ -480,6 +471,16 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
     }
 
+    /// The target's samples where a map of the target onto itself (or its mirror image) would
+    /// be subsampled: when it has more vertices than the samples asked for.
+    fn target_samples(&self) -> Option<&[usize]> {
+        let n = self.target.mesh.vertex_count();
+        match (self.opts.samples, &self.samples) {
+            (Some(s), Some((_, t))) if s < n => Some(t.as_slice()),
+            _ => None,
+        }
+    }
+
     /// The samples as ZoomOut takes them in direction `d`.
     fn subsample(&self, d: Direction) -> Option<Subsample<'_>> {
         self.samples.as_ref().map(|(s, t)| match d {
@@ -552,14 +553,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             ));
         }
         let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        let r = repaired(
-            self.source,
-            self.target,
-            initial,
-            self.opts,
-            self.subsample(Direction::Forward),
-            watch,
-        )?;
+        let r = repaired(self, initial, watch)?;
         Ok((r.map, r.fmap))
     }
 

@@ -1,19 +1,16 @@
-//! A shape's mirror image and its intrinsic symmetry. The mirror image (x → −x, every face's
-//! winding reversed) has the shape's metric, so its eigenbasis, and descriptors that are the
+//! A shape's intrinsic symmetry from its mirror image. The mirror image
+//! (`asmw_mesh::TriMesh::mirror_image`: x → −x, every face's winding reversed) has the shape's
+//! metric, so its eigenbasis and its farthest-point samples, and descriptors that are the
 //! shape's own with their columns permuted (`MapShape::mirror`); the map of the shape onto its
-//! mirror image is then its intrinsic symmetry: each vertex to the vertex at its mirror position.
+//! mirror image is then its intrinsic symmetry: each vertex to the vertex at its mirror
+//! position. Only the permuted descriptors need making; the mesh itself is never built.
 
-use asmw_mesh::TriMesh;
 use faer::{Mat, MatRef};
 
 use crate::error::MatchError;
-use crate::pipeline::{dense_map, MapShape, PipelineOptions, Refinement};
-
-/// The mirror image of `mesh` ([`TriMesh::mirror_image`]), as a matching error.
-pub fn mirror_image(mesh: &TriMesh) -> Result<TriMesh, MatchError> {
-    mesh.mirror_image()
-        .map_err(|e| MatchError::Invalid(format!("mirror image: {e}")))
-}
+use crate::nearest::nearest_neighbours;
+use crate::pipeline::MapShape;
+use crate::zoomout::{zoomout_from_pointwise, Subsample, ZoomOutOptions};
 
 /// The descriptors of the mirror image: column `c` is column `mirror[c]` of `descriptors`.
 pub fn mirrored_descriptors(
@@ -47,8 +44,10 @@ pub(crate) fn check_mirror(mirror: &[usize], columns: usize) -> Result<(), Match
     Ok(())
 }
 
-/// For every vertex of `shape`, the vertex at its mirror position: ZoomOut from the descriptors'
-/// nearest neighbours on the shape's mirror image (same basis, mirrored descriptors). The
+/// For every vertex of `shape`, the vertex at its mirror position: ZoomOut (`zoomout`, its
+/// intermediate iterations on `samples` of the shape if given) from the descriptors' nearest
+/// neighbours on the shape's mirror image (same basis, mirrored descriptors), what
+/// `Refinement::ZoomOut` makes of the shape and its mirror image. The
 /// identity maps the shape onto its mirror image too, but reverses orientation; the anisotropic
 /// descriptors single out the symmetry (an isotropic descriptor, whose permutation is the
 /// identity, cannot: its map is about the identity). Measured on the 45 FAUST_r shapes of the
@@ -59,24 +58,18 @@ pub(crate) fn check_mirror(mirror: &[usize], columns: usize) -> Result<(), Match
 /// `fmap-zoomout`'s, 0.085 with `best`'s, and 0.074 with the dataset's own symmetry.
 pub fn symmetry_map(
     shape: &MapShape<'_>,
-    opts: &PipelineOptions,
+    zoomout: &ZoomOutOptions,
+    samples: Option<&[usize]>,
 ) -> Result<Vec<usize>, MatchError> {
     let mirror = shape.mirror.ok_or_else(|| {
         MatchError::Invalid(
             "the target descriptors have no mirror permutation (needed for its symmetry)".into(),
         )
     })?;
-    let mesh = mirror_image(shape.mesh)?;
+    let basis = crate::pipeline::basis(shape, "the")?;
     let descriptors = mirrored_descriptors(shape.descriptors, mirror)?;
-    let image = MapShape {
-        mesh: &mesh,
-        basis: shape.basis,
-        descriptors: descriptors.as_ref(),
-        mirror: Some(mirror),
-    };
-    let opts = PipelineOptions {
-        refinement: Refinement::ZoomOut,
-        ..*opts
-    };
-    Ok(dense_map(shape, &image, &opts)?.map)
+    let start = nearest_neighbours(shape.descriptors, descriptors.as_ref())?;
+    // The shape and its mirror image share their basis and their samples.
+    let subsample = samples.map(|s| Subsample { from: s, to: s });
+    Ok(zoomout_from_pointwise(&start, &basis, &basis, zoomout, subsample)?.map)
 }

@@ -6,7 +6,7 @@ use common::bodies;
 
 use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
 use asmw_match::flips::{face_orientation, low_pass, repair_flips, unflipped, FlipOptions};
-use asmw_match::symmetry::{mirror_image, mirrored_descriptors, symmetry_map};
+use asmw_match::symmetry::{mirrored_descriptors, symmetry_map};
 use asmw_match::{
     dense_map, Basis, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
     ZoomOutOptions,
@@ -84,7 +84,7 @@ fn the_identity_keeps_the_orientation_and_the_symmetry_reverses_it() {
         "only {negative:.3} of the vertices reversed"
     );
     // Onto the mirror image the symmetry keeps the orientation, the identity reverses it.
-    let mirror = mirror_image(body).unwrap();
+    let mirror = body.mirror_image().unwrap();
     let onto = face_orientation(body, &mirror, &sym).unwrap();
     let positive = onto.iter().filter(|&&s| s > 0.0).count() as f64 / onto.len() as f64;
     assert!(
@@ -131,7 +131,7 @@ fn unflipped_sends_the_negative_vertices_through_the_symmetry() {
 fn the_mirror_image_has_the_same_basis_and_permuted_descriptors() {
     let (meshes, _) = bodies();
     let side = Side::new(meshes[2].clone());
-    let mirror = mirror_image(&side.mesh).unwrap();
+    let mirror = side.mesh.mirror_image().unwrap();
     let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
     let direct = describe(&mirror, &cfg).unwrap().values;
     let permuted = mirrored_descriptors(side.descriptors.as_ref(), &side.mirror).unwrap();
@@ -159,11 +159,27 @@ fn the_symmetry_map_of_a_body_is_its_known_symmetry() {
     let (meshes, sym) = bodies();
     for pose in [0, 2] {
         let side = Side::new(meshes[pose].clone());
-        let opts = PipelineOptions {
-            samples: Some(800),
-            ..Default::default()
-        };
-        let found = symmetry_map(&side.shape(), &opts).unwrap();
+        let samples = asmw_match::farthest_points(side.mesh.positions(), 800);
+        let zoomout = ZoomOutOptions::default();
+        let found = symmetry_map(&side.shape(), &zoomout, Some(&samples)).unwrap();
+        // The same as ZoomOut from the nearest neighbours onto the mirror image, built.
+        let mirror = side.mesh.mirror_image().unwrap();
+        let permuted = mirrored_descriptors(side.descriptors.as_ref(), &side.mirror).unwrap();
+        let onto = dense_map(
+            &side.shape(),
+            &MapShape {
+                mesh: &mirror,
+                descriptors: permuted.as_ref(),
+                ..side.shape()
+            },
+            &PipelineOptions {
+                refinement: Refinement::ZoomOut,
+                samples: Some(800),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(found, onto.map, "pose {pose}");
         let e = error(&side.mesh, &found, &sym);
         let identity: Vec<usize> = (0..found.len()).collect();
         let trivial = error(&side.mesh, &identity, &sym);
@@ -180,7 +196,9 @@ fn the_symmetry_map_of_a_body_is_its_known_symmetry() {
             mirror: None,
             ..side.shape()
         };
-        let err = symmetry_map(&no_mirror, &opts).unwrap_err().to_string();
+        let err = symmetry_map(&no_mirror, &zoomout, None)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("mirror permutation"), "{err}");
     }
 }

@@ -209,8 +209,6 @@ struct Shape {
     mesh: TriMesh,
     file_to_mesh: Vec<Option<u32>>,
     descriptors: Vec<Mat<f64>>,
-    /// Per descriptor, how a reflection permutes its columns.
-    mirrors: Vec<Vec<usize>>,
     seconds: Vec<f64>,
     /// The isotropic eigenbasis the refinements work in (only when refining).
     basis: Option<Spectrum>,
@@ -220,6 +218,8 @@ struct Shape {
 struct Refinements {
     methods: Vec<Refinement>,
     descriptors: Vec<usize>,
+    /// Per evaluated descriptor, how a reflection permutes its columns.
+    mirrors: Vec<Vec<usize>>,
     options: PipelineOptions,
     basis_k: usize,
 }
@@ -419,7 +419,6 @@ fn load_shapes(
                 file_to_mesh: loaded.report.file_to_mesh(),
                 mesh: loaded.mesh,
                 descriptors,
-                mirrors: cfgs.iter().map(asmw_descriptor::mirror_columns).collect(),
                 seconds,
                 basis,
             },
@@ -430,7 +429,7 @@ fn load_shapes(
 }
 
 /// A shape's side of a dense map with its `ki`-th descriptor.
-fn map_shape(s: &Shape, ki: usize) -> Result<MapShape<'_>, String> {
+fn map_shape<'a>(s: &'a Shape, ki: usize, mirror: &'a [usize]) -> Result<MapShape<'a>, String> {
     let sp = s.basis.as_ref().ok_or("no eigenbasis")?;
     Ok(MapShape {
         mesh: &s.mesh,
@@ -438,7 +437,7 @@ fn map_shape(s: &Shape, ki: usize) -> Result<MapShape<'_>, String> {
             Basis::new(sp.values(), sp.vectors().as_ref(), sp.mass()).map_err(|e| e.to_string())?,
         ),
         descriptors: s.descriptors[ki].as_ref(),
-        mirror: Some(&s.mirrors[ki]),
+        mirror: Some(mirror),
     })
 }
 
@@ -536,13 +535,14 @@ fn match_pair(
                 refinement: r,
                 ..refinements.options
             };
-            let dense = dense_map(&map_shape(a, ki)?, &map_shape(b, ki)?, &opts)
+            let m = &refinements.mirrors[ki];
+            let dense = dense_map(&map_shape(a, ki, m)?, &map_shape(b, ki, m)?, &opts)
                 .map_err(|e| e.to_string())?;
             if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
                 for c in &dense.candidates {
                     let (err, cover) = diagnose(&b.mesh, &c.map, &truth);
                     let stretch =
-                        asmw_match::stretch(&map_shape(a, ki)?, &map_shape(b, ki)?, &c.map)
+                        asmw_match::stretch(&map_shape(a, ki, m)?, &map_shape(b, ki, m)?, &c.map)
                             .map_err(|e| e.to_string())?;
                     eprintln!(
                         "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3}",
@@ -727,6 +727,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
     Ok(Refinements {
         methods,
         descriptors,
+        mirrors: cfgs.iter().map(asmw_descriptor::mirror_columns).collect(),
         options,
         basis_k: a.k_final.max(a.k_fit),
     })
@@ -988,7 +989,6 @@ mod tests {
             mesh,
             file_to_mesh: (0..n as u32).map(Some).collect(),
             descriptors: Vec::new(),
-            mirrors: Vec::new(),
             seconds: Vec::new(),
             basis: None,
         }
