@@ -31,7 +31,8 @@ __all__ = [
 #: The descriptors ``describe`` computes.
 DESCRIPTORS = ("asmwd", "hks", "wks", "sgws", "ahks", "wft", "awft", "dep")
 #: The dense-map pipelines of ``dense_map``.
-REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best", "oriented")
+REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best", "oriented",
+               "both-ways")
 
 
 def _vertices(V, name="V"):
@@ -187,11 +188,13 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     refine: one of ``REFINEMENTS`` — ``none`` (nearest neighbours), ``fmap`` (a functional
         map fitted on k_fit eigenfunctions), ``zoomout`` (ZoomOut from the nearest-neighbour
         map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``,
-        ``oriented`` (``fmap-zoomout`` with its flipped regions repaired; needs ``mirror``).
+        ``oriented`` (``fmap-zoomout`` with its flipped regions repaired; needs ``mirror``),
+        ``both-ways`` (``oriented`` in each direction, the lower map score kept; needs
+        ``mirror``).
     orientation_weight: the fit's orientation term (None: the library default).
     samples: farthest-point samples for the intermediate iterations (0: every vertex).
     mirror: how a reflection permutes the descriptor columns, ``mirror_columns(...)`` with the
-        keywords the descriptors were made with (needed by ``oriented``)."""
+        keywords the descriptors were made with (needed by ``oriented`` and ``both-ways``)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
               samples=samples)
     if mirror is not None:

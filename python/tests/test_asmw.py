@@ -329,6 +329,12 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
     p2p = asmw.dense_map(V, F, D, V0, F0, D0, "oriented", k_final=60, k_fit=30, mirror=m)
     err = asmw.geodesic_errors(V0, F0, p2p[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    assert "both-ways" in asmw.REFINEMENTS
+    p2p = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m)
+    err = asmw.geodesic_errors(V0, F0, p2p[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    with pytest.raises(asmw.MatchError, match="mirror permutations"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30)
     with pytest.raises(asmw.MatchError, match="mirror permutation"):
         asmw.dense_map(V, F, D, V0, F0, D0, "oriented", k_final=60, k_fit=30)
     with pytest.raises(asmw.MatchError, match="not a permutation"):

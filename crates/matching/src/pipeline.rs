@@ -50,11 +50,17 @@ pub enum Refinement {
     /// isotropic descriptor (the identity permutation) there is no symmetry to find, and the
     /// repair can only rerun ZoomOut from the same map.
     Oriented,
+    /// `oriented` both ways: source → target, and target → source with its functional map
+    /// transposed and read off as a map source → target; keeps the one with the lower
+    /// [`map_score`]. A pair one direction fails is often solved the other way (of the 82
+    /// FAUST_r directed pairs `fmap-zoomout` fails, the reverse of 15 of the 30 that `oriented`
+    /// leaves above 0.06 is below it). Needs both shapes' mirror permutations.
+    BothWays,
 }
 
 impl Refinement {
     /// Every pipeline, in the order of the CLI's help.
-    pub const ALL: [Refinement; 7] = [
+    pub const ALL: [Refinement; 8] = [
         Refinement::None,
         Refinement::Fmap,
         Refinement::ZoomOut,
@@ -62,6 +68,7 @@ impl Refinement {
         Refinement::Discrete,
         Refinement::Best,
         Refinement::Oriented,
+        Refinement::BothWays,
     ];
 
     /// The CLI's name.
@@ -74,6 +81,7 @@ impl Refinement {
             Refinement::Discrete => "discrete",
             Refinement::Best => "best",
             Refinement::Oriented => "oriented",
+            Refinement::BothWays => "both-ways",
         }
     }
 
@@ -173,7 +181,9 @@ impl PipelineOptions {
                 )));
             }
         }
-        if self.refinement == Refinement::Oriented && self.flips.smoothing == 0 {
+        if matches!(self.refinement, Refinement::Oriented | Refinement::BothWays)
+            && self.flips.smoothing == 0
+        {
             return Err(MatchError::Invalid(
                 "the flip repair's smoothing must be positive".into(),
             ));
@@ -212,7 +222,7 @@ pub struct DenseMap {
     pub fmap: Option<FunctionalMap>,
     /// Wall time per stage, in order.
     pub stages: Vec<(&'static str, Duration)>,
-    /// For `best`: every candidate, the kept one first.
+    /// For `best` and `both-ways`: every candidate, the kept one first.
     pub candidates: Vec<Candidate>,
 }
 
@@ -240,35 +250,43 @@ impl Stopwatch {
     }
 }
 
-/// [`repair_flips`] with the target's [`symmetry_map`], made only if the map has something to
-/// repair; the stages "target symmetry" (when made) and "flip repair" (the rest).
+/// [`repair_flips`] of a map in direction `d` (Forward: source → target) with its target's
+/// [`symmetry_map`], made only if the map has something to repair; the stages "target symmetry"
+/// (when made) and "flip repair" (the rest), "source symmetry" and "reverse flip repair" the
+/// other way.
 fn repaired(
     prepared: &Prepared<'_, '_>,
     initial: (Vec<usize>, FunctionalMap),
+    d: Direction,
     watch: &mut Stopwatch,
 ) -> Result<Repaired, MatchError> {
-    let (source, target, opts) = (prepared.source, prepared.target, prepared.opts);
+    let opts = prepared.opts;
+    let ((onto, _), (from, _)) = prepared.sides(d);
     let mut symmetry_time = None;
     let r = repair_flips(
-        source,
-        target,
+        from,
+        onto,
         initial,
         || {
             let t = Instant::now();
-            let s = symmetry_map(target, &opts.zoomout, prepared.target_samples());
+            let s = symmetry_map(onto, &opts.zoomout, prepared.own_samples(onto));
             symmetry_time = Some(t.elapsed());
             s
         },
         &opts.zoomout,
-        prepared.subsample(Direction::Forward),
+        prepared.subsample(d),
         &opts.flips,
     )?;
     let total = watch.clock.elapsed();
+    let (symmetry, repair) = match d {
+        Direction::Forward => ("target symmetry", "flip repair"),
+        Direction::Reverse => ("source symmetry", "reverse flip repair"),
+    };
     if let Some(t) = symmetry_time {
-        watch.stages.push(("target symmetry", t));
-        watch.stages.push(("flip repair", total.saturating_sub(t)));
+        watch.stages.push((symmetry, t));
+        watch.stages.push((repair, total.saturating_sub(t)));
     } else {
-        watch.stages.push(("flip repair", total));
+        watch.stages.push((repair, total));
     }
     watch.clock = Instant::now();
     Ok(r)
@@ -326,70 +344,16 @@ pub fn dense_map(
     }
     let mut prepared = Prepared::new(source, target, opts, &mut watch)?;
     if opts.refinement == Refinement::Best {
-        let mut made: Vec<(&'static str, Vec<usize>, FunctionalMap)> = Vec::new();
-        for r in [
-            Refinement::FmapZoomOut,
-            Refinement::ZoomOut,
-            Refinement::Discrete,
-        ] {
-            let (map, fmap) = prepared.run(r, &mut watch)?;
-            made.push((r.name(), map, fmap));
-        }
-        {
-            use Direction::{Forward, Reverse};
-            let c = prepared.fitted(Reverse, &mut watch)?;
-            let r = prepared.zoomout(&c.transposed(), Forward)?;
-            made.push(("reverse-fit", r.map, r.fmap));
-            // The whole reverse direction, transposed.
-            let r = prepared.zoomout(&c, Reverse)?.fmap.transposed();
-            let map = r.pointwise(&prepared.bt, &prepared.bs, opts.zoomout.recovery)?;
-            made.push(("reverse-fmap-zoomout", map, r));
-            let init = nearest_neighbours(target.descriptors, source.descriptors)?;
-            let r = zoomout_from_pointwise(
-                &init,
-                &prepared.bs,
-                &prepared.bt,
-                &opts.zoomout,
-                prepared.subsample(Reverse),
-            )?
-            .fmap
-            .transposed();
-            let map = r.pointwise(&prepared.bt, &prepared.bs, opts.zoomout.recovery)?;
-            made.push(("reverse-zoomout", map, r));
-            watch.lap("reverse zoomout");
-        }
-        let mut candidates = Vec::new();
-        let mut best: Option<(usize, f64)> = None;
-        for (i, (name, map, _)) in made.iter().enumerate() {
-            let score = map_score(source, target, map, opts.zoomout.k_final)?;
-            if best.is_none_or(|b| score < b.1) {
-                best = Some((i, score));
-            }
-            candidates.push(Candidate {
-                name,
-                score,
-                map: map.clone(),
-            });
-        }
-        watch.lap("map score");
-        let (i, _) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
-        let (_, mut map, mut fmap) = made.swap_remove(i);
-        // The kept one first.
-        candidates.swap(0, i);
-        if target.mirror.is_some() {
-            let r = repaired(&prepared, (map, fmap), &mut watch)?;
-            if r.kept > 0 {
-                candidates.insert(
-                    0,
-                    Candidate {
-                        name: "repaired",
-                        score: r.score,
-                        map: r.map.clone(),
-                    },
-                );
-            }
-            (map, fmap) = (r.map, r.fmap);
-        }
+        let (map, fmap, candidates) = prepared.best(&mut watch)?;
+        return Ok(DenseMap {
+            map,
+            fmap: Some(fmap),
+            stages: watch.stages,
+            candidates,
+        });
+    }
+    if opts.refinement == Refinement::BothWays {
+        let (map, fmap, candidates) = prepared.both_ways(&mut watch)?;
         return Ok(DenseMap {
             map,
             fmap: Some(fmap),
@@ -471,12 +435,13 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
     }
 
-    /// The target's samples where a map of the target onto itself (or its mirror image) would
-    /// be subsampled: when it has more vertices than the samples asked for.
-    fn target_samples(&self) -> Option<&[usize]> {
-        let n = self.target.mesh.vertex_count();
+    /// The samples of `side` (the source or the target) where a map of it onto itself (or its
+    /// mirror image) would be subsampled: when it has more vertices than the samples asked for.
+    fn own_samples(&self, side: &MapShape<'a>) -> Option<&[usize]> {
+        let n = side.mesh.vertex_count();
+        let is_source = std::ptr::eq(side, self.source);
         match (self.opts.samples, &self.samples) {
-            (Some(s), Some((_, t))) if s < n => Some(t.as_slice()),
+            (Some(k), Some((s, t))) if k < n => Some(if is_source { s } else { t }.as_slice()),
             _ => None,
         }
     }
@@ -553,8 +518,135 @@ impl<'s, 'a> Prepared<'s, 'a> {
             ));
         }
         let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        let r = repaired(self, initial, watch)?;
+        let r = repaired(self, initial, Direction::Forward, watch)?;
         Ok((r.map, r.fmap))
+    }
+
+    /// `best` (see [`Refinement::Best`]): the kept map, its functional map, and every candidate
+    /// (the kept one first).
+    fn best(
+        &mut self,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap, Vec<Candidate>), MatchError> {
+        use Direction::{Forward, Reverse};
+        let (source, target, opts) = (self.source, self.target, self.opts);
+        // (name, map, functional map, repaired already)
+        let mut made: Vec<(&'static str, Vec<usize>, FunctionalMap, bool)> = Vec::new();
+        let forward = self.run(Refinement::FmapZoomOut, watch)?;
+        made.push(match target.mirror {
+            Some(_) => {
+                let r = repaired(self, forward, Forward, watch)?;
+                ("oriented", r.map, r.fmap, true)
+            }
+            None => ("fmap-zoomout", forward.0, forward.1, false),
+        });
+        for r in [Refinement::ZoomOut, Refinement::Discrete] {
+            let (map, fmap) = self.run(r, watch)?;
+            made.push((r.name(), map, fmap, false));
+        }
+        let c = self.fitted(Reverse, watch)?;
+        let r = self.zoomout(&c.transposed(), Forward)?;
+        made.push(("reverse-fit", r.map, r.fmap, false));
+        // The whole reverse direction (repaired there where the source has a mirror
+        // permutation), transposed.
+        let r = self.zoomout(&c, Reverse)?;
+        let (name, fmap) = match source.mirror {
+            Some(_) => {
+                watch.lap("reverse zoomout");
+                let r = repaired(self, (r.map, r.fmap), Reverse, watch)?;
+                ("reverse-oriented", r.fmap)
+            }
+            None => ("reverse-fmap-zoomout", r.fmap),
+        };
+        let fmap = fmap.transposed();
+        let map = fmap.pointwise(&self.bt, &self.bs, opts.zoomout.recovery)?;
+        made.push((name, map, fmap, false));
+        let init = nearest_neighbours(target.descriptors, source.descriptors)?;
+        let r = zoomout_from_pointwise(
+            &init,
+            &self.bs,
+            &self.bt,
+            &opts.zoomout,
+            self.subsample(Reverse),
+        )?
+        .fmap
+        .transposed();
+        let map = r.pointwise(&self.bt, &self.bs, opts.zoomout.recovery)?;
+        made.push(("reverse-zoomout", map, r, false));
+        watch.lap("reverse zoomout");
+        let mut candidates = Vec::new();
+        let mut best: Option<(usize, f64)> = None;
+        for (i, (name, map, _, _)) in made.iter().enumerate() {
+            let score = map_score(source, target, map, opts.zoomout.k_final)?;
+            if best.is_none_or(|b| score < b.1) {
+                best = Some((i, score));
+            }
+            candidates.push(Candidate {
+                name,
+                score,
+                map: map.clone(),
+            });
+        }
+        watch.lap("map score");
+        let (i, _) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
+        let (_, mut map, mut fmap, done) = made.swap_remove(i);
+        // The kept one first.
+        candidates.swap(0, i);
+        if target.mirror.is_some() && !done {
+            let r = repaired(self, (map, fmap), Forward, watch)?;
+            if r.kept > 0 {
+                candidates.insert(
+                    0,
+                    Candidate {
+                        name: "repaired",
+                        score: r.score,
+                        map: r.map.clone(),
+                    },
+                );
+            }
+            (map, fmap) = (r.map, r.fmap);
+        }
+        Ok((map, fmap, candidates))
+    }
+
+    /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and both
+    /// candidates (the kept one first).
+    fn both_ways(
+        &mut self,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap, Vec<Candidate>), MatchError> {
+        if self.source.mirror.is_none() || self.target.mirror.is_none() {
+            return Err(MatchError::Invalid(
+                "`both-ways` needs both shapes' mirror permutations (for their symmetries)".into(),
+            ));
+        }
+        let forward = self.oriented(watch)?;
+        let c = self.fitted(Direction::Reverse, watch)?;
+        let r = self.zoomout(&c, Direction::Reverse)?;
+        watch.lap("reverse zoomout");
+        let r = repaired(self, (r.map, r.fmap), Direction::Reverse, watch)?;
+        let fmap = r.fmap.transposed();
+        let map = fmap.pointwise(&self.bt, &self.bs, self.opts.zoomout.recovery)?;
+        let k = self.opts.zoomout.k_final;
+        let mut candidates = vec![
+            Candidate {
+                name: "oriented",
+                score: map_score(self.source, self.target, &forward.0, k)?,
+                map: forward.0.clone(),
+            },
+            Candidate {
+                name: "reverse-oriented",
+                score: map_score(self.source, self.target, &map, k)?,
+                map: map.clone(),
+            },
+        ];
+        watch.lap("map score");
+        Ok(if candidates[0].score <= candidates[1].score {
+            (forward.0, forward.1, candidates)
+        } else {
+            candidates.swap(0, 1);
+            (map, fmap, candidates)
+        })
     }
 
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.
@@ -566,7 +658,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let opts = self.opts;
         let (bs, bt) = (self.bs, self.bt);
         Ok(match refinement {
-            Refinement::None | Refinement::Best => {
+            Refinement::None | Refinement::Best | Refinement::BothWays => {
                 return Err(MatchError::Invalid(format!(
                     "{} is not a single refinement",
                     refinement.name()

@@ -334,3 +334,54 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
     };
     assert!(zero.check().is_err());
 }
+
+#[test]
+fn both_ways_keeps_the_direction_that_explains_itself_better() {
+    let (meshes, _) = bodies();
+    let (source, target) = (Side::new(meshes[2].clone()), Side::new(meshes[0].clone()));
+    let identity: Vec<usize> = (0..source.mesh.vertex_count()).collect();
+    let opts = PipelineOptions {
+        refinement: Refinement::BothWays,
+        samples: Some(800),
+        ..Default::default()
+    };
+    let m = dense_map(&source.shape(), &target.shape(), &opts).unwrap();
+    let names: Vec<&str> = m.candidates.iter().map(|c| c.name).collect();
+    let stages: Vec<&str> = m.stages.iter().map(|s| s.0).collect();
+    eprintln!(
+        "both-ways: candidates {:?}, stages {stages:?}",
+        m.candidates
+            .iter()
+            .map(|c| (c.name, c.score, error(&target.mesh, &c.map, &identity)))
+            .collect::<Vec<_>>()
+    );
+    let mut sorted = names.clone();
+    sorted.sort();
+    assert_eq!(sorted, ["oriented", "reverse-oriented"]);
+    // The kept candidate comes first, has the lower score, and is the map returned.
+    assert!(m.candidates[0].score <= m.candidates[1].score);
+    assert_eq!(m.map, m.candidates[0].map);
+    // The forward candidate is what `oriented` makes.
+    let oriented = PipelineOptions {
+        refinement: Refinement::Oriented,
+        ..opts
+    };
+    let o = dense_map(&source.shape(), &target.shape(), &oriented).unwrap();
+    let forward = m.candidates.iter().find(|c| c.name == "oriented").unwrap();
+    assert_eq!(forward.map, o.map);
+    // The reverse one, made target → source and transposed, is a map source → target as good.
+    for c in &m.candidates {
+        let e = error(&target.mesh, &c.map, &identity);
+        assert!(e < 0.01, "{}: error {e:.4}", c.name);
+    }
+    assert!(stages.contains(&"reverse flip repair"), "{stages:?}");
+    // Both shapes' mirror permutations are needed, and asked for before any work.
+    let no_mirror = MapShape {
+        mirror: None,
+        ..source.shape()
+    };
+    let err = dense_map(&no_mirror, &target.shape(), &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("both shapes' mirror permutations"), "{err}");
+}

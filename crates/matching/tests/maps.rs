@@ -119,6 +119,7 @@ fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
         Refinement::ZoomOut,
         Refinement::Discrete,
         Refinement::Oriented,
+        Refinement::BothWays,
         Refinement::Best,
     ] {
         let opts = PipelineOptions {
