@@ -522,6 +522,26 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok((r.map, r.fmap))
     }
 
+    /// A functional map of the reverse direction made a map source → target: transposed, read
+    /// off, and once more refitted to that map at ZoomOut's k_final and read off again (one
+    /// ZoomOut iteration in this direction, which makes the map consistent with its own
+    /// functional map and its score comparable with the forward candidates': on the 82 FAUST_r
+    /// pairs `fmap-zoomout` fails, one way, `both-ways` 0.0454 without it, 0.0423 with it; on
+    /// 30 pairs it does not fail, 0.0200 either way).
+    fn transposed(
+        &self,
+        reverse: &FunctionalMap,
+    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        let recovery = self.opts.zoomout.recovery;
+        let k = self.opts.zoomout.k_final;
+        let map = reverse
+            .transposed()
+            .pointwise(&self.bt, &self.bs, recovery)?;
+        let fmap = FunctionalMap::from_pointwise(&map, &self.bt, &self.bs, k, k)?;
+        let map = fmap.pointwise(&self.bt, &self.bs, recovery)?;
+        Ok((map, fmap))
+    }
+
     /// `best` (see [`Refinement::Best`]): the kept map, its functional map, and every candidate
     /// (the kept one first).
     fn best(
@@ -558,8 +578,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             }
             None => ("reverse-fmap-zoomout", r.fmap),
         };
-        let fmap = fmap.transposed();
-        let map = fmap.pointwise(&self.bt, &self.bs, opts.zoomout.recovery)?;
+        let (map, fmap) = self.transposed(&fmap)?;
         made.push((name, map, fmap, false));
         let init = nearest_neighbours(target.descriptors, source.descriptors)?;
         let r = zoomout_from_pointwise(
@@ -568,11 +587,9 @@ impl<'s, 'a> Prepared<'s, 'a> {
             &self.bt,
             &opts.zoomout,
             self.subsample(Reverse),
-        )?
-        .fmap
-        .transposed();
-        let map = r.pointwise(&self.bt, &self.bs, opts.zoomout.recovery)?;
-        made.push(("reverse-zoomout", map, r, false));
+        )?;
+        let (map, fmap) = self.transposed(&r.fmap)?;
+        made.push(("reverse-zoomout", map, fmap, false));
         watch.lap("reverse zoomout");
         let mut candidates = Vec::new();
         let mut best: Option<(usize, f64)> = None;
@@ -625,8 +642,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let r = self.zoomout(&c, Direction::Reverse)?;
         watch.lap("reverse zoomout");
         let r = repaired(self, (r.map, r.fmap), Direction::Reverse, watch)?;
-        let fmap = r.fmap.transposed();
-        let map = fmap.pointwise(&self.bt, &self.bs, self.opts.zoomout.recovery)?;
+        let (map, fmap) = self.transposed(&r.fmap)?;
         let k = self.opts.zoomout.k_final;
         let mut candidates = vec![
             Candidate {
