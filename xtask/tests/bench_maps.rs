@@ -46,7 +46,7 @@ fn bench_maps_without_the_peer_on_a_synthetic_collection() {
     assert!(o.status.success(), "{err}");
     assert!(err.contains("peer disabled"), "{err}");
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("ours: ASMWD oriented"), "{table}");
+    assert!(table.contains("ours: ASMWD both-ways"), "{table}");
     let bench: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
     assert_eq!(bench["pairs"], 2);

@@ -38,14 +38,15 @@ pub struct MatchArgs {
     mutual: bool,
     /// How the map is made: none (nearest neighbours in descriptor space), fmap (a functional
     /// map fitted to the descriptors), zoomout (ZoomOut from the nearest neighbours),
-    /// fmap-zoomout (ZoomOut from the fitted map), discrete (the discrete
-    /// optimisation with the descriptors in every step), best (those three and three more
-    /// from the other direction, keeping the map with the lowest unsupervised score, its
-    /// flipped regions then repaired as in oriented) or
-    /// oriented (fmap-zoomout, then the regions it reflects sent through the target's
-    /// symmetry and ZoomOut rerun, kept where the score falls; the default: more accurate
-    /// than fmap-zoomout on every collection measured, at 2–3 times its time).
-    #[arg(long, default_value = "oriented", value_parser = parse_refinement)]
+    /// fmap-zoomout (ZoomOut from the fitted map), discrete (the discrete optimisation with
+    /// the descriptors in every step), oriented (fmap-zoomout, then the regions it reflects
+    /// sent through the target's symmetry and ZoomOut rerun, kept where the unsupervised
+    /// score falls), both-ways (oriented in each direction, the map with the lower score
+    /// kept; the default: more accurate than oriented on every collection measured, at about
+    /// twice its time) or best (ZoomOut, the discrete optimisation, oriented both ways and two
+    /// more maps from the other direction, the lowest score kept and repaired; the most
+    /// accurate, at about twice the time of both-ways).
+    #[arg(long, default_value = "both-ways", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.
     #[arg(long, default_value_t = 20)]

@@ -537,6 +537,7 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         "fmap-zoomout",
         "discrete",
         "oriented",
+        "both-ways",
     ] {
         let map = dir.path().join(format!("{refine}.txt"));
         let out = asmw()
@@ -564,7 +565,7 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
     }
     // ... and the discrete optimisation lands within a fraction of an edge of the truth.
     assert!(errors[4].1 < 0.5, "discrete: {:.2} edges", errors[4].1);
-    // The default is the oriented pipeline: fmap-zoomout and the flip repair.
+    // The default is the both-ways pipeline: fmap-zoomout and the flip repair, both ways.
     let map = dir.path().join("default.txt");
     let out = asmw()
         .arg("match")
@@ -576,7 +577,7 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         .unwrap();
     common::assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(summary["refine"], "oriented");
+    assert_eq!(summary["refine"], "both-ways");
     let stages: Vec<&str> = summary["seconds"]["stages"]
         .as_array()
         .unwrap()
@@ -584,7 +585,9 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         .map(|s| s["stage"].as_str().unwrap())
         .collect();
     assert!(
-        stages.contains(&"zoomout") && stages.contains(&"flip repair"),
+        stages.contains(&"zoomout")
+            && stages.contains(&"flip repair")
+            && stages.contains(&"reverse flip repair"),
         "{stages:?}"
     );
     let m: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();

@@ -34,14 +34,16 @@ pub enum Refinement {
     /// map, with the descriptors in every pointwise step.
     Discrete,
     /// Six candidates, keeping the one with the lowest [`map_score`] (no ground truth
-    /// involved): `fmap-zoomout`, `zoomout` and `discrete`; ZoomOut from the functional map
-    /// fitted the other way (target → source), transposed; and the other direction's whole
-    /// `fmap-zoomout` and `zoomout`, their final functional maps transposed and read off. A
-    /// pair whose one direction fails is often solved the other way: on 12 hard FAUST_r pairs
-    /// both ways the three one-way candidates give 0.079, all six 0.066. Where the target has
-    /// its descriptors' mirror permutation, the kept candidate's flipped regions are then
-    /// repaired as in `oriented` (on the 82 FAUST_r pairs `fmap-zoomout` fails, one way:
-    /// 0.151 without the repair, 0.070 with it; `oriented` 0.083).
+    /// involved): `oriented` (`fmap-zoomout` repaired), `zoomout` and `discrete`; ZoomOut from
+    /// the functional map fitted the other way (target → source), transposed; and the other
+    /// direction's whole `oriented` and `zoomout`, their final functional maps transposed and
+    /// made maps source → target. A pair whose one direction fails is often solved the other
+    /// way. Where the target has its descriptors' mirror permutation, the kept candidate's
+    /// flipped regions are then repaired as in `oriented` (unless it is `oriented` itself);
+    /// without mirror permutations the `oriented` candidates are plain `fmap-zoomout`. On the
+    /// 82 FAUST_r pairs `fmap-zoomout` fails, one way: 0.151 with the six candidates unrepaired,
+    /// 0.070 with only the kept one repaired, 0.0343 with the repaired candidates of both
+    /// directions (`both-ways` 0.0423, `oriented` 0.083).
     Best,
     /// `fmap-zoomout`, then its flipped regions repaired ([`crate::flips`]): where the map
     /// reverses orientation it is sent through the target's symmetry
@@ -109,12 +111,14 @@ pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 /// Every option of every pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineOptions {
-    /// The pipeline. Default `Oriented`, which needs the target's [`MapShape::mirror`]: more
-    /// accurate than `FmapZoomOut` on every collection measured (FAUST_r all 300 pairs both
-    /// ways 0.0275 against 0.0423; TOSCA_r_iso 0.0322 / 0.0391, TOSCA_r_noniso 0.2435 /
-    /// 0.2539 and the synthetic bodies on their first 40 pairs both ways), at 2–3 times its
-    /// time; `Best` is more accurate still at 3–4 times that (README, "Repairing flipped
-    /// regions"). Without a mirror permutation choose `FmapZoomOut` (`Oriented` refuses).
+    /// The pipeline. Default `BothWays`, which needs both shapes' [`MapShape::mirror`]: more
+    /// accurate than `Oriented` on every collection measured (FAUST_r all 300 pairs both ways
+    /// 0.0218 against 0.0275, 10 directed pairs above 0.06 against 31; TOSCA_r_iso 0.0308 /
+    /// 0.0321, TOSCA_r_noniso 0.2373 / 0.2435, the synthetic bodies 0.0660 / 0.0733, each on
+    /// its first 40 pairs both ways), which is more accurate than `FmapZoomOut` everywhere;
+    /// at about twice `Oriented`'s time and 3–4 times `FmapZoomOut`'s. `Best` is more accurate
+    /// still (synthetic 0.0441) at twice `BothWays`' time (README, "Both directions").
+    /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
     /// weight defaults to [`ORIENTATION_WEIGHT`] here (0 in [`FitOptions::default`], which may
@@ -137,7 +141,7 @@ pub struct PipelineOptions {
 impl Default for PipelineOptions {
     fn default() -> Self {
         PipelineOptions {
-            refinement: Refinement::Oriented,
+            refinement: Refinement::BothWays,
             fit: FitOptions {
                 orientation_weight: ORIENTATION_WEIGHT,
                 ..FitOptions::default()
