@@ -54,9 +54,9 @@ pub enum Refinement {
     Oriented,
     /// `oriented` both ways: source → target, and target → source with its functional map
     /// transposed and read off as a map source → target; keeps the one with the lower
-    /// [`map_score`]. A pair one direction fails is often solved the other way (of the 82
-    /// FAUST_r directed pairs `fmap-zoomout` fails, the reverse of 15 of the 30 that `oriented`
-    /// leaves above 0.06 is below it). Needs both shapes' mirror permutations.
+    /// [`map_score`]. A pair one direction fails is often solved the other way: of the 31
+    /// directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06, the reverse of 23 is
+    /// below it. Needs both shapes' mirror permutations.
     BothWays,
 }
 
@@ -347,30 +347,19 @@ pub fn dense_map(
         });
     }
     let mut prepared = Prepared::new(source, target, opts, &mut watch)?;
-    if opts.refinement == Refinement::Best {
-        let (map, fmap, candidates) = prepared.best(&mut watch)?;
-        return Ok(DenseMap {
-            map,
-            fmap: Some(fmap),
-            stages: watch.stages,
-            candidates,
-        });
-    }
-    if opts.refinement == Refinement::BothWays {
-        let (map, fmap, candidates) = prepared.both_ways(&mut watch)?;
-        return Ok(DenseMap {
-            map,
-            fmap: Some(fmap),
-            stages: watch.stages,
-            candidates,
-        });
-    }
-    let (map, fmap) = prepared.run(opts.refinement, &mut watch)?;
+    let (map, fmap, candidates) = match opts.refinement {
+        Refinement::Best => prepared.best(&mut watch)?,
+        Refinement::BothWays => prepared.both_ways(&mut watch)?,
+        r => {
+            let (map, fmap) = prepared.run(r, &mut watch)?;
+            (map, fmap, Vec::new())
+        }
+    };
     Ok(DenseMap {
         map,
         fmap: Some(fmap),
         stages: watch.stages,
-        candidates: Vec::new(),
+        candidates,
     })
 }
 
