@@ -42,7 +42,7 @@ pub enum Refinement {
     /// flipped regions are then repaired as in `oriented` (unless it is `oriented` itself);
     /// without mirror permutations the `oriented` candidates are plain `fmap-zoomout`. On the
     /// 82 FAUST_r pairs `fmap-zoomout` fails, one way: 0.151 with the six candidates unrepaired,
-    /// 0.070 with only the kept one repaired, 0.0343 with the repaired candidates of both
+    /// 0.070 with only the kept one repaired, 0.0315 with the repaired candidates of both
     /// directions (`both-ways` 0.0423, `oriented` 0.083).
     Best,
     /// `fmap-zoomout`, then its flipped regions repaired ([`crate::flips`]): where the map
@@ -113,7 +113,7 @@ pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 pub struct PipelineOptions {
     /// The pipeline. Default `BothWays`, which needs both shapes' [`MapShape::mirror`]: more
     /// accurate than `Oriented` on every collection measured (FAUST_r all 300 pairs both ways
-    /// 0.0218 against 0.0275, 10 directed pairs above 0.06 against 31; TOSCA_r_iso 0.0308 /
+    /// 0.0214 against 0.0275, 9 directed pairs above 0.06 against 31; TOSCA_r_iso 0.0308 /
     /// 0.0321, TOSCA_r_noniso 0.2373 / 0.2435, the synthetic bodies 0.0660 / 0.0733, each on
     /// its first 40 pairs both ways), which is more accurate than `FmapZoomOut` everywhere;
     /// at about twice `Oriented`'s time and 3–4 times `FmapZoomOut`'s. `Best` is more accurate
@@ -630,7 +630,8 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 "`both-ways` needs both shapes' mirror permutations (for their symmetries)".into(),
             ));
         }
-        let forward = self.oriented(watch)?;
+        let initial = self.run(Refinement::FmapZoomOut, watch)?;
+        let forward = repaired(self, initial, Direction::Forward, watch)?;
         let c = self.fitted(Direction::Reverse, watch)?;
         let r = self.zoomout(&c, Direction::Reverse)?;
         watch.lap("reverse zoomout");
@@ -638,10 +639,11 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let (map, fmap) = self.transposed(&r.fmap)?;
         let k = self.opts.zoomout.k_final;
         let mut candidates = vec![
+            // The repair's own score of its map, the same map_score at k_final.
             Candidate {
                 name: "oriented",
-                score: map_score(self.source, self.target, &forward.0, k)?,
-                map: forward.0.clone(),
+                score: forward.score,
+                map: forward.map.clone(),
             },
             Candidate {
                 name: "reverse-oriented",
@@ -651,7 +653,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         ];
         watch.lap("map score");
         Ok(if candidates[0].score <= candidates[1].score {
-            (forward.0, forward.1, candidates)
+            (forward.map, forward.fmap, candidates)
         } else {
             candidates.swap(0, 1);
             (map, fmap, candidates)
