@@ -183,6 +183,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     let bad = |e: asmw_match::MatchError| Failure::input(e.to_string());
     let mirror = asmw_descriptor::mirror_columns(&cfg);
     let mut stages = Vec::new();
+    let mut candidates = Vec::new();
     let nearest: Vec<Option<usize>> = if args.mutual {
         asmw_match::mutual_nearest(s_desc, t_desc).map_err(bad)?
     } else {
@@ -206,6 +207,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             _ => Failure::input(e.to_string()),
         })?;
         stages = dense.stages;
+        candidates = dense.candidates.iter().map(|c| (c.name, c.score)).collect();
         dense.map.into_iter().map(Some).collect()
     };
     let matching = t_match.elapsed();
@@ -230,6 +232,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 "out": args.out.display().to_string(),
                 "descriptor": cfg.kind.name(),
                 "refine": pipeline.refinement.name(),
+                "candidates": candidates.iter().map(|(name, score)| json!({"name": name, "score": score})).collect::<Vec<_>>(),
                 "source_vertices": map.len(),
                 "target_vertices": tgt.loaded.report.file_vertex_count,
                 "unmatched_source_vertices": removed,
@@ -268,6 +271,17 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             args.out.display(),
             if args.one_based { 1 } else { 0 }
         );
+        if ctx.verbose && !candidates.is_empty() {
+            let scores: Vec<String> = candidates
+                .iter()
+                .map(|(name, score)| format!("{name} {score:.4}"))
+                .collect();
+            eprintln!(
+                "kept {} of the candidates by their map score ({})",
+                candidates[0].0,
+                scores.join(", ")
+            );
+        }
         if ctx.verbose {
             let detail: Vec<String> = stages
                 .iter()

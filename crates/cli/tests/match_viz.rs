@@ -551,6 +551,9 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         common::assert_ok(&out);
         let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(summary["refine"], refine);
+        // Only the pipelines that choose among maps name candidates.
+        let candidates = summary["candidates"].as_array().unwrap().len();
+        assert_eq!(candidates, if refine == "both-ways" { 2 } else { 0 });
         let stages = summary["seconds"]["stages"].as_array().unwrap();
         assert!(!stages.is_empty() && stages.iter().all(|s| s["seconds"].as_f64().unwrap() >= 0.0));
         let m: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
@@ -578,6 +581,19 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
     common::assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["refine"], "both-ways");
+    // Both directions' maps, the kept one (the lower map score) first.
+    let candidates = summary["candidates"].as_array().unwrap();
+    let mut names: Vec<&str> = candidates
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    let scores: Vec<f64> = candidates
+        .iter()
+        .map(|c| c["score"].as_f64().unwrap())
+        .collect();
+    assert!(scores.len() == 2 && scores[0] <= scores[1], "{scores:?}");
+    names.sort();
+    assert_eq!(names, ["oriented", "reverse-oriented"]);
     let stages: Vec<&str> = summary["seconds"]["stages"]
         .as_array()
         .unwrap()
