@@ -42,8 +42,8 @@ pub struct MatchArgs {
     /// the descriptors in every step), oriented (fmap-zoomout, then the regions it reflects
     /// sent through the target's symmetry and ZoomOut rerun, kept where the unsupervised
     /// score falls), both-ways (oriented in each direction, the map with the lower score
-    /// kept; the default: more accurate than oriented on every collection measured, at about
-    /// twice its time) or best (ZoomOut, the discrete optimisation, oriented both ways and two
+    /// kept; the default: more accurate than oriented on every collection measured, in 2–3
+    /// times its time) or best (ZoomOut, the discrete optimisation, oriented both ways and two
     /// more maps from the other direction, the lowest score kept and repaired; the most
     /// accurate, at about twice the time of both-ways).
     #[arg(long, default_value = "both-ways", value_parser = parse_refinement)]

@@ -116,8 +116,9 @@ pub struct PipelineOptions {
     /// 0.0214 against 0.0275, 9 directed pairs above 0.06 against 31; TOSCA_r_iso 0.0308 /
     /// 0.0321, TOSCA_r_noniso 0.2373 / 0.2435, the synthetic bodies 0.0660 / 0.0733, each on
     /// its first 40 pairs both ways), which is more accurate than `FmapZoomOut` everywhere;
-    /// at about twice `Oriented`'s time and 3–4 times `FmapZoomOut`'s. `Best` is more accurate
-    /// still (synthetic 0.0441) at twice `BothWays`' time (README, "Both directions").
+    /// in 2.6 times `Oriented`'s time and 7 times `FmapZoomOut`'s (1.34 s, 0.52 s and 0.19 s
+    /// per pair of 5K shapes). `Best` is more accurate still (synthetic 0.0441) in twice
+    /// `BothWays`' time (README, "Both directions").
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
