@@ -117,7 +117,7 @@ pub struct PipelineOptions {
     /// 0.0321, TOSCA_r_noniso 0.2373 / 0.2435, the synthetic bodies 0.0660 / 0.0733, each on
     /// its first 40 pairs both ways), which is more accurate than `FmapZoomOut` everywhere;
     /// in 2.6 times `Oriented`'s time and 7 times `FmapZoomOut`'s (1.34 s, 0.52 s and 0.19 s
-    /// per pair of 5K shapes). `Best` is more accurate still (synthetic 0.0441) in twice
+    /// per pair of 5K shapes). `Best` is more accurate still (FAUST_r 0.0191, synthetic 0.0441) in twice
     /// `BothWays`' time (README, "Both directions").
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
