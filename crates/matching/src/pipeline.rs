@@ -274,7 +274,7 @@ fn repaired(
         initial,
         || {
             let t = Instant::now();
-            let s = symmetry_map(onto, &opts.zoomout, prepared.own_samples(onto));
+            let s = symmetry_map(onto, &opts.zoomout, prepared.own_samples(d));
             symmetry_time = Some(t.elapsed());
             s
         },
@@ -429,13 +429,16 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
     }
 
-    /// The samples of `side` (the source or the target) where a map of it onto itself (or its
-    /// mirror image) would be subsampled: when it has more vertices than the samples asked for.
-    fn own_samples(&self, side: &MapShape<'a>) -> Option<&[usize]> {
-        let n = side.mesh.vertex_count();
-        let is_source = std::ptr::eq(side, self.source);
+    /// The samples of the shape a map in direction `d` lands on (Forward: the target, Reverse:
+    /// the source), where a map of it onto itself (or its mirror image) would be subsampled:
+    /// when it has more vertices than the samples asked for.
+    fn own_samples(&self, d: Direction) -> Option<&[usize]> {
+        let (onto, _) = self.sides(d);
         match (self.opts.samples, &self.samples) {
-            (Some(k), Some((s, t))) if k < n => Some(if is_source { s } else { t }.as_slice()),
+            (Some(k), Some((s, t))) if k < onto.0.mesh.vertex_count() => Some(match d {
+                Direction::Forward => t.as_slice(),
+                Direction::Reverse => s.as_slice(),
+            }),
             _ => None,
         }
     }
@@ -499,11 +502,8 @@ impl<'s, 'a> Prepared<'s, 'a> {
         )
     }
 
-    /// `oriented` (see [`Refinement::Oriented`]).
-    fn oriented(
-        &mut self,
-        watch: &mut Stopwatch,
-    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+    /// `oriented` (see [`Refinement::Oriented`]): the repaired map with its map score.
+    fn oriented(&mut self, watch: &mut Stopwatch) -> Result<Repaired, MatchError> {
         // Refused before any work, not only when a repair needs the symmetry.
         if self.target.mirror.is_none() {
             return Err(MatchError::Invalid(
@@ -512,8 +512,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             ));
         }
         let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        let r = repaired(self, initial, Direction::Forward, watch)?;
-        Ok((r.map, r.fmap))
+        repaired(self, initial, Direction::Forward, watch)
     }
 
     /// A functional map of the reverse direction made a map source → target: transposed, read
@@ -544,23 +543,26 @@ impl<'s, 'a> Prepared<'s, 'a> {
     ) -> Result<(Vec<usize>, FunctionalMap, Vec<Candidate>), MatchError> {
         use Direction::{Forward, Reverse};
         let (source, target, opts) = (self.source, self.target, self.opts);
-        // (name, map, functional map, repaired already)
-        let mut made: Vec<(&'static str, Vec<usize>, FunctionalMap, bool)> = Vec::new();
-        let forward = self.run(Refinement::FmapZoomOut, watch)?;
+        // (name, map, functional map, its map score where the repair has computed it: the
+        // candidate that is repaired already)
+        let mut made: Vec<(&'static str, Vec<usize>, FunctionalMap, Option<f64>)> = Vec::new();
         made.push(match target.mirror {
             Some(_) => {
-                let r = repaired(self, forward, Forward, watch)?;
-                ("oriented", r.map, r.fmap, true)
+                let r = self.oriented(watch)?;
+                ("oriented", r.map, r.fmap, Some(r.score))
             }
-            None => ("fmap-zoomout", forward.0, forward.1, false),
+            None => {
+                let (map, fmap) = self.run(Refinement::FmapZoomOut, watch)?;
+                ("fmap-zoomout", map, fmap, None)
+            }
         });
         for r in [Refinement::ZoomOut, Refinement::Discrete] {
             let (map, fmap) = self.run(r, watch)?;
-            made.push((r.name(), map, fmap, false));
+            made.push((r.name(), map, fmap, None));
         }
         let c = self.fitted(Reverse, watch)?;
         let r = self.zoomout(&c.transposed(), Forward)?;
-        made.push(("reverse-fit", r.map, r.fmap, false));
+        made.push(("reverse-fit", r.map, r.fmap, None));
         // The whole reverse direction (repaired there where the source has a mirror
         // permutation), transposed.
         let r = self.zoomout(&c, Reverse)?;
@@ -573,7 +575,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             None => ("reverse-fmap-zoomout", r.fmap),
         };
         let (map, fmap) = self.transposed(&fmap)?;
-        made.push((name, map, fmap, false));
+        made.push((name, map, fmap, None));
         let init = nearest_neighbours(target.descriptors, source.descriptors)?;
         let r = zoomout_from_pointwise(
             &init,
@@ -583,12 +585,15 @@ impl<'s, 'a> Prepared<'s, 'a> {
             self.subsample(Reverse),
         )?;
         let (map, fmap) = self.transposed(&r.fmap)?;
-        made.push(("reverse-zoomout", map, fmap, false));
+        made.push(("reverse-zoomout", map, fmap, None));
         watch.lap("reverse zoomout");
         let mut candidates = Vec::new();
         let mut best: Option<(usize, f64)> = None;
-        for (i, (name, map, _, _)) in made.iter().enumerate() {
-            let score = map_score(source, target, map, opts.zoomout.k_final)?;
+        for (i, (name, map, _, known)) in made.iter().enumerate() {
+            let score = match known {
+                Some(s) => *s,
+                None => map_score(source, target, map, opts.zoomout.k_final)?,
+            };
             if best.is_none_or(|b| score < b.1) {
                 best = Some((i, score));
             }
@@ -600,10 +605,10 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
         watch.lap("map score");
         let (i, _) = best.ok_or_else(|| MatchError::Invalid("no candidate".into()))?;
-        let (_, mut map, mut fmap, done) = made.swap_remove(i);
+        let (_, mut map, mut fmap, known) = made.swap_remove(i);
         // The kept one first.
         candidates.swap(0, i);
-        if target.mirror.is_some() && !done {
+        if target.mirror.is_some() && known.is_none() {
             let r = repaired(self, (map, fmap), Forward, watch)?;
             if r.kept > 0 {
                 candidates.insert(
@@ -631,8 +636,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 "`both-ways` needs both shapes' mirror permutations (for their symmetries)".into(),
             ));
         }
-        let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        let forward = repaired(self, initial, Direction::Forward, watch)?;
+        let forward = self.oriented(watch)?;
         let c = self.fitted(Direction::Reverse, watch)?;
         let r = self.zoomout(&c, Direction::Reverse)?;
         watch.lap("reverse zoomout");
@@ -716,7 +720,10 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 watch.lap("discrete optimisation");
                 (r.map, r.fmap)
             }
-            Refinement::Oriented => self.oriented(watch)?,
+            Refinement::Oriented => {
+                let r = self.oriented(watch)?;
+                (r.map, r.fmap)
+            }
         })
     }
 }

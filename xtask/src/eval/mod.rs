@@ -536,14 +536,13 @@ fn match_pair(
                 ..refinements.options
             };
             let m = &refinements.mirrors[ki];
-            let dense = dense_map(&map_shape(a, ki, m)?, &map_shape(b, ki, m)?, &opts)
-                .map_err(|e| e.to_string())?;
+            let (from, onto) = (map_shape(a, ki, m)?, map_shape(b, ki, m)?);
+            let dense = dense_map(&from, &onto, &opts).map_err(|e| e.to_string())?;
             if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
                 for c in &dense.candidates {
                     let (err, cover) = diagnose(&b.mesh, &c.map, &truth);
                     let stretch =
-                        asmw_match::stretch(&map_shape(a, ki, m)?, &map_shape(b, ki, m)?, &c.map)
-                            .map_err(|e| e.to_string())?;
+                        asmw_match::stretch(&from, &onto, &c.map).map_err(|e| e.to_string())?;
                     eprintln!(
                         "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3}",
                         d.source, d.target, c.name, c.score, err, stretch, cover
