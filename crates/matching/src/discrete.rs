@@ -5,14 +5,15 @@
 //!
 //! ```text
 //! source side (query)              target side (data)                    term
-//! √area_S Φ_S / √k               · √area_T (w_o Φ_T C_TSᵀ + w_b Φ_T C_ST)  coupling and bijectivity
+//! √area_S Φ_S / √k               · √area_S (w_o Φ_T C_TS⁻¹ + w_b Φ_T C_ST)  coupling and bijectivity
 //!                                   / (w_o + w_b) …, plus their spread as a per-row offset
-//! w_l Φ_S Λ̃_S / √k               · w_l Φ_T Λ̃_T C_TSᵀ / √k                Laplacian commutativity
+//! w_l Φ_S Λ̃_S / √k               · w_l Φ_T Λ̃_T C_TS⁻¹ / √k               Laplacian commutativity
 //! w_d F̃_S / √p                   · w_d F̃_T / √p                          descriptors
 //! ```
 //!
 //! (`C_TS` the k × k map of functions on T to S that the map S → T induces, `C_ST` the other
-//! direction's, `Λ̃` the eigenvalues divided by the k-th, `F̃` the descriptors with unit
+//! direction's, `C_TS⁻¹ = (area_T / area_S) C_TSᵀ` its inverse for a near-isometry up to scale,
+//! `Λ̃` the eigenvalues divided by the k-th, `F̃` the descriptors with unit
 //! root-mean-square columns projected onto the first k eigenvectors.) Each pointwise map stays a
 //! true vertex-to-vertex map. With the descriptor term the orientation that ASMWD carries is
 //! kept in every step, where plain ZoomOut only sees it in its start.
@@ -97,6 +98,9 @@ fn fit_bijective(
     let mut lhs = at_b(wa.as_ref(), pa);
     let mut rhs = at_b(wa.as_ref(), g.as_ref());
     if w > 0.0 {
+        // The second term integrates over b: weighted by A_a / A_b, the two terms keep their
+        // balance when either shape is scaled.
+        let w = w * a.area / b.area;
         let q = gather_rows(pa, p_ba, k);
         let wq = weigh(q.as_ref(), &b.mass);
         lhs += at_b(wq.as_ref(), q.as_ref()) * faer::Scale(w);
@@ -158,21 +162,23 @@ fn pointwise_step(
     let mut col = 0;
     if wsum > 0.0 {
         // w_o² ‖x − u‖² + w_b² ‖x − v‖² = (w_o² + w_b²) ‖x − m‖² + w_o² w_b² / (w_o² + w_b²) ‖u − v‖²
-        let u = a_bt(pb, c_ab); // Φ_b C_abᵀ: nb × k
+        // Both readings in a's units: C_ab⁻¹ = (A_b / A_a) C_abᵀ (see `fmap::recover_rows`),
+        // and Φ_b C_ba approximates Φ_a pulled back.
+        let u = a_bt(pb, c_ab) * faer::Scale(b.area / a.area); // Φ_b C_ab⁻¹: nb × k
         let v = a_b(pb, c_ba); // Φ_b C_ba: nb × k
-        let (sa, sb) = (a.area.sqrt(), b.area.sqrt());
+        let sa = a.area.sqrt();
         let scale = wsum.sqrt() / sk;
         for j in 0..k {
             for i in 0..na {
                 query[(i, j)] = scale * sa * pa[(i, j)];
             }
             for i in 0..nb {
-                data[(i, j)] = scale * sb * (wo * wo * u[(i, j)] + wb * wb * v[(i, j)]) / wsum;
+                data[(i, j)] = scale * sa * (wo * wo * u[(i, j)] + wb * wb * v[(i, j)]) / wsum;
             }
         }
         for i in 0..nb {
             let spread: f64 = (0..k).map(|j| (u[(i, j)] - v[(i, j)]).powi(2)).sum();
-            data[(i, dims - 1)] = (wo * wo * wb * wb / wsum * b.area * spread).sqrt() / sk;
+            data[(i, dims - 1)] = (wo * wo * wb * wb / wsum * a.area * spread).sqrt() / sk;
         }
         col = k;
     }
@@ -186,7 +192,7 @@ fn pointwise_step(
                 query[(i, col + j)] = s * a.area.sqrt() * pa[(i, j)] * a.values[j] / la;
             }
             for i in 0..nb {
-                data[(i, col + j)] = s * b.area.sqrt() * db[(i, j)];
+                data[(i, col + j)] = s * b.area / a.area.sqrt() * db[(i, j)];
             }
         }
         col += k;

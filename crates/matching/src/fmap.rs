@@ -147,16 +147,21 @@ impl<'a> RowFit<'a> {
 }
 
 /// For every row of `to_rows` (n_to × k_to), the nearest row of `from_rows` (n_from × k_from)
-/// under `c` read as `recovery` says.
+/// under `c` read as `recovery` says. `area_ratio` is `area_from / area_to`: with
+/// mass-orthonormal bases, a functional map between shapes of areas A_from and A_to is
+/// `sqrt(A_to / A_from)` times an orthonormal one, so its inverse is `(A_from / A_to) Cᵀ`, and
+/// the direct reading compares `Φ_to` with `(A_from / A_to) Φ_from Cᵀ` (without the factor,
+/// a shape and its copy scaled by 1.7 are mismatched at 17 % of the vertices).
 pub(crate) fn recover_rows(
     c: MatRef<'_, f64>,
     from_rows: MatRef<'_, f64>,
     to_rows: MatRef<'_, f64>,
     recovery: Recovery,
+    area_ratio: f64,
 ) -> Result<Vec<usize>, MatchError> {
     match recovery {
         Recovery::Direct => {
-            let data = a_bt(from_rows, c);
+            let data = a_bt(from_rows, c) * faer::Scale(area_ratio);
             nearest_neighbours(to_rows, data.as_ref())
         }
         Recovery::Adjoint => {
@@ -238,6 +243,7 @@ impl FunctionalMap {
             from.leading(self.k_from()),
             to.leading(self.k_to()),
             recovery,
+            from.area() / to.area(),
         )
     }
 
@@ -270,10 +276,20 @@ impl FunctionalMap {
         })
     }
 
-    /// `Cᵀ`: for an isometry (orthonormal C) the inverse map, `to` functions carried to `from`.
+    /// `Cᵀ`: for an isometry between shapes of equal area (orthonormal C) the inverse map,
+    /// `to` functions carried to `from`; see [`FunctionalMap::reversed`] for any areas.
     pub fn transposed(&self) -> Self {
         FunctionalMap {
             matrix: self.matrix.transpose().to_owned(),
+        }
+    }
+
+    /// The inverse map for a near-isometry up to scale, `to` functions carried to `from`:
+    /// `(area_from / area_to) Cᵀ` (with mass-orthonormal bases C is `sqrt(area_to / area_from)`
+    /// times an orthonormal matrix), the bases those this map was made with.
+    pub fn reversed(&self, from: &Basis<'_>, to: &Basis<'_>) -> Self {
+        FunctionalMap {
+            matrix: self.matrix.transpose() * faer::Scale(from.area() / to.area()),
         }
     }
 

@@ -528,7 +528,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let recovery = self.opts.zoomout.recovery;
         let k = self.opts.zoomout.k_final;
         let map = reverse
-            .transposed()
+            .reversed(&self.bs, &self.bt)
             .pointwise(&self.bt, &self.bs, recovery)?;
         let fmap = FunctionalMap::from_pointwise(&map, &self.bt, &self.bs, k, k)?;
         let map = fmap.pointwise(&self.bt, &self.bs, recovery)?;
@@ -561,7 +561,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             made.push((r.name(), map, fmap, None));
         }
         let c = self.fitted(Reverse, watch)?;
-        let r = self.zoomout(&c.transposed(), Forward)?;
+        let r = self.zoomout(&c.reversed(&self.bs, &self.bt), Forward)?;
         made.push(("reverse-fit", r.map, r.fmap, None));
         // The whole reverse direction (repaired there where the source has a mirror
         // permutation), transposed.

@@ -137,6 +137,7 @@ pub fn zoomout(
             from_rows.as_ref().subcols(0, c.k_from()),
             to_rows.as_ref().subcols(0, c.k_to()),
             opts.recovery,
+            from.area() / to.area(),
         )?;
         iterations += 1;
         let gathered: Mat<f64> = gather_rows(from_rows.as_ref(), &map, k);

@@ -79,8 +79,38 @@ fn identity_map_gives_c_identity_and_zoomout_keeps_it() {
     assert!(max_abs_diff(r.fmap.matrix(), eye.as_ref()) < 1e-8);
 }
 
+/// Between a shape and its copy scaled by 1.7 (same vertex order), the functional maps of the
+/// identity either way are each other's `reversed`, and both read back the identity: the
+/// areas, 2.89 apart, are accounted for.
 #[test]
-fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
+fn reversed_inverts_the_map_of_a_scaled_copy() {
+    let (meshes, _) = bodies();
+    let mesh = &meshes[1];
+    let pos = mesh
+        .positions()
+        .iter()
+        .map(|p| p.map(|c| 1.7 * c))
+        .collect();
+    let copy = TriMesh::new(pos, mesh.triangles().to_vec()).unwrap();
+    let (s1, s2) = (spectrum(mesh, 30), spectrum(&copy, 30));
+    let (b1, b2) = (basis(&s1), basis(&s2));
+    assert!((b2.area() / b1.area() - 2.89).abs() < 1e-9);
+    let id: Vec<usize> = (0..b1.vertex_count()).collect();
+    // Functions on the copy carried to the mesh, and back.
+    let forward = FunctionalMap::from_pointwise(&id, &b2, &b1, 30, 30).unwrap();
+    let back = FunctionalMap::from_pointwise(&id, &b1, &b2, 30, 30).unwrap();
+    let r = forward.reversed(&b2, &b1);
+    assert!(max_abs_diff(r.matrix(), back.matrix()) < 1e-6);
+    // The plain transpose is off by the area ratio.
+    assert!(max_abs_diff(forward.transposed().matrix(), back.matrix()) > 0.1);
+    for recovery in [Recovery::Direct, Recovery::Adjoint] {
+        assert_eq!(forward.pointwise(&b2, &b1, recovery).unwrap(), id);
+        assert_eq!(r.pointwise(&b1, &b2, recovery).unwrap(), id);
+    }
+}
+
+#[test]
+fn a_rigidly_moved_scaled_permuted_copy_is_matched_exactly() {
     let (meshes, _) = bodies();
     let mesh = &meshes[1];
     let n = mesh.vertex_count();
@@ -93,13 +123,16 @@ fn a_rigidly_moved_permuted_copy_is_matched_exactly() {
             .wrapping_add(1442695040888963407);
         perm.swap(i, (state >> 33) as usize % (i + 1));
     }
+    // Rotated, moved and scaled by 1.7 (the areas differ by 2.89: every reading of a
+    // functional map must account for it).
     let (ca, sa) = (0.6f64.cos(), 0.6f64.sin());
+    let scale = 1.7;
     let mut pos = vec![[0.0; 3]; n];
     for (v, p) in mesh.positions().iter().enumerate() {
         pos[perm[v]] = [
-            ca * p[0] - sa * p[2] + 3.0,
-            p[1] - 1.0,
-            sa * p[0] + ca * p[2] + 0.5,
+            scale * (ca * p[0] - sa * p[2]) + 3.0,
+            scale * p[1] - 1.0,
+            scale * (sa * p[0] + ca * p[2]) + 0.5,
         ];
     }
     let tris = mesh

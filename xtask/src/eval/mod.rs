@@ -824,11 +824,14 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 .zip(&p.partial)
                 .map(|(c, e)| format!("{} {:.3}", c.kind.name(), mean(&e.direct)))
                 .collect();
+            let mut peer_line = Vec::new();
             for ((mi, _), (direct, sym)) in p.peers.iter().zip(errs) {
                 // A peer's missing matches (NaN in its map) are left out.
                 let keep: Vec<usize> = (0..direct.len())
                     .filter(|&k| direct[k].is_finite())
                     .collect();
+                let kept: Vec<f64> = keep.iter().map(|&k| direct[k]).collect();
+                peer_line.push(format!("{} {:.3}", methods[*mi], mean(&kept)));
                 per_peer[*mi].push(PairErrors {
                     direct: keep.iter().map(|&k| direct[k]).collect(),
                     symmetric: p
@@ -860,6 +863,8 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 }
                 refined_seconds[j] += secs;
             }
+            // The peers' maps of the same pair, after ours.
+            line.extend(peer_line);
             for (ki, e) in p.partial.into_iter().enumerate() {
                 if ki < cfgs.len() {
                     per_kind[ki].push(e);
