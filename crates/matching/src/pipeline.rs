@@ -35,8 +35,8 @@ pub enum Refinement {
     Discrete,
     /// Six candidates, keeping the one with the lowest [`map_score`] (no ground truth
     /// involved): `oriented` (`fmap-zoomout` repaired), `zoomout` and `discrete`; ZoomOut from
-    /// the functional map fitted the other way (target → source), transposed; and the other
-    /// direction's whole `oriented` and `zoomout`, their final functional maps transposed and
+    /// the functional map fitted the other way (target → source), reversed; and the other
+    /// direction's whole `oriented` and `zoomout`, their final functional maps reversed and
     /// made maps source → target. A pair whose one direction fails is often solved the other
     /// way. Where the target has its descriptors' mirror permutation, the kept candidate's
     /// flipped regions are then repaired as in `oriented` (unless it is `oriented` itself);
@@ -53,7 +53,7 @@ pub enum Refinement {
     /// repair can only rerun ZoomOut from the same map.
     Oriented,
     /// `oriented` both ways: source → target, and target → source with its functional map
-    /// transposed and read off as a map source → target; keeps the one with the lower
+    /// reversed ([`FunctionalMap::reversed`]) and read off as a map source → target; keeps the one with the lower
     /// [`map_score`]. A pair one direction fails is often solved the other way: of the 31
     /// directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06, the reverse of 23 is
     /// below it. Needs both shapes' mirror permutations.
@@ -118,7 +118,10 @@ pub struct PipelineOptions {
     /// its first 40 pairs both ways), which is more accurate than `FmapZoomOut` everywhere;
     /// in 2.6 times `Oriented`'s time and 7 times `FmapZoomOut`'s (1.34 s, 0.52 s and 0.19 s
     /// per pair of 5K shapes). `Best` is more accurate still (FAUST_r 0.0191, synthetic 0.0441) in twice
-    /// `BothWays`' time (README, "Both directions").
+    /// `BothWays`' time (README, "Both directions"). Those figures predate the area-correct
+    /// reading of functional maps (README, "Shapes of different sizes"); with it `BothWays`
+    /// gives FAUST_r 0.0231 (16 above 0.06), TOSCA_r_iso 0.0296, TOSCA_r_noniso 0.2355 and the
+    /// synthetic bodies 0.0406.
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
@@ -458,7 +461,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
     }
 
     /// The functional map fitted to the descriptors in direction `d` (computed once each).
-    /// Fitted the other way and transposed, it is for an isometry the same map, but the other
+    /// Fitted the other way and reversed, it is for an isometry the same map, but the other
     /// direction's least-squares problem, which succeeds on different pairs.
     fn fitted(&mut self, d: Direction, watch: &mut Stopwatch) -> Result<FunctionalMap, MatchError> {
         let slot = match d {
@@ -515,16 +518,13 @@ impl<'s, 'a> Prepared<'s, 'a> {
         repaired(self, initial, Direction::Forward, watch)
     }
 
-    /// A functional map of the reverse direction made a map source → target: transposed, read
+    /// A functional map of the reverse direction made a map source → target: reversed, read
     /// off, and once more refitted to that map at ZoomOut's k_final and read off again (one
     /// ZoomOut iteration in this direction, which makes the map consistent with its own
     /// functional map and its score comparable with the forward candidates': on the 82 FAUST_r
     /// pairs `fmap-zoomout` fails, one way, `both-ways` 0.0454 without it, 0.0423 with it; on
     /// 30 pairs it does not fail, 0.0200 either way).
-    fn transposed(
-        &self,
-        reverse: &FunctionalMap,
-    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+    fn reversed(&self, reverse: &FunctionalMap) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
         let recovery = self.opts.zoomout.recovery;
         let k = self.opts.zoomout.k_final;
         let map = reverse
@@ -564,7 +564,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let r = self.zoomout(&c.reversed(&self.bs, &self.bt), Forward)?;
         made.push(("reverse-fit", r.map, r.fmap, None));
         // The whole reverse direction (repaired there where the source has a mirror
-        // permutation), transposed.
+        // permutation), reversed.
         let r = self.zoomout(&c, Reverse)?;
         let (name, fmap) = match source.mirror {
             Some(_) => {
@@ -574,7 +574,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             }
             None => ("reverse-fmap-zoomout", r.fmap),
         };
-        let (map, fmap) = self.transposed(&fmap)?;
+        let (map, fmap) = self.reversed(&fmap)?;
         made.push((name, map, fmap, None));
         let init = nearest_neighbours(target.descriptors, source.descriptors)?;
         let r = zoomout_from_pointwise(
@@ -584,7 +584,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             &opts.zoomout,
             self.subsample(Reverse),
         )?;
-        let (map, fmap) = self.transposed(&r.fmap)?;
+        let (map, fmap) = self.reversed(&r.fmap)?;
         made.push(("reverse-zoomout", map, fmap, None));
         watch.lap("reverse zoomout");
         let mut candidates = Vec::new();
@@ -641,7 +641,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let r = self.zoomout(&c, Direction::Reverse)?;
         watch.lap("reverse zoomout");
         let r = repaired(self, (r.map, r.fmap), Direction::Reverse, watch)?;
-        let (map, fmap) = self.transposed(&r.fmap)?;
+        let (map, fmap) = self.reversed(&r.fmap)?;
         let k = self.opts.zoomout.k_final;
         let mut candidates = vec![
             // The repair's own score of its map, the same map_score at k_final.
