@@ -285,8 +285,9 @@ impl FunctionalMap {
     }
 
     /// The inverse map for a near-isometry up to scale, `to` functions carried to `from`:
-    /// `(area_from / area_to) Cᵀ` (with mass-orthonormal bases C is `sqrt(area_to / area_from)`
-    /// times an orthonormal matrix), the bases those this map was made with.
+    /// `(area_from / area_to) Cᵀ`, since with mass-orthonormal bases C is
+    /// `sqrt(area_to / area_from)` times an orthonormal matrix. `from` and `to` are the bases
+    /// this map was made with.
     pub fn reversed(&self, from: &Basis<'_>, to: &Basis<'_>) -> Self {
         FunctionalMap {
             matrix: self.matrix.transpose() * faer::Scale(from.area() / to.area()),
