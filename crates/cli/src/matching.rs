@@ -58,7 +58,7 @@ pub struct MatchArgs {
     #[arg(long, default_value_t = 5)]
     step: usize,
     /// The functional-map fit's size (k × k).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = asmw_match::fit::FIT_SIZE)]
     k_fit: usize,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]

@@ -6,7 +6,8 @@
 //! Smoothed over the source ([`low_pass`]), the sign of that signal marks the flipped regions,
 //! which the target's symmetry σ_T sends back ([`unflipped`]: π ↦ σ_T ∘ π there); ZoomOut from
 //! the result makes it a smooth map again, and [`repair_flips`] keeps it if it explains itself
-//! better ([`crate::score::map_score`]). The map score decides, not the orientation: a region
+//! better ([`crate::score::map_score`]). The map score decides, not the orientation alone
+//! (the score counts the share still flipped, [`flipped_share`], among its factors): a region
 //! turned half-way round the body's axis (left and front sent to right and back) keeps its
 //! orientation and is still wrong.
 
@@ -36,7 +37,7 @@ pub struct FlipOptions {
 impl Default for FlipOptions {
     fn default() -> Self {
         FlipOptions {
-            smoothing: 20,
+            smoothing: crate::score::ORIENTATION_SMOOTHING,
             rounds: 3,
         }
     }
@@ -88,6 +89,30 @@ pub fn low_pass(basis: &Basis<'_>, f: &[f64], k: usize) -> Result<Vec<f64>, Matc
     let coefficients = at_b(phi, weighted.as_ref());
     let smooth = a_b(phi, coefficients.as_ref());
     Ok((0..f.len()).map(|i| smooth[(i, 0)]).collect())
+}
+
+/// The share of the source's area where `map` reverses orientation: where its
+/// [`face_orientation`], smoothed in the first `smoothing` source eigenvectors ([`low_pass`]),
+/// is negative. About 0 for a map that keeps orientation, about 1 for a wholly mirrored one
+/// (on FAUST_r's good pairs 0.00–0.12 and, sent through the target's symmetry, 0.88–1.00).
+pub fn flipped_share(
+    source: &TriMesh,
+    target: &TriMesh,
+    basis: &Basis<'_>,
+    map: &[usize],
+    smoothing: usize,
+) -> Result<f64, MatchError> {
+    let signal = face_orientation(source, target, map)?;
+    let smooth = low_pass(basis, &signal, smoothing)?;
+    let mass = basis.mass();
+    let total: f64 = mass.iter().sum();
+    let flipped: f64 = smooth
+        .iter()
+        .zip(mass)
+        .filter(|(s, _)| **s < 0.0)
+        .map(|(_, m)| m)
+        .sum();
+    Ok(if total > 0.0 { flipped / total } else { 0.0 })
 }
 
 /// The map with every source vertex where `signal` is negative sent through the target's

@@ -23,7 +23,7 @@ pub use basis::Basis;
 pub use discrete::{discrete_optimisation, DiscreteOptions, DiscreteResult};
 pub use error::MatchError;
 pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};
-pub use flips::{repair_flips, FlipOptions, Repaired};
+pub use flips::{flipped_share, repair_flips, FlipOptions, Repaired};
 pub use fmap::{FunctionalMap, Recovery};
 pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, top_r, true_ranks};
 pub use orientation::{
@@ -31,6 +31,6 @@ pub use orientation::{
 };
 pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement};
 pub use sample::farthest_points;
-pub use score::{map_score, stretch};
+pub use score::{map_score, stretch, ORIENTATION_PENALTY};
 pub use symmetry::symmetry_map;
 pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

@@ -121,7 +121,9 @@ pub struct PipelineOptions {
     /// `BothWays`' time (README, "Both directions"). Those figures predate the area-correct
     /// reading of functional maps (README, "Shapes of different sizes"); with it `BothWays`
     /// gives FAUST_r 0.0231 (16 above 0.06), TOSCA_r_iso 0.0296, TOSCA_r_noniso 0.2355 and the
-    /// synthetic bodies 0.0406.
+    /// synthetic bodies 0.0406; with the orientation factor in the map score (README, "The
+    /// orientation in the map score") FAUST_r 0.0230 (18), TOSCA_r_iso 0.0295, TOSCA_r_noniso
+    /// 0.2233 and the synthetic bodies 0.0420.
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation

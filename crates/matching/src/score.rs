@@ -5,16 +5,31 @@ use crate::columns::unit_rms;
 use crate::error::MatchError;
 use crate::pipeline::MapShape;
 
+/// The weight of the orientation factor in [`map_score`]. On the 9 FAUST_r pairs that
+/// `both-ways` failed both ways or one way (18 directed pairs), its mean geodesic error goes
+/// from 0.2069 (16 above 0.06) without the factor to 0.2012 (14) at 1, 0.1883 (14) at 3,
+/// 0.1713 (12) at 10 and 0.1856 (12) at 30; on 40 other pairs both ways it stays at 0.0230.
+pub const ORIENTATION_PENALTY: f64 = 10.0;
+
+/// Source eigenvectors the orientation signal is smoothed in, for [`map_score`] and the flip
+/// repair's default ([`crate::flips::FlipOptions`]).
+pub const ORIENTATION_SMOOTHING: usize = 20;
+
 /// How well a map source → target explains itself, without ground truth (lower is better):
-/// `(coupling + descriptors) × stretch`, where
+/// `(coupling + descriptors) × stretch × (1 + ORIENTATION_PENALTY × flipped)`, where
 /// - coupling is the part of the pulled-back target basis `Π Φ_T` (k functions) that the
 ///   source basis cannot represent, `(‖Π Φ_T‖²_M − ‖Φ_Sᵀ M Π Φ_T‖²_F) / k` (a seam, where part
 ///   of a map is flipped, costs high frequencies);
 /// - descriptors is the mean squared distance between mapped descriptors (unit-RMS columns)
-///   relative to their mean squared norm (a wholly mirrored map keeps the other two low but not
-///   this one, since ASMWD changes under reflection);
+///   relative to their mean squared norm (ASMWD changes under reflection, but too little for
+///   this term alone to tell a map from its mirror image: on FAUST_r's good pairs the mirrored
+///   map scores only 10–25 % higher without the orientation factor, and on some pairs lower);
 /// - stretch is [`stretch`], the pulled-back target coordinates' edge energy relative to the
-///   source's (1 for an isometry; a torn or folded map stretches edges across the tear).
+///   source's (1 for an isometry; a torn or folded map stretches edges across the tear);
+/// - flipped is [`crate::flips::flipped_share`], the share of the source's area where the map
+///   reverses orientation (smoothed in [`ORIENTATION_SMOOTHING`] eigenvectors): a geometric
+///   test of left against right that needs no descriptor, only meshes oriented alike (outward
+///   normals, as `asmw_mesh` makes closed meshes face).
 pub fn map_score(
     source: &MapShape<'_>,
     target: &MapShape<'_>,
@@ -51,7 +66,16 @@ pub fn map_score(
         }
     }
     let descriptors = if norm > 0.0 { dist / norm } else { 0.0 };
-    Ok((coupling + descriptors) * stretch(source, target, map)?)
+    let flipped = crate::flips::flipped_share(
+        source.mesh,
+        target.mesh,
+        &bs,
+        map,
+        ORIENTATION_SMOOTHING.min(bs.len()),
+    )?;
+    Ok((coupling + descriptors)
+        * stretch(source, target, map)?
+        * (1.0 + ORIENTATION_PENALTY * flipped))
 }
 
 /// `Σ_edges |x_T(π i) − x_T(π j)|² / Σ_edges |x_S(i) − x_S(j)|²`, times `area_S / area_T` so

@@ -5,11 +5,13 @@ mod common;
 use common::bodies;
 
 use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
-use asmw_match::flips::{face_orientation, low_pass, repair_flips, unflipped, FlipOptions};
+use asmw_match::flips::{
+    face_orientation, flipped_share, low_pass, repair_flips, unflipped, FlipOptions,
+};
 use asmw_match::symmetry::{mirrored_descriptors, symmetry_map};
 use asmw_match::{
-    dense_map, Basis, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
-    ZoomOutOptions,
+    dense_map, map_score, Basis, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
+    ZoomOutOptions, ORIENTATION_PENALTY,
 };
 use asmw_mesh::TriMesh;
 use asmw_wavelet::Spectrum;
@@ -384,4 +386,66 @@ fn both_ways_keeps_the_direction_that_explains_itself_better() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("both shapes' mirror permutations"), "{err}");
+}
+
+#[test]
+fn the_flipped_share_is_zero_for_the_identity_and_about_one_for_the_symmetry() {
+    let (meshes, sym) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let b = side.basis();
+    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
+    let kept = flipped_share(&side.mesh, &side.mesh, &b, &identity, 20).unwrap();
+    assert_eq!(kept, 0.0);
+    let reversed = flipped_share(&side.mesh, &side.mesh, &b, &sym, 20).unwrap();
+    assert!(reversed > 0.9, "the symmetry reverses only {reversed:.3}");
+    // Onto the mirror image the same maps swap roles.
+    let mirror = side.mesh.mirror_image().unwrap();
+    let onto = flipped_share(&side.mesh, &mirror, &b, &identity, 20).unwrap();
+    assert_eq!(onto, 1.0);
+}
+
+/// The same map onto a body and onto its mirror image, with the same basis and the same
+/// descriptors on both: coupling, descriptor term and stretch are equal (the mirror image has
+/// the body's edge lengths and area), and the orientation signal is exactly negated (a
+/// reflection of positions with the faces rewound). So the two scores differ by the orientation
+/// factor alone, `(1 + P s) / (1 + P (1 − s))` with s the flipped share onto the body.
+#[test]
+fn the_map_score_differs_between_a_body_and_its_mirror_image_by_the_orientation_factor_alone() {
+    let (meshes, sym) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let mirror = side.mesh.mirror_image().unwrap();
+    let onto_mirror = MapShape {
+        mesh: &mirror,
+        ..side.shape()
+    };
+    let b = side.basis();
+    // A map with flipped and kept parts: the symmetry on the upper body, the identity below.
+    let p = side.mesh.positions();
+    let mid = p.iter().map(|q| q[1]).sum::<f64>() / p.len() as f64;
+    let map: Vec<usize> = (0..side.mesh.vertex_count())
+        .map(|v| if p[v][1] > mid { sym[v] } else { v })
+        .collect();
+    let s = flipped_share(&side.mesh, &side.mesh, &b, &map, 20).unwrap();
+    let s_mirror = flipped_share(&side.mesh, &mirror, &b, &map, 20).unwrap();
+    assert!((s + s_mirror - 1.0).abs() < 1e-12, "{s} + {s_mirror}");
+    assert!(s > 0.05 && s < 0.95, "the test map is flipped on {s:.3}");
+    let score = map_score(&side.shape(), &side.shape(), &map, 50).unwrap();
+    let score_mirror = map_score(&side.shape(), &onto_mirror, &map, 50).unwrap();
+    let factor = (1.0 + ORIENTATION_PENALTY * s) / (1.0 + ORIENTATION_PENALTY * s_mirror);
+    assert!(
+        (score / score_mirror / factor - 1.0).abs() < 1e-9,
+        "scores {score} and {score_mirror}, factor {factor}"
+    );
+    // And the mirrored symmetry, a map that keeps orientation onto the mirror image, scores
+    // below the identity onto it, which reverses it everywhere.
+    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
+    let mirrored = mirrored_descriptors(side.descriptors.as_ref(), &side.mirror).unwrap();
+    let own = MapShape {
+        mesh: &mirror,
+        descriptors: mirrored.as_ref(),
+        ..side.shape()
+    };
+    let direct = map_score(&side.shape(), &own, &sym, 50).unwrap();
+    let reflected = map_score(&side.shape(), &own, &identity, 50).unwrap();
+    assert!(direct < reflected, "{direct} against {reflected}");
 }

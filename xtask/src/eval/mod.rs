@@ -115,7 +115,7 @@ pub struct Args {
     #[arg(long, default_value_t = 5)]
     step: usize,
     /// Functional-map fit: basis size.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = asmw_match::fit::FIT_SIZE)]
     k_fit: usize,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
@@ -543,9 +543,34 @@ fn match_pair(
                     let (err, cover) = diagnose(&b.mesh, &c.map, &truth);
                     let stretch =
                         asmw_match::stretch(&from, &onto, &c.map).map_err(|e| e.to_string())?;
+                    let flipped = match from.basis {
+                        Some(bs) => asmw_match::flipped_share(
+                            &a.mesh,
+                            &b.mesh,
+                            &bs,
+                            &c.map,
+                            asmw_match::score::ORIENTATION_SMOOTHING,
+                        )
+                        .map_err(|e| e.to_string())?,
+                        None => f64::NAN,
+                    };
+                    let mirror = sb.as_ref().map_or(f64::NAN, |sb| {
+                        let pb = b.mesh.positions();
+                        let d2 = |p: [f64; 3], q: [f64; 3]| {
+                            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
+                        };
+                        let near = truth
+                            .iter()
+                            .zip(sb)
+                            .filter(|((s, t), m)| {
+                                d2(pb[c.map[*s]], pb[**m]) < d2(pb[c.map[*s]], pb[*t])
+                            })
+                            .count();
+                        near as f64 / truth.len().max(1) as f64
+                    });
                     eprintln!(
-                        "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3}",
-                        d.source, d.target, c.name, c.score, err, stretch, cover
+                        "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3} flipped {:.3} mirror {:.2}",
+                        d.source, d.target, c.name, c.score, err, stretch, cover, flipped, mirror
                     );
                 }
             }
