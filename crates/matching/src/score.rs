@@ -8,7 +8,9 @@ use crate::pipeline::MapShape;
 /// The weight of the orientation factor in [`map_score`]. On the 9 FAUST_r pairs that
 /// `both-ways` failed both ways or one way (18 directed pairs), its mean geodesic error goes
 /// from 0.2069 (16 above 0.06) without the factor to 0.2012 (14) at 1, 0.1883 (14) at 3,
-/// 0.1713 (12) at 10 and 0.1856 (12) at 30; on 40 other pairs both ways it stays at 0.0230.
+/// 0.1713 (12) at 10 and 0.1856 (12) at 30; on 40 other pairs both ways 0.0231 → 0.0229 at
+/// 10. On whole collections (README, "The orientation in the map score") FAUST_r 0.0231 →
+/// 0.0230, TOSCA_r_noniso 0.2355 → 0.2233, the synthetic bodies 0.0406 → 0.0420.
 pub const ORIENTATION_PENALTY: f64 = 10.0;
 
 /// Source eigenvectors the orientation signal is smoothed in, for [`map_score`] and the flip
