@@ -34,10 +34,11 @@ use crate::orientation::orientation_operators_of_coefficients;
 pub const RIDGE: f64 = 1e-10;
 
 /// The default size of the fit, k × k (its leading k_init × k_init block, 20 by default, then
-/// starts ZoomOut). Measured with `both-ways` (README, "The fit's size and the orientation in
-/// the score"): 20 is better on FAUST_r (all 300 pairs both ways: 0.0209 with 9 directed pairs
-/// above 0.06, against 0.0231 with 16) but worse on TOSCA_r (first 40 pairs both ways:
-/// TOSCA_r_iso 0.0312 against 0.0296, TOSCA_r_noniso 0.27 against 0.22), so 30 stays.
+/// starts ZoomOut). Measured with `both-ways` and the orientation factor in the map score
+/// (README, "The orientation in the map score"): 20 is better on FAUST_r (all 300 pairs both
+/// ways: 0.0210 with 11 directed pairs above 0.06, against 0.0230 with 18) but worse elsewhere
+/// (first 40 pairs both ways: TOSCA_r_iso 0.0312 against 0.0295, TOSCA_r_noniso 0.2700 against
+/// 0.2233), so 30 stays.
 pub const FIT_SIZE: usize = 30;
 
 /// The weights and sizes of the fit. Defaults measured on FAUST_r, TOSCA_r and the synthetic

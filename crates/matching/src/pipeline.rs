@@ -53,8 +53,8 @@ pub enum Refinement {
     /// repair can only rerun ZoomOut from the same map.
     Oriented,
     /// `oriented` both ways: source → target, and target → source with its functional map
-    /// reversed ([`FunctionalMap::reversed`]) and read off as a map source → target; keeps the one with the lower
-    /// [`map_score`]. A pair one direction fails is often solved the other way: of the 31
+    /// reversed ([`FunctionalMap::reversed`]) and read off as a map source → target; keeps the
+    /// one with the lower [`map_score`]. A pair one direction fails is often solved the other way: of the 31
     /// directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06, the reverse of 23 is
     /// below it. Needs both shapes' mirror permutations.
     BothWays,

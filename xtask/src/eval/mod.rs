@@ -442,25 +442,40 @@ fn map_shape<'a>(s: &'a Shape, ki: usize, mirror: &'a [usize]) -> Result<MapShap
 }
 
 /// For `ASMW_EVAL_CANDIDATES=1` (choosing `best`'s score): a candidate map's Euclidean landmark
-/// error / √area (a quick stand-in for the geodesic one) and the fraction of target vertices it
-/// hits.
-fn diagnose(b: &TriMesh, map: &[usize], truth: &[(usize, usize)]) -> (f64, f64) {
+/// error / √area (a quick stand-in for the geodesic one), the fraction of target vertices it
+/// hits, and, where the target has symmetric landmarks `sym`, the share of landmarks that land
+/// nearer their mirror point than their own (NaN without).
+fn diagnose(
+    b: &TriMesh,
+    map: &[usize],
+    truth: &[(usize, usize)],
+    sym: Option<&[usize]>,
+) -> (f64, f64, f64) {
     let pb = b.positions();
-    let d = |p: [f64; 3], q: [f64; 3]| {
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    let d2 = |p: [f64; 3], q: [f64; 3]| {
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
     };
     let scale = b.total_area().sqrt();
+    let n = truth.len().max(1) as f64;
     let err = truth
         .iter()
-        .map(|&(s, t)| d(pb[map[s]], pb[t]) / scale)
+        .map(|&(s, t)| d2(pb[map[s]], pb[t]).sqrt() / scale)
         .sum::<f64>()
-        / truth.len().max(1) as f64;
+        / n;
+    let mirror = sym.map_or(f64::NAN, |sym| {
+        let near = truth
+            .iter()
+            .zip(sym)
+            .filter(|(&(s, t), &m)| d2(pb[map[s]], pb[m]) < d2(pb[map[s]], pb[t]))
+            .count();
+        near as f64 / n
+    });
     let mut hit = vec![false; b.vertex_count()];
     for &t in map {
         hit[t] = true;
     }
     let cover = hit.iter().filter(|&&h| h).count() as f64 / hit.len().max(1) as f64;
-    (err, cover)
+    (err, cover, mirror)
 }
 
 /// Predictions, ranks and descriptor distances of one directed pair.
@@ -540,7 +555,7 @@ fn match_pair(
             let dense = dense_map(&from, &onto, &opts).map_err(|e| e.to_string())?;
             if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
                 for c in &dense.candidates {
-                    let (err, cover) = diagnose(&b.mesh, &c.map, &truth);
+                    let (err, cover, mirror) = diagnose(&b.mesh, &c.map, &truth, sb.as_deref());
                     let stretch =
                         asmw_match::stretch(&from, &onto, &c.map).map_err(|e| e.to_string())?;
                     let flipped = match from.basis {
@@ -554,20 +569,6 @@ fn match_pair(
                         .map_err(|e| e.to_string())?,
                         None => f64::NAN,
                     };
-                    let mirror = sb.as_ref().map_or(f64::NAN, |sb| {
-                        let pb = b.mesh.positions();
-                        let d2 = |p: [f64; 3], q: [f64; 3]| {
-                            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
-                        };
-                        let near = truth
-                            .iter()
-                            .zip(sb)
-                            .filter(|((s, t), m)| {
-                                d2(pb[c.map[*s]], pb[**m]) < d2(pb[c.map[*s]], pb[*t])
-                            })
-                            .count();
-                        near as f64 / truth.len().max(1) as f64
-                    });
                     eprintln!(
                         "candidate {} -> {} {:22} score {:.4} err {:.4} stretch {:.3} cover {:.3} flipped {:.3} mirror {:.2}",
                         d.source, d.target, c.name, c.score, err, stretch, cover, flipped, mirror
@@ -858,7 +859,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 let kept: Vec<f64> = keep.iter().map(|&k| direct[k]).collect();
                 peer_line.push(format!("{} {:.3}", methods[*mi], mean(&kept)));
                 per_peer[*mi].push(PairErrors {
-                    direct: keep.iter().map(|&k| direct[k]).collect(),
+                    direct: kept,
                     symmetric: p
                         .sb
                         .as_ref()
