@@ -17,6 +17,7 @@ pub mod sample;
 pub mod score;
 mod screened;
 pub mod symmetry;
+pub mod tears;
 pub mod zoomout;
 
 pub use basis::Basis;
@@ -33,4 +34,5 @@ pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Re
 pub use sample::farthest_points;
 pub use score::{map_score, stretch, ORIENTATION_PENALTY};
 pub use symmetry::symmetry_map;
+pub use tears::{repair_tears, TearOptions};
 pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

@@ -17,6 +17,7 @@ use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
 use crate::score::map_score;
 use crate::symmetry::symmetry_map;
+use crate::tears::{repair_tears, TearOptions};
 use crate::zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};
 
 /// Which pipeline turns descriptors into the map.
@@ -138,6 +139,8 @@ pub struct PipelineOptions {
     pub discrete: DiscreteOptions,
     /// The flip repair (`oriented`).
     pub flips: FlipOptions,
+    /// The tear repair after it (`oriented`; `rounds: 0` turns it off).
+    pub tears: TearOptions,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -156,6 +159,7 @@ impl Default for PipelineOptions {
             zoomout: ZoomOutOptions::default(),
             discrete: DiscreteOptions::default(),
             flips: FlipOptions::default(),
+            tears: TearOptions::default(),
             samples: Some(2000),
         }
     }
@@ -261,9 +265,10 @@ impl Stopwatch {
 }
 
 /// [`repair_flips`] of a map in direction `d` (Forward: source → target) with its target's
-/// [`symmetry_map`], made only if the map has something to repair; the stages "target symmetry"
-/// (when made) and "flip repair" (the rest), "source symmetry" and "reverse flip repair" the
-/// other way.
+/// [`symmetry_map`], made only if the map has something to repair, then [`repair_tears`]
+/// (unless its rounds are 0); the stages "target symmetry" (when made), "flip repair" (the
+/// rest of it) and "tear repair", the other way "source symmetry", "reverse flip repair" and
+/// "reverse tear repair".
 fn repaired(
     prepared: &Prepared<'_, '_>,
     initial: (Vec<usize>, FunctionalMap),
@@ -288,9 +293,13 @@ fn repaired(
         &opts.flips,
     )?;
     let total = watch.clock.elapsed();
-    let (symmetry, repair) = match d {
-        Direction::Forward => ("target symmetry", "flip repair"),
-        Direction::Reverse => ("source symmetry", "reverse flip repair"),
+    let (symmetry, repair, tears) = match d {
+        Direction::Forward => ("target symmetry", "flip repair", "tear repair"),
+        Direction::Reverse => (
+            "source symmetry",
+            "reverse flip repair",
+            "reverse tear repair",
+        ),
     };
     if let Some(t) = symmetry_time {
         watch.stages.push((symmetry, t));
@@ -299,7 +308,23 @@ fn repaired(
         watch.stages.push((repair, total));
     }
     watch.clock = Instant::now();
-    Ok(r)
+    if opts.tears.rounds == 0 {
+        return Ok(r);
+    }
+    let t = repair_tears(
+        from,
+        onto,
+        (r.map, r.fmap, r.score),
+        &opts.zoomout,
+        prepared.subsample(d),
+        &opts.tears,
+    )?;
+    watch.lap(tears);
+    Ok(Repaired {
+        kept: r.kept + t.kept,
+        tried: r.tried + t.tried,
+        ..t
+    })
 }
 
 pub(crate) fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {

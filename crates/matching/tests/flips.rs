@@ -2,70 +2,18 @@
 //! known symmetry and known maps (same template numbering in every pose).
 
 mod common;
-use common::bodies;
+use common::{bodies, error, Side};
 
-use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
+use asmw_descriptor::{describe, lbo_basis, DescriptorConfig, DescriptorKind};
+
 use asmw_match::flips::{
     face_orientation, flipped_share, low_pass, repair_flips, unflipped, FlipOptions,
 };
 use asmw_match::symmetry::{mirrored_descriptors, symmetry_map};
 use asmw_match::{
-    dense_map, map_score, Basis, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
+    dense_map, map_score, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
     ZoomOutOptions, ORIENTATION_PENALTY,
 };
-use asmw_mesh::TriMesh;
-use asmw_wavelet::Spectrum;
-use faer::Mat;
-
-/// A body with its basis and ASMWD.
-struct Side {
-    mesh: TriMesh,
-    spectrum: Spectrum,
-    descriptors: Mat<f64>,
-    mirror: Vec<usize>,
-}
-
-impl Side {
-    fn new(mesh: TriMesh) -> Self {
-        let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
-        Side {
-            spectrum: lbo_basis(&mesh, 100, &cfg).unwrap(),
-            descriptors: describe(&mesh, &cfg).unwrap().values,
-            mirror: mirror_columns(&cfg),
-            mesh,
-        }
-    }
-
-    fn basis(&self) -> Basis<'_> {
-        let s = &self.spectrum;
-        Basis::new(s.values(), s.vectors().as_ref(), s.mass()).unwrap()
-    }
-
-    fn shape(&self) -> MapShape<'_> {
-        MapShape {
-            mesh: &self.mesh,
-            basis: Some(self.basis()),
-            descriptors: self.descriptors.as_ref(),
-            mirror: Some(&self.mirror),
-        }
-    }
-}
-
-/// Mean Euclidean distance between `map[v]` and `truth[v]` on `mesh`, over √area.
-fn error(mesh: &TriMesh, map: &[usize], truth: &[usize]) -> f64 {
-    let p = mesh.positions();
-    let sum: f64 = map
-        .iter()
-        .zip(truth)
-        .map(|(&a, &b)| {
-            (0..3)
-                .map(|c| (p[a][c] - p[b][c]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    sum / map.len() as f64 / mesh.total_area().sqrt()
-}
 
 #[test]
 fn the_identity_keeps_the_orientation_and_the_symmetry_reverses_it() {
@@ -308,7 +256,7 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         e < 0.01 && e <= e0 + 1e-3,
         "error {e:.4}, fmap-zoomout {e0:.4}"
     );
-    assert!(names.contains(&"flip repair"));
+    assert!(names.contains(&"flip repair") && names.contains(&"tear repair"));
     // `best` repairs its kept candidate where the target has a mirror permutation.
     let best = PipelineOptions {
         refinement: Refinement::Best,

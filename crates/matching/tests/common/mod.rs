@@ -1,8 +1,12 @@
 //! Shapes shared by the matching tests.
 #![allow(dead_code)]
 
+use asmw_descriptor::{describe, lbo_basis, mirror_columns, DescriptorConfig, DescriptorKind};
 use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_match::{Basis, MapShape};
 use asmw_mesh::TriMesh;
+use asmw_wavelet::Spectrum;
+use faer::Mat;
 
 /// Subject 0 of the synthetic collection at 1634 vertices in poses 0..3 (pose 0 symmetric),
 /// and its symmetry map.
@@ -15,4 +19,54 @@ pub fn bodies() -> (Vec<TriMesh>, Vec<usize>) {
     })
     .unwrap();
     (c.shapes.into_iter().map(|s| s.mesh).collect(), c.symmetry)
+}
+
+/// A body with its basis and ASMWD.
+pub struct Side {
+    pub mesh: TriMesh,
+    pub spectrum: Spectrum,
+    pub descriptors: Mat<f64>,
+    pub mirror: Vec<usize>,
+}
+
+impl Side {
+    pub fn new(mesh: TriMesh) -> Self {
+        let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
+        Side {
+            spectrum: lbo_basis(&mesh, 100, &cfg).unwrap(),
+            descriptors: describe(&mesh, &cfg).unwrap().values,
+            mirror: mirror_columns(&cfg),
+            mesh,
+        }
+    }
+
+    pub fn basis(&self) -> Basis<'_> {
+        let s = &self.spectrum;
+        Basis::new(s.values(), s.vectors().as_ref(), s.mass()).unwrap()
+    }
+
+    pub fn shape(&self) -> MapShape<'_> {
+        MapShape {
+            mesh: &self.mesh,
+            basis: Some(self.basis()),
+            descriptors: self.descriptors.as_ref(),
+            mirror: Some(&self.mirror),
+        }
+    }
+}
+
+/// Mean Euclidean distance between `map[v]` and `truth[v]` on `mesh`, over √area.
+pub fn error(mesh: &TriMesh, map: &[usize], truth: &[usize]) -> f64 {
+    let p = mesh.positions();
+    let sum: f64 = map
+        .iter()
+        .zip(truth)
+        .map(|(&a, &b)| {
+            (0..3)
+                .map(|c| (p[a][c] - p[b][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum();
+    sum / map.len() as f64 / mesh.total_area().sqrt()
 }
