@@ -51,7 +51,9 @@ pub enum Refinement {
     /// ([`crate::symmetry::symmetry_map`]) and ZoomOut rerun, kept where the [`map_score`]
     /// falls. Needs the target descriptors' mirror permutation ([`MapShape::mirror`]); with an
     /// isotropic descriptor (the identity permutation) there is no symmetry to find, and the
-    /// repair can only rerun ZoomOut from the same map.
+    /// repair can only rerun ZoomOut from the same map. Then its torn regions are refitted
+    /// ([`crate::tears`], unless [`PipelineOptions::tears`] has no rounds): a part turned
+    /// half-way round the body's axis keeps its orientation and is found by the seam around it.
     Oriented,
     /// `oriented` both ways: source → target, and target → source with its functional map
     /// reversed ([`FunctionalMap::reversed`]) and read off as a map source → target; keeps the
@@ -124,7 +126,9 @@ pub struct PipelineOptions {
     /// gives FAUST_r 0.0231 (16 above 0.06), TOSCA_r_iso 0.0296, TOSCA_r_noniso 0.2355 and the
     /// synthetic bodies 0.0406; with the orientation factor in the map score (README, "The
     /// orientation in the map score") FAUST_r 0.0230 (18), TOSCA_r_iso 0.0295, TOSCA_r_noniso
-    /// 0.2233 and the synthetic bodies 0.0420.
+    /// 0.2233 and the synthetic bodies 0.0420; with the tear repair (README, "Torn maps")
+    /// FAUST_r 0.0226 (16), TOSCA_r_iso 0.0272 (0), TOSCA_r_noniso 0.2237 and the synthetic
+    /// bodies 0.0338 (2).
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation

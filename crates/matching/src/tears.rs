@@ -24,7 +24,9 @@ use crate::zoomout::{zoomout, Subsample, ZoomOutOptions};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TearOptions {
     /// A source edge is torn where its image is longer than this many mean target edges, in
-    /// the target's spectral embedding ([`torn_edges`]; default 8).
+    /// the target's spectral embedding ([`torn_edges`]; default 8, for meshes of 5K–7K
+    /// vertices: on the synthetic bodies 4 gave 0.0343 against 8's 0.0338, before the limits
+    /// below; a mesh of 1.6K vertices, with fewer edges across a limb, wants about 4).
     pub factor: f64,
     /// Nothing is refitted unless the regions outside the trusted one hold at least this share
     /// of the source's area (default 0.005).
