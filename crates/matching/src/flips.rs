@@ -155,6 +155,30 @@ pub struct Repaired {
     pub tried: usize,
 }
 
+impl Repaired {
+    /// A map with nothing tried yet.
+    pub(crate) fn start(map: Vec<usize>, fmap: FunctionalMap, score: f64) -> Self {
+        Repaired {
+            map,
+            fmap,
+            score,
+            kept: 0,
+            tried: 0,
+        }
+    }
+
+    /// Counts a repair tried and keeps its ZoomOut result if its `score` is lower; whether kept.
+    pub(crate) fn offer(&mut self, r: crate::zoomout::Refined, score: f64) -> bool {
+        self.tried += 1;
+        if score >= self.score {
+            return false;
+        }
+        (self.map, self.fmap, self.score) = (r.map, r.fmap, score);
+        self.kept += 1;
+        true
+    }
+}
+
 /// Repairs the flipped regions of `map` (source → target, with its functional map `fmap`,
 /// target functions to the source): up to `opts.rounds` times, the vertices where the smoothed
 /// [`face_orientation`] is negative go through the target's symmetry, ZoomOut (`zoomout`, on
@@ -176,7 +200,7 @@ pub fn repair_flips(
         crate::pipeline::basis(source, "source")?,
         crate::pipeline::basis(target, "target")?,
     );
-    let (mut map, mut fmap) = initial;
+    let (map, fmap) = initial;
     check_map(&map, target.mesh.vertex_count(), source.mesh.vertex_count())?;
     let mut symmetry = Some(symmetry);
     let mut sigma: Vec<usize> = Vec::new();
@@ -186,10 +210,10 @@ pub fn repair_flips(
             "the flip repair's smoothing must be positive".into(),
         ));
     }
-    let mut score = map_score(source, target, &map, zoomout.k_final)?;
-    let (mut kept, mut tried) = (0, 0);
+    let score = map_score(source, target, &map, zoomout.k_final)?;
+    let mut state = Repaired::start(map, fmap, score);
     for _ in 0..opts.rounds {
-        let signal = face_orientation(source.mesh, target.mesh, &map)?;
+        let signal = face_orientation(source.mesh, target.mesh, &state.map)?;
         let smooth = low_pass(&bs, &signal, smoothing)?;
         if smooth.iter().all(|&s| s >= 0.0) {
             break;
@@ -204,24 +228,15 @@ pub fn repair_flips(
                 )));
             }
         }
-        let (start, moved) = unflipped(&map, &smooth, &sigma)?;
+        let (start, moved) = unflipped(&state.map, &smooth, &sigma)?;
         if moved == 0 {
             break;
         }
-        tried += 1;
         let r = zoomout_from_pointwise(&start, &bt, &bs, zoomout, subsample)?;
         let s = map_score(source, target, &r.map, zoomout.k_final)?;
-        if s >= score {
+        if !state.offer(r, s) {
             break;
         }
-        (map, fmap, score) = (r.map, r.fmap, s);
-        kept += 1;
     }
-    Ok(Repaired {
-        map,
-        fmap,
-        score,
-        kept,
-        tried,
-    })
+    Ok(state)
 }

@@ -4,7 +4,7 @@
 //! does not see it, and it keeps ASMWD's descriptors too (a reflection permutes their columns,
 //! and the turn is two reflections). What it cannot keep is continuity: where the wrong part
 //! meets the rest, neighbouring source vertices land far apart ([`torn_edges`]). Cut there, the
-//! source falls into regions; the largest is trusted ([`trusted_region`]), a functional map is
+//! source falls into regions ([`torn_regions`]); the largest is trusted, a functional map is
 //! fitted to the map on it alone ([`masked_fit`]), whose low frequencies carry the part back to
 //! its own side, and ZoomOut rerun from it. [`repair_tears`] keeps the result only if its
 //! [`map_score`] is lower.
@@ -167,23 +167,6 @@ pub fn torn_regions(
     Ok((roots.iter().map(|&r| number[r]).collect(), shares))
 }
 
-/// The largest of the [`torn_regions`]: for every vertex whether it lies there, and its share
-/// of the area.
-pub fn trusted_region(
-    source: &TriMesh,
-    target: &TriMesh,
-    target_basis: &Basis<'_>,
-    map: &[usize],
-    mass: &[f64],
-    factor: f64,
-) -> Result<(Vec<bool>, f64), MatchError> {
-    let (region, shares) = torn_regions(source, target, target_basis, map, mass, factor)?;
-    Ok((
-        region.iter().map(|&r| r == 0).collect(),
-        shares.first().copied().unwrap_or(0.0),
-    ))
-}
-
 /// The `k × k` functional map (target functions to the source) fitted to `map` (source →
 /// target) on the source vertices where `inside` holds: the least-squares `C` minimising
 /// `Σ_{v inside} m_v ‖Φ_S(v) C − Φ_T(π v)‖²`, which equals [`FunctionalMap::from_pointwise`]
@@ -238,7 +221,7 @@ pub fn cover(map: &[usize], target: &Basis<'_>) -> f64 {
 
 /// Refits the torn regions of `initial` (source → target with its functional map and its
 /// [`map_score`] at `zoomout.k_final`): up to `opts.rounds` times, while the regions outside
-/// the [`trusted_region`] hold at least `opts.min_share` of the area and the trusted one at
+/// the largest of the [`torn_regions`] hold at least `opts.min_share` of the area and the trusted one at
 /// least `opts.min_trusted`, ZoomOut (`zoomout`, on `subsample` if given) is rerun from the
 /// [`masked_fit`] on the trusted region at `zoomout.k_init`; the result is kept if its map score
 /// is lower and it still [`cover`]s `opts.min_cover` of what the map covered. The first refit
@@ -257,31 +240,36 @@ pub fn repair_tears(
         crate::pipeline::basis(source, "source")?,
         crate::pipeline::basis(target, "target")?,
     );
-    let (mut map, mut fmap, mut score) = initial;
+    let (map, fmap, score) = initial;
     check_map(&map, target.mesh.vertex_count(), source.mesh.vertex_count())?;
-    let (mut kept, mut tried) = (0, 0);
+    let mut state = Repaired::start(map, fmap, score);
     for _ in 0..opts.rounds {
-        let (inside, share) =
-            trusted_region(source.mesh, target.mesh, &bt, &map, bs.mass(), opts.factor)?;
+        let (region, shares) = torn_regions(
+            source.mesh,
+            target.mesh,
+            &bt,
+            &state.map,
+            bs.mass(),
+            opts.factor,
+        )?;
+        let share = shares.first().copied().unwrap_or(0.0);
         if 1.0 - share < opts.min_share || share < opts.min_trusted {
             break;
         }
-        tried += 1;
-        let c = masked_fit(&map, &bt, &bs, &inside, zoomout_opts.k_init)?;
+        let inside: Vec<bool> = region.iter().map(|&r| r == 0).collect();
+        // The trusted region is most of the body, whose Gram matrix a failed Cholesky would
+        // only call singular for a degenerate basis: then there is nothing to refit from.
+        let Ok(c) = masked_fit(&state.map, &bt, &bs, &inside, zoomout_opts.k_init) else {
+            break;
+        };
         let r = zoomout(&c, &bt, &bs, zoomout_opts, subsample)?;
         let s = map_score(source, target, &r.map, zoomout_opts.k_final)?;
-        let (before, after) = (cover(&map, &bt), cover(&r.map, &bt));
-        if s >= score || after < opts.min_cover * before {
+        let collapsed = cover(&r.map, &bt) < opts.min_cover * cover(&state.map, &bt);
+        // A collapsed refit is refused whatever its score, and counts as tried.
+        let s = if collapsed { f64::INFINITY } else { s };
+        if !state.offer(r, s) {
             break;
         }
-        (map, fmap, score) = (r.map, r.fmap, s);
-        kept += 1;
     }
-    Ok(Repaired {
-        map,
-        fmap,
-        score,
-        kept,
-        tried,
-    })
+    Ok(state)
 }

@@ -7,9 +7,7 @@ use common::{bodies, error, Side};
 
 use asmw_descriptor::{lbo_basis, DescriptorConfig, DescriptorKind};
 use asmw_match::flips::flipped_share;
-use asmw_match::tears::{
-    cover, masked_fit, repair_tears, torn_edges, torn_regions, trusted_region, TearOptions,
-};
+use asmw_match::tears::{cover, masked_fit, repair_tears, torn_edges, torn_regions, TearOptions};
 use asmw_match::Basis;
 use asmw_match::{map_score, FunctionalMap, ZoomOutOptions};
 use asmw_mesh::TriMesh;
@@ -81,9 +79,10 @@ fn the_identity_tears_nothing_and_a_turned_part_tears_at_its_rim() {
 fn the_trusted_region_is_the_body_without_the_turned_part() {
     let (side, map, part) = turned_shin();
     let basis = side.basis();
-    let (inside, share) =
-        trusted_region(&side.mesh, &side.mesh, &basis, &map, basis.mass(), 4.0).unwrap();
-    assert!(inside.iter().zip(&part).all(|(&i, &p)| i != p));
+    let (region, shares) =
+        torn_regions(&side.mesh, &side.mesh, &basis, &map, basis.mass(), 4.0).unwrap();
+    assert!(region.iter().zip(&part).all(|(&r, &p)| (r == 0) != p));
+    let share = shares[0];
     let total: f64 = basis.mass().iter().sum();
     let outside: f64 = (0..part.len())
         .filter(|&v| part[v])
@@ -202,7 +201,7 @@ proptest! {
         prop_assert!(torn.iter().all(|&[a, b]| part[a] != part[b]));
         let fewer = torn_edges(&mesh, &mesh, &basis, &map, 1.5 * factor).unwrap();
         prop_assert!(fewer.iter().all(|e| torn.contains(e)));
-        let (inside, _) = trusted_region(&mesh, &mesh, &basis, &map, basis.mass(), factor).unwrap();
-        prop_assert!(inside.iter().zip(&part).all(|(&i, &p)| i != p));
+        let (region, _) = torn_regions(&mesh, &mesh, &basis, &map, basis.mass(), factor).unwrap();
+        prop_assert!(region.iter().zip(&part).all(|(&r, &p)| (r == 0) != p));
     }
 }
