@@ -206,6 +206,13 @@ impl PipelineOptions {
                 "the flip repair's smoothing must be positive".into(),
             ));
         }
+        let t = &self.tears;
+        if t.rounds > 0 && !(t.factor > 0.0 && t.factor.is_finite()) {
+            return Err(MatchError::Invalid(format!(
+                "the tear repair's factor is {}: it must be positive and finite",
+                t.factor
+            )));
+        }
         if self.samples == Some(0) {
             return Err(MatchError::Invalid(
                 "0 samples: give a positive number, or None for every vertex".into(),

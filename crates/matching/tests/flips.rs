@@ -12,7 +12,7 @@ use asmw_match::flips::{
 use asmw_match::symmetry::{mirrored_descriptors, symmetry_map};
 use asmw_match::{
     dense_map, map_score, FunctionalMap, MapShape, PipelineOptions, Refinement, Subsample,
-    ZoomOutOptions, ORIENTATION_PENALTY,
+    TearOptions, ZoomOutOptions, ORIENTATION_PENALTY,
 };
 
 #[test]
@@ -283,6 +283,25 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         ..opts
     };
     assert!(zero.check().is_err());
+    for factor in [0.0, -1.0, f64::NAN] {
+        let bad = PipelineOptions {
+            tears: TearOptions {
+                factor,
+                ..TearOptions::default()
+            },
+            ..opts
+        };
+        let err = bad.check().unwrap_err().to_string();
+        assert!(err.contains("tear repair's factor"), "{err}");
+        let off = PipelineOptions {
+            tears: TearOptions {
+                rounds: 0,
+                ..bad.tears
+            },
+            ..opts
+        };
+        assert!(off.check().is_ok());
+    }
 }
 
 #[test]
