@@ -9,7 +9,7 @@
 //! its own side, and ZoomOut rerun from it. [`repair_tears`] keeps the result only if its
 //! [`map_score`] is lower.
 
-use asmw_mesh::TriMesh;
+use asmw_mesh::{DisjointSets, TriMesh};
 use faer::Mat;
 
 use crate::basis::Basis;
@@ -70,6 +70,26 @@ pub fn torn_edges(
     map: &[usize],
     factor: f64,
 ) -> Result<Vec<[usize; 2]>, MatchError> {
+    let torn = torn_flags(source, target, target_basis, map, factor)?;
+    Ok(source
+        .topology()
+        .edges
+        .iter()
+        .zip(&torn)
+        .filter(|(_, &t)| t)
+        .map(|(&[a, b], _)| [a.min(b) as usize, a.max(b) as usize])
+        .collect())
+}
+
+/// For every edge of the source's [`asmw_mesh::Topology::edges`], whether it is torn (see
+/// [`torn_edges`]).
+fn torn_flags(
+    source: &TriMesh,
+    target: &TriMesh,
+    target_basis: &Basis<'_>,
+    map: &[usize],
+    factor: f64,
+) -> Result<Vec<bool>, MatchError> {
     check_map(map, target.vertex_count(), source.vertex_count())?;
     if !(factor > 0.0 && factor.is_finite()) {
         return Err(MatchError::Invalid(format!(
@@ -98,23 +118,12 @@ pub fn torn_edges(
         .sum::<f64>()
         / edges.len().max(1) as f64;
     let limit = factor * typical;
-    let torn = source
+    Ok(source
         .topology()
         .edges
         .iter()
-        .map(|&[a, b]| [a as usize, b as usize])
-        .filter(|&[a, b]| apart(map[a], map[b]) > limit)
-        .map(|[a, b]| [a.min(b), a.max(b)])
-        .collect();
-    Ok(torn)
-}
-
-fn find(parent: &mut [usize], mut x: usize) -> usize {
-    while parent[x] != x {
-        parent[x] = parent[parent[x]];
-        x = parent[x];
-    }
-    x
+        .map(|&[a, b]| apart(map[a as usize], map[b as usize]) > limit)
+        .collect())
 }
 
 /// The source cut along the [`torn_edges`] into regions: for every vertex its region, numbered
@@ -135,20 +144,18 @@ pub fn torn_regions(
             mass.len()
         )));
     }
-    let torn = torn_edges(source, target, target_basis, map, factor)?;
-    let torn: std::collections::HashSet<[usize; 2]> = torn.into_iter().collect();
-    let mut parent: Vec<usize> = (0..n).collect();
-    for &[a, b] in &source.topology().edges {
-        let (a, b) = (a as usize, b as usize);
-        if torn.contains(&[a.min(b), a.max(b)]) {
-            continue;
-        }
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
+    let torn = torn_flags(source, target, target_basis, map, factor)?;
+    let mut sets = DisjointSets::new(n);
+    for (&[a, b], _) in source
+        .topology()
+        .edges
+        .iter()
+        .zip(&torn)
+        .filter(|(_, &t)| !t)
+    {
+        sets.union(a, b);
     }
-    let roots: Vec<usize> = (0..n).map(|v| find(&mut parent, v)).collect();
+    let roots: Vec<usize> = (0..n).map(|v| sets.find(v as u32) as usize).collect();
     let mut area = vec![0.0; n];
     for (v, &m) in mass.iter().enumerate() {
         area[roots[v]] += m;
@@ -263,10 +270,12 @@ pub fn repair_tears(
             break;
         };
         let r = zoomout(&c, &bt, &bs, zoomout_opts, subsample)?;
-        let s = map_score(source, target, &r.map, zoomout_opts.k_final)?;
-        let collapsed = cover(&r.map, &bt) < opts.min_cover * cover(&state.map, &bt);
-        // A collapsed refit is refused whatever its score, and counts as tried.
-        let s = if collapsed { f64::INFINITY } else { s };
+        // A collapsed refit is refused whatever its score (not computed), and counts as tried.
+        let s = if cover(&r.map, &bt) < opts.min_cover * cover(&state.map, &bt) {
+            f64::INFINITY
+        } else {
+            map_score(source, target, &r.map, zoomout_opts.k_final)?
+        };
         if !state.offer(r, s) {
             break;
         }

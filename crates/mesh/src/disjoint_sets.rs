@@ -1,17 +1,27 @@
-//! Union–find over `0..n`, for components, fans and boundary loops.
+//! Union–find over `0..n`, for components, fans and boundary loops (and, outside this crate,
+//! the regions a map's tears cut a mesh into).
 
-pub(crate) struct DisjointSets {
+/// Disjoint sets of `0..n` with path halving; the smaller index represents its set.
+///
+/// ```
+/// let mut sets = asmw_mesh::DisjointSets::new(4);
+/// sets.union(3, 1);
+/// assert_eq!((sets.find(3), sets.find(1), sets.find(2)), (1, 1, 2));
+/// ```
+pub struct DisjointSets {
     parent: Vec<u32>,
 }
 
 impl DisjointSets {
-    pub(crate) fn new(n: usize) -> Self {
+    /// `n` singletons.
+    pub fn new(n: usize) -> Self {
         DisjointSets {
             parent: (0..n as u32).collect(),
         }
     }
 
-    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
+    /// The representative of `x`'s set.
+    pub fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {
             let p = self.parent[x as usize];
             self.parent[x as usize] = self.parent[p as usize];
@@ -20,7 +30,8 @@ impl DisjointSets {
         x
     }
 
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
+    /// Joins the sets of `a` and `b`.
+    pub fn union(&mut self, a: u32, b: u32) {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra != rb {
             // Smaller root wins: deterministic representatives.

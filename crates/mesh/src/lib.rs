@@ -29,7 +29,7 @@
 //! ```
 
 pub mod curvature;
-mod disjoint_sets;
+pub mod disjoint_sets;
 pub mod error;
 pub mod geometry;
 pub mod io;
@@ -41,6 +41,7 @@ mod split;
 mod subdivision;
 
 pub use curvature::{CurvatureFrames, CurvatureOptions, VertexCurvatures};
+pub use disjoint_sets::DisjointSets;
 pub use error::{Location, MeshError, MeshErrorKind, Result};
 pub use geometry::{BoundingBox, VertexAreas};
 pub use mesh::{Topology, TriMesh, NO_FACE};
