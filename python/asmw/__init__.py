@@ -181,7 +181,7 @@ def match(desc_src, desc_tgt):
 
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
-              mirror=None):
+              mirror=None, second_fit=20):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
 
@@ -194,9 +194,12 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     orientation_weight: the fit's orientation term (None: the library default).
     samples: farthest-point samples for the intermediate iterations (0: every vertex).
     mirror: how a reflection permutes the descriptor columns, ``mirror_columns(...)`` with the
-        keywords the descriptors were made with (needed by ``oriented`` and ``both-ways``)."""
+        keywords the descriptors were made with (needed by ``oriented`` and ``both-ways``).
+    second_fit: ``both-ways`` only: the size of the second opinion's fit (k × k), the other
+        direction fitted once more when the map scores as possibly wrong on a near-isometric
+        pair (0: off)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
-              samples=samples)
+              samples=samples, second_fit=second_fit)
     if mirror is not None:
         kw["mirror"] = [int(c) for c in mirror]
     if orientation_weight is not None:

@@ -333,6 +333,11 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
     p2p = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m)
     err = asmw.geodesic_errors(V0, F0, p2p[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # The second opinion off: both-ways' two maps alone.
+    off = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                         second_fit=0)
+    err = asmw.geodesic_errors(V0, F0, off[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
     with pytest.raises(asmw.MatchError, match="mirror permutations"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30)
     with pytest.raises(asmw.MatchError, match="mirror permutation"):

@@ -48,11 +48,13 @@ struct Args {
     samples: Option<usize>,
     /// Our pipeline (None: the default).
     refine: Option<Refinement>,
+    /// `both-ways`' second-fit size (None: the default; Some(0): off).
+    second_fit: Option<usize>,
 }
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--second-fit K] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -68,6 +70,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         subdivide: 0,
         samples: None,
         refine: None,
+        second_fit: None,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -104,6 +107,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                             format!("unknown pipeline {v:?}: {} (not none)", Refinement::names())
                         })?,
                 );
+            }
+            "--second-fit" => {
+                a.second_fit = Some(
+                    it.next()
+                        .and_then(|v| v.parse().ok())
+                        .ok_or("--second-fit needs a basis size (0: off)")?,
+                )
             }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
@@ -388,6 +398,9 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if let Some(r) = a.refine {
         opts.refinement = r;
     }
+    if let Some(k) = a.second_fit {
+        opts.second_fit.k = k;
+    }
     let k = opts.zoomout.k_final.max(opts.fit.k_from);
     let mut shapes = HashMap::new();
     for (i, n) in names.iter().enumerate() {
@@ -520,6 +533,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "simd": simd,
         "threads": threads,
         "pipeline": opts.refinement.name(),
+        "second_fit": opts.second_fit.k,
         "samples": opts.samples,
         "ours": summary(&ours, &directed),
         "ours_zoomout": summary(&ours_zoomout, &directed),

@@ -60,6 +60,10 @@ pub struct MatchArgs {
     /// The functional-map fit's size (k × k).
     #[arg(long, default_value_t = asmw_match::fit::FIT_SIZE)]
     k_fit: usize,
+    /// `both-ways`: the second opinion's fit size (k × k), fitted the other way when the map
+    /// scores as possibly wrong on a near-isometric pair (0: off).
+    #[arg(long, default_value_t = asmw_match::SecondFit::default().k)]
+    second_fit: usize,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -146,6 +150,10 @@ impl MatchArgs {
                 step: self.step,
                 k_final: self.k_final,
                 ..ZoomOutOptions::default()
+            },
+            second_fit: asmw_match::SecondFit {
+                k: self.second_fit,
+                ..Default::default()
             },
             samples: (self.samples > 0).then_some(self.samples),
             ..PipelineOptions::default()

@@ -30,7 +30,9 @@ pub use nearest::{mutual_nearest, nearest_and_true_ranks, nearest_neighbours, to
 pub use orientation::{
     orientation_operator, orientation_operators, orientation_operators_of_coefficients,
 };
-pub use pipeline::{dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement};
+pub use pipeline::{
+    dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement, SecondFit,
+};
 pub use sample::farthest_points;
 pub use score::{map_score, stretch, ORIENTATION_PENALTY};
 pub use symmetry::symmetry_map;

@@ -111,6 +111,52 @@ impl Refinement {
 /// 0.109 at 1e-2 and 0.140 at 0.1; on the first 8 pairs it stays at 0.0199.
 pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 
+/// `both-ways`' second opinion: the reverse direction once more, from a functional map fitted
+/// in a smaller basis, offered where the two maps' better score says the map may be wrong but
+/// the pair near-isometric. The fit's size decides the basin ZoomOut falls into: on FAUST_r a
+/// 30 × 30 fit turns some maps half-way round the body's axis (left and front sent to right
+/// and back) where a 20 × 20 fit does not, and the other way round; neither size is better
+/// everywhere (README, "The fit's size decides the basin").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecondFit {
+    /// The second fit's basis size, k × k (default 20; 0 turns the second opinion off).
+    pub k: usize,
+    /// Asked only when the better map's [`map_score`] is above this (default 0.25: below it
+    /// the second fit changed no map of FAUST_r, TOSCA_r or the synthetic bodies)...
+    pub above: f64,
+    /// ... and below this (default 3: the maps of near-isometric pairs score below it, those
+    /// of TOSCA_r_noniso's pairs across classes 5–60, where a lower score is no better map).
+    pub below: f64,
+    /// Kept only if its score is below this share of the better map's (default 0.9).
+    pub margin: f64,
+}
+
+impl Default for SecondFit {
+    fn default() -> Self {
+        SecondFit {
+            k: 20,
+            above: 0.25,
+            below: 3.0,
+            margin: 0.9,
+        }
+    }
+}
+
+impl SecondFit {
+    /// No second opinion.
+    pub const OFF: SecondFit = SecondFit {
+        k: 0,
+        above: 0.25,
+        below: 3.0,
+        margin: 0.9,
+    };
+
+    /// Whether a map scored `best` asks for it.
+    fn asked(&self, best: f64) -> bool {
+        self.k > 0 && best > self.above && best < self.below
+    }
+}
+
 /// Every option of every pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineOptions {
@@ -145,6 +191,8 @@ pub struct PipelineOptions {
     pub flips: FlipOptions,
     /// The tear repair after it (`oriented`; `rounds: 0` turns it off).
     pub tears: TearOptions,
+    /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
+    pub second_fit: SecondFit,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -164,6 +212,7 @@ impl Default for PipelineOptions {
             discrete: DiscreteOptions::default(),
             flips: FlipOptions::default(),
             tears: TearOptions::default(),
+            second_fit: SecondFit::default(),
             samples: Some(2000),
         }
     }
@@ -211,6 +260,15 @@ impl PipelineOptions {
             return Err(MatchError::Invalid(format!(
                 "the tear repair's factor is {}: it must be positive and finite",
                 t.factor
+            )));
+        }
+        let sf = &self.second_fit;
+        if sf.k > 0
+            && !(sf.above.is_finite() && sf.below > sf.above && sf.margin > 0.0 && sf.margin <= 1.0)
+        {
+            return Err(MatchError::Invalid(format!(
+                "the second fit asks between scores {} and {} with margin {}: need finite bounds, the lower below the upper, and a margin in (0, 1]",
+                sf.above, sf.below, sf.margin
             )));
         }
         if self.samples == Some(0) {
@@ -275,44 +333,61 @@ impl Stopwatch {
     }
 }
 
+/// Stage names of one repair: the symmetry (when made), the flip repair (the rest of it) and
+/// the tear repair.
+type RepairStages = [&'static str; 3];
+
+const FORWARD_REPAIR: RepairStages = ["target symmetry", "flip repair", "tear repair"];
+const REVERSE_REPAIR: RepairStages = [
+    "source symmetry",
+    "reverse flip repair",
+    "reverse tear repair",
+];
+const SECOND_FIT_REPAIR: RepairStages = [
+    "source symmetry",
+    "second-fit flip repair",
+    "second-fit tear repair",
+];
+
 /// [`repair_flips`] of a map in direction `d` (Forward: source → target) with its target's
-/// [`symmetry_map`], made only if the map has something to repair, then [`repair_tears`]
-/// (unless its rounds are 0); the stages "target symmetry" (when made), "flip repair" (the
-/// rest of it) and "tear repair", the other way "source symmetry", "reverse flip repair" and
-/// "reverse tear repair".
+/// [`symmetry_map`], made only if the map has something to repair and then kept for the pair's
+/// later repairs in that direction, then [`repair_tears`] (unless its rounds are 0), timed as
+/// `stages`.
 fn repaired(
-    prepared: &Prepared<'_, '_>,
+    prepared: &mut Prepared<'_, '_>,
     initial: (Vec<usize>, FunctionalMap),
     d: Direction,
+    stages: RepairStages,
     watch: &mut Stopwatch,
 ) -> Result<Repaired, MatchError> {
     let opts = prepared.opts;
-    let ((onto, _), (from, _)) = prepared.sides(d);
-    let mut symmetry_time = None;
-    let r = repair_flips(
-        from,
-        onto,
-        initial,
-        || {
-            let t = Instant::now();
-            let s = symmetry_map(onto, &opts.zoomout, prepared.own_samples(d));
-            symmetry_time = Some(t.elapsed());
-            s
-        },
-        &opts.zoomout,
-        prepared.subsample(d),
-        &opts.flips,
-    )?;
-    let total = watch.clock.elapsed();
-    let (symmetry, repair, tears) = match d {
-        Direction::Forward => ("target symmetry", "flip repair", "tear repair"),
-        Direction::Reverse => (
-            "source symmetry",
-            "reverse flip repair",
-            "reverse tear repair",
-        ),
+    let cached = prepared.symmetries[d.index()].clone();
+    let mut made: Option<(Vec<usize>, Duration)> = None;
+    let r = {
+        let p = &*prepared;
+        let ((onto, _), (from, _)) = p.sides(d);
+        repair_flips(
+            from,
+            onto,
+            initial,
+            || match cached {
+                Some(s) => Ok(s),
+                None => {
+                    let t = Instant::now();
+                    let s = symmetry_map(onto, &opts.zoomout, p.own_samples(d))?;
+                    made = Some((s.clone(), t.elapsed()));
+                    Ok(s)
+                }
+            },
+            &opts.zoomout,
+            p.subsample(d),
+            &opts.flips,
+        )?
     };
-    if let Some(t) = symmetry_time {
+    let total = watch.clock.elapsed();
+    let [symmetry, repair, tears] = stages;
+    if let Some((s, t)) = made {
+        prepared.symmetries[d.index()] = Some(s);
         watch.stages.push((symmetry, t));
         watch.stages.push((repair, total.saturating_sub(t)));
     } else {
@@ -322,6 +397,7 @@ fn repaired(
     if opts.tears.rounds == 0 {
         return Ok(r);
     }
+    let ((onto, _), (from, _)) = prepared.sides(d);
     let t = repair_tears(
         from,
         onto,
@@ -418,6 +494,9 @@ struct Prepared<'s, 'a> {
     fitted: Option<FunctionalMap>,
     /// The functional map fitted the other way (source functions to the target).
     reverse: Option<FunctionalMap>,
+    /// The symmetry of the shape a map in each direction lands on (Forward: the target's),
+    /// once a repair has made it.
+    symmetries: [Option<Vec<usize>>; 2],
 }
 
 /// Which way a functional map runs.
@@ -427,6 +506,15 @@ enum Direction {
     Forward,
     /// Source functions to the target: the pointwise map target → source.
     Reverse,
+}
+
+impl Direction {
+    fn index(self) -> usize {
+        match self {
+            Direction::Forward => 0,
+            Direction::Reverse => 1,
+        }
+    }
 }
 
 impl<'s, 'a> Prepared<'s, 'a> {
@@ -457,6 +545,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             samples,
             fitted: None,
             reverse: None,
+            symmetries: [None, None],
         })
     }
 
@@ -509,13 +598,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         if let Some(c) = slot {
             return Ok(c.clone());
         }
-        let ((from, bf), (to, bt)) = self.sides(d);
-        let shape = |s: &MapShape<'a>, basis| FitShape {
-            basis,
-            descriptors: s.descriptors,
-            mesh: Some(s.mesh),
-        };
-        let c = fit_functional_map(&shape(from, bf), &shape(to, bt), &self.opts.fit)?;
+        let c = self.fit_with(d, &self.opts.fit)?;
         watch.lap(match d {
             Direction::Forward => "functional map fit",
             Direction::Reverse => "reverse functional map fit",
@@ -525,6 +608,17 @@ impl<'s, 'a> Prepared<'s, 'a> {
             Direction::Reverse => self.reverse = Some(c.clone()),
         }
         Ok(c)
+    }
+
+    /// The functional map fitted to the descriptors in direction `d` with `fit`.
+    fn fit_with(&self, d: Direction, fit: &FitOptions) -> Result<FunctionalMap, MatchError> {
+        let ((from, bf), (to, bt)) = self.sides(d);
+        let shape = |s: &MapShape<'a>, basis| FitShape {
+            basis,
+            descriptors: s.descriptors,
+            mesh: Some(s.mesh),
+        };
+        fit_functional_map(&shape(from, bf), &shape(to, bt), fit)
     }
 
     /// ZoomOut in direction `d` from `c` (its leading k_init block).
@@ -553,7 +647,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             ));
         }
         let initial = self.run(Refinement::FmapZoomOut, watch)?;
-        repaired(self, initial, Direction::Forward, watch)
+        repaired(self, initial, Direction::Forward, FORWARD_REPAIR, watch)
     }
 
     /// A functional map of the reverse direction made a map source → target: reversed, read
@@ -607,7 +701,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let (name, fmap) = match source.mirror {
             Some(_) => {
                 watch.lap("reverse zoomout");
-                let r = repaired(self, (r.map, r.fmap), Reverse, watch)?;
+                let r = repaired(self, (r.map, r.fmap), Reverse, REVERSE_REPAIR, watch)?;
                 ("reverse-oriented", r.fmap)
             }
             None => ("reverse-fmap-zoomout", r.fmap),
@@ -647,7 +741,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         // The kept one first.
         candidates.swap(0, i);
         if target.mirror.is_some() && known.is_none() {
-            let r = repaired(self, (map, fmap), Forward, watch)?;
+            let r = repaired(self, (map, fmap), Forward, FORWARD_REPAIR, watch)?;
             if r.kept > 0 {
                 candidates.insert(
                     0,
@@ -678,7 +772,13 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let c = self.fitted(Direction::Reverse, watch)?;
         let r = self.zoomout(&c, Direction::Reverse)?;
         watch.lap("reverse zoomout");
-        let r = repaired(self, (r.map, r.fmap), Direction::Reverse, watch)?;
+        let r = repaired(
+            self,
+            (r.map, r.fmap),
+            Direction::Reverse,
+            REVERSE_REPAIR,
+            watch,
+        )?;
         let (map, fmap) = self.reversed(&r.fmap)?;
         let k = self.opts.zoomout.k_final;
         let mut candidates = vec![
@@ -695,12 +795,46 @@ impl<'s, 'a> Prepared<'s, 'a> {
             },
         ];
         watch.lap("map score");
-        Ok(if candidates[0].score <= candidates[1].score {
-            (forward.map, forward.fmap, candidates)
+        let (mut map, mut fmap) = if candidates[0].score <= candidates[1].score {
+            (forward.map, forward.fmap)
         } else {
             candidates.swap(0, 1);
-            (map, fmap, candidates)
-        })
+            (map, fmap)
+        };
+        let best = candidates[0].score;
+        let sf = self.opts.second_fit;
+        if sf.asked(best) {
+            let fit = FitOptions {
+                k_from: sf.k,
+                k_to: sf.k,
+                ..self.opts.fit
+            };
+            let c = self.fit_with(Direction::Reverse, &fit)?;
+            watch.lap("second fit");
+            let r = self.zoomout(&c, Direction::Reverse)?;
+            watch.lap("second-fit zoomout");
+            let r = repaired(
+                self,
+                (r.map, r.fmap),
+                Direction::Reverse,
+                SECOND_FIT_REPAIR,
+                watch,
+            )?;
+            let (second, second_fmap) = self.reversed(&r.fmap)?;
+            let score = map_score(self.source, self.target, &second, k)?;
+            watch.lap("second-fit map score");
+            candidates.push(Candidate {
+                name: "reverse-second-fit",
+                score,
+                map: second.clone(),
+            });
+            if score < sf.margin * best {
+                let last = candidates.len() - 1;
+                candidates.swap(0, last);
+                (map, fmap) = (second, second_fmap);
+            }
+        }
+        Ok((map, fmap, candidates))
     }
 
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.

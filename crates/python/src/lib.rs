@@ -381,7 +381,8 @@ fn match_nearest<'py>(
 #[pyfunction]
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
-    orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None))]
+    orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
+    second_fit=20))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -399,6 +400,7 @@ fn dense_map<'py>(
     orientation_weight: f64,
     samples: usize,
     mirror: Option<Vec<i64>>,
+    second_fit: usize,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
     let mirror: Option<Vec<usize>> = mirror
         .map(|m| {
@@ -432,6 +434,10 @@ fn dense_map<'py>(
             step,
             k_final,
             ..ZoomOutOptions::default()
+        },
+        second_fit: asmw_match::SecondFit {
+            k: second_fit,
+            ..Default::default()
         },
         samples: (samples > 0).then_some(samples),
         ..PipelineOptions::default()

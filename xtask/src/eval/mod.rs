@@ -117,6 +117,10 @@ pub struct Args {
     /// Functional-map fit: basis size.
     #[arg(long, default_value_t = asmw_match::fit::FIT_SIZE)]
     k_fit: usize,
+    /// `both-ways`: the second opinion's fit size (k × k), fitted the other way when the map
+    /// scores as possibly wrong on a near-isometric pair (0: off).
+    #[arg(long, default_value_t = asmw_match::SecondFit::default().k)]
+    second_fit: usize,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -746,6 +750,10 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             ..ZoomOutOptions::default()
         },
         discrete,
+        second_fit: asmw_match::SecondFit {
+            k: a.second_fit,
+            ..Default::default()
+        },
         samples: (a.samples > 0).then_some(a.samples),
         ..PipelineOptions::default()
     };
@@ -953,6 +961,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "area_weighted_delta": a.area_weighted_delta, "awft_scaling": a.awft_scaling,
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
+            "second_fit": a.second_fit,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
