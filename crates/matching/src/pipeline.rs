@@ -56,10 +56,14 @@ pub enum Refinement {
     /// half-way round the body's axis keeps its orientation and is found by the seam around it.
     Oriented,
     /// `oriented` both ways: source → target, and target → source with its functional map
-    /// reversed ([`FunctionalMap::reversed`]) and read off as a map source → target; keeps the
-    /// one with the lower [`map_score`]. A pair one direction fails is often solved the other way: of the 31
-    /// directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06, the reverse of 23 is
-    /// below it. Needs both shapes' mirror permutations.
+    /// reversed ([`FunctionalMap::reversed`]), read off as a map source → target and repaired
+    /// once more as one (the read-off can reflect a region the reverse map had right); keeps
+    /// the one with the lower [`map_score`]. A pair one direction fails is often solved the
+    /// other way: of the 31 directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06,
+    /// the reverse of 23 is below it. Then, where the kept map's score says it may be wrong on
+    /// a near-isometric pair, a second opinion ([`SecondFit`]): the reverse direction again
+    /// from a smaller fit, kept if it scores clearly lower. Needs both shapes' mirror
+    /// permutations.
     BothWays,
 }
 
@@ -122,10 +126,12 @@ pub struct SecondFit {
     /// The second fit's basis size, k × k (default 20; 0 turns the second opinion off).
     pub k: usize,
     /// Asked only when the better map's [`map_score`] is above this (default 0.25: below it
-    /// the second fit changed no map of FAUST_r, TOSCA_r or the synthetic bodies)...
+    /// the second fit changed no kept map of 51 FAUST_r pairs and the first 40 of TOSCA_r and
+    /// the synthetic bodies, both ways; it saves the second fit's time on most good maps)...
     pub above: f64,
     /// ... and below this (default 3: the maps of near-isometric pairs score below it, those
-    /// of TOSCA_r_noniso's pairs across classes 5–60, where a lower score is no better map).
+    /// of TOSCA_r_noniso's pairs across classes 5–60, where a lower score was as often a worse
+    /// map as a better one).
     pub below: f64,
     /// Kept only if its score is below this share of the better map's (default 0.9).
     pub margin: f64,
@@ -174,7 +180,9 @@ pub struct PipelineOptions {
     /// orientation in the map score") FAUST_r 0.0230 (18), TOSCA_r_iso 0.0295, TOSCA_r_noniso
     /// 0.2233 and the synthetic bodies 0.0420; with the tear repair (README, "Torn maps")
     /// FAUST_r 0.0226 (16), TOSCA_r_iso 0.0272 (0), TOSCA_r_noniso 0.2237 and the synthetic
-    /// bodies 0.0338 (2).
+    /// bodies 0.0338 (2); with the reversed map repaired and the second fit (README, "A second
+    /// opinion") FAUST_r FAUST_PENDING, TOSCA_r_iso 0.0265 (0), TOSCA_r_noniso 0.2225 and the
+    /// synthetic bodies 0.0339 (2).
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
@@ -342,6 +350,11 @@ const REVERSE_REPAIR: RepairStages = [
     "source symmetry",
     "reverse flip repair",
     "reverse tear repair",
+];
+const REVERSED_REPAIR: RepairStages = [
+    "target symmetry",
+    "reversed-map flip repair",
+    "reversed-map tear repair",
 ];
 const SECOND_FIT_REPAIR: RepairStages = [
     "source symmetry",
@@ -780,9 +793,19 @@ impl<'s, 'a> Prepared<'s, 'a> {
             watch,
         )?;
         let (map, fmap) = self.reversed(&r.fmap)?;
+        watch.lap("reversal");
+        // Read off the other way, the reverse map can reflect a region it had right (or keep
+        // one it had wrong): repaired once more as a map source → target.
+        let reverse = repaired(
+            self,
+            (map, fmap),
+            Direction::Forward,
+            REVERSED_REPAIR,
+            watch,
+        )?;
         let k = self.opts.zoomout.k_final;
+        // Each repair's own score of its map, the same map_score at k_final.
         let mut candidates = vec![
-            // The repair's own score of its map, the same map_score at k_final.
             Candidate {
                 name: "oriented",
                 score: forward.score,
@@ -790,11 +813,11 @@ impl<'s, 'a> Prepared<'s, 'a> {
             },
             Candidate {
                 name: "reverse-oriented",
-                score: map_score(self.source, self.target, &map, k)?,
-                map: map.clone(),
+                score: reverse.score,
+                map: reverse.map.clone(),
             },
         ];
-        watch.lap("map score");
+        let (map, fmap) = (reverse.map, reverse.fmap);
         let (mut map, mut fmap) = if candidates[0].score <= candidates[1].score {
             (forward.map, forward.fmap)
         } else {

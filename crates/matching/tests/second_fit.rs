@@ -51,8 +51,16 @@ fn the_second_fit_is_offered_only_inside_its_band_and_kept_only_below_its_margin
         .iter()
         .find(|c| c.name == "reverse-second-fit")
         .expect("the second fit's candidate");
-    let rescored = map_score(&sa, &sb, &second.map, k).unwrap();
-    assert!((rescored - second.score).abs() <= 1e-12 * rescored.max(1.0));
+    // Every candidate carries its own map's score (the repaired ones their repair's).
+    for c in &m.candidates {
+        let rescored = map_score(&sa, &sb, &c.map, k).unwrap();
+        assert!(
+            (rescored - c.score).abs() <= 1e-12 * rescored.max(1.0),
+            "{}: {} against {rescored}",
+            c.name,
+            c.score
+        );
+    }
     // The kept map comes first: the second fit if it scores below the better of the two,
     // the better of the two otherwise.
     assert_eq!(m.map, m.candidates[0].map);
