@@ -770,6 +770,40 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok((map, fmap, candidates))
     }
 
+    /// [`SecondFit`]'s map source → target, its functional map and its score, if a kept map
+    /// scored `best` asks for it: the reverse direction fitted at the second fit's size,
+    /// ZoomOut, its repairs, reversed.
+    fn second_opinion(
+        &mut self,
+        best: f64,
+        watch: &mut Stopwatch,
+    ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
+        let sf = self.opts.second_fit;
+        if !sf.asked(best) {
+            return Ok(None);
+        }
+        let fit = FitOptions {
+            k_from: sf.k,
+            k_to: sf.k,
+            ..self.opts.fit
+        };
+        let c = self.fit_with(Direction::Reverse, &fit)?;
+        watch.lap("second fit");
+        let r = self.zoomout(&c, Direction::Reverse)?;
+        watch.lap("second-fit zoomout");
+        let r = repaired(
+            self,
+            (r.map, r.fmap),
+            Direction::Reverse,
+            SECOND_FIT_REPAIR,
+            watch,
+        )?;
+        let (map, fmap) = self.reversed(&r.fmap)?;
+        let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
+        watch.lap("second-fit map score");
+        Ok(Some((map, fmap, score)))
+    }
+
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and both
     /// candidates (the kept one first).
     fn both_ways(
@@ -803,7 +837,6 @@ impl<'s, 'a> Prepared<'s, 'a> {
             REVERSED_REPAIR,
             watch,
         )?;
-        let k = self.opts.zoomout.k_final;
         // Each repair's own score of its map, the same map_score at k_final.
         let mut candidates = vec![
             Candidate {
@@ -825,33 +858,13 @@ impl<'s, 'a> Prepared<'s, 'a> {
             (map, fmap)
         };
         let best = candidates[0].score;
-        let sf = self.opts.second_fit;
-        if sf.asked(best) {
-            let fit = FitOptions {
-                k_from: sf.k,
-                k_to: sf.k,
-                ..self.opts.fit
-            };
-            let c = self.fit_with(Direction::Reverse, &fit)?;
-            watch.lap("second fit");
-            let r = self.zoomout(&c, Direction::Reverse)?;
-            watch.lap("second-fit zoomout");
-            let r = repaired(
-                self,
-                (r.map, r.fmap),
-                Direction::Reverse,
-                SECOND_FIT_REPAIR,
-                watch,
-            )?;
-            let (second, second_fmap) = self.reversed(&r.fmap)?;
-            let score = map_score(self.source, self.target, &second, k)?;
-            watch.lap("second-fit map score");
+        if let Some((second, second_fmap, score)) = self.second_opinion(best, watch)? {
             candidates.push(Candidate {
                 name: "reverse-second-fit",
                 score,
                 map: second.clone(),
             });
-            if score < sf.margin * best {
+            if score < self.opts.second_fit.margin * best {
                 let last = candidates.len() - 1;
                 candidates.swap(0, last);
                 (map, fmap) = (second, second_fmap);
