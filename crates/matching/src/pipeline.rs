@@ -770,6 +770,22 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok((map, fmap, candidates))
     }
 
+    /// The reverse direction from its functional map `c` (source functions to the target):
+    /// ZoomOut (timed as `zoomout`), its repairs (as `stages`), and reversed into a map source
+    /// → target with its functional map (untimed: the caller's next lap).
+    fn reverse_map(
+        &mut self,
+        c: &FunctionalMap,
+        zoomout: &'static str,
+        stages: RepairStages,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        let r = self.zoomout(c, Direction::Reverse)?;
+        watch.lap(zoomout);
+        let r = repaired(self, (r.map, r.fmap), Direction::Reverse, stages, watch)?;
+        self.reversed(&r.fmap)
+    }
+
     /// [`SecondFit`]'s map source → target, its functional map and its score, if a kept map
     /// scored `best` asks for it: the reverse direction fitted at the second fit's size,
     /// ZoomOut, its repairs, reversed.
@@ -789,16 +805,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         };
         let c = self.fit_with(Direction::Reverse, &fit)?;
         watch.lap("second fit");
-        let r = self.zoomout(&c, Direction::Reverse)?;
-        watch.lap("second-fit zoomout");
-        let r = repaired(
-            self,
-            (r.map, r.fmap),
-            Direction::Reverse,
-            SECOND_FIT_REPAIR,
-            watch,
-        )?;
-        let (map, fmap) = self.reversed(&r.fmap)?;
+        let (map, fmap) = self.reverse_map(&c, "second-fit zoomout", SECOND_FIT_REPAIR, watch)?;
         let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
         watch.lap("second-fit map score");
         Ok(Some((map, fmap, score)))
@@ -817,16 +824,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
         let forward = self.oriented(watch)?;
         let c = self.fitted(Direction::Reverse, watch)?;
-        let r = self.zoomout(&c, Direction::Reverse)?;
-        watch.lap("reverse zoomout");
-        let r = repaired(
-            self,
-            (r.map, r.fmap),
-            Direction::Reverse,
-            REVERSE_REPAIR,
-            watch,
-        )?;
-        let (map, fmap) = self.reversed(&r.fmap)?;
+        let (map, fmap) = self.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, watch)?;
         watch.lap("reversal");
         // Read off the other way, the reverse map can reflect a region it had right (or keep
         // one it had wrong): repaired once more as a map source → target.
