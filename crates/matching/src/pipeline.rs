@@ -116,8 +116,8 @@ impl Refinement {
 pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 
 /// `both-ways`' second opinion: the reverse direction once more, from a functional map fitted
-/// in a smaller basis, offered where the two maps' better score says the map may be wrong but
-/// the pair near-isometric. The fit's size decides the basin ZoomOut falls into: on FAUST_r a
+/// in a smaller basis, offered where the two maps' better score is in doubt
+/// ([`PipelineOptions::doubt`]) but the pair near-isometric. The fit's size decides the basin ZoomOut falls into: on FAUST_r a
 /// 30 × 30 fit turns some maps half-way round the body's axis (left and front sent to right
 /// and back) where a 20 × 20 fit does not, and the other way round; neither size is better
 /// everywhere (README, "The fit's size decides the basin").
@@ -125,13 +125,9 @@ pub const ORIENTATION_WEIGHT: f64 = 1e-3;
 pub struct SecondFit {
     /// The second fit's basis size, k × k (default 20; 0 turns the second opinion off).
     pub k: usize,
-    /// Asked only when the better map's [`map_score`] is above this (default 0.25: below it
-    /// the second fit changed no kept map of 51 FAUST_r pairs and the first 40 of TOSCA_r and
-    /// the synthetic bodies, both ways; it saves the second fit's time on most good maps)...
-    pub above: f64,
-    /// ... and below this (default 3: the maps of near-isometric pairs score below it, those
-    /// of TOSCA_r_noniso's pairs across classes 5–60, where a lower score was as often a worse
-    /// map as a better one).
+    /// Asked only when the better map's [`map_score`] is in doubt and below this (default 3:
+    /// the maps of near-isometric pairs score below it, those of TOSCA_r_noniso's pairs
+    /// across classes 5–60, where a lower score was as often a worse map as a better one).
     pub below: f64,
     /// Kept only if its score is below this share of the better map's (default 0.9).
     pub margin: f64,
@@ -141,7 +137,6 @@ impl Default for SecondFit {
     fn default() -> Self {
         SecondFit {
             k: 20,
-            above: 0.25,
             below: 3.0,
             margin: 0.9,
         }
@@ -152,14 +147,13 @@ impl SecondFit {
     /// No second opinion.
     pub const OFF: SecondFit = SecondFit {
         k: 0,
-        above: 0.25,
         below: 3.0,
         margin: 0.9,
     };
 
-    /// Whether a map scored `best` asks for it.
-    fn asked(&self, best: f64) -> bool {
-        self.k > 0 && best > self.above && best < self.below
+    /// Whether a map scored `best` asks for it, where scores above `doubt` are in doubt.
+    fn asked(&self, best: f64, doubt: f64) -> bool {
+        self.k > 0 && best > doubt && best < self.below
     }
 }
 
@@ -199,6 +193,14 @@ pub struct PipelineOptions {
     pub flips: FlipOptions,
     /// The tear repair after it (`oriented`; `rounds: 0` turns it off).
     pub tears: TearOptions,
+    /// `both-ways`: a map whose [`map_score`] is above this is in doubt (default 0.3). Only
+    /// where the forward map is in doubt is the reverse direction's map repaired once more as
+    /// a map source → target, and only where the better map is in doubt is the second opinion
+    /// asked. On FAUST_r (300 pairs both ways) 18 % of the forward maps are in doubt; asking
+    /// both steps of every map gave the same errors there and on the first 40 pairs of TOSCA_r
+    /// and the synthetic bodies, to 1e-4, for more time on most pairs (README, "A second
+    /// opinion").
+    pub doubt: f64,
     /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
     pub second_fit: SecondFit,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
@@ -220,6 +222,7 @@ impl Default for PipelineOptions {
             discrete: DiscreteOptions::default(),
             flips: FlipOptions::default(),
             tears: TearOptions::default(),
+            doubt: 0.3,
             second_fit: SecondFit::default(),
             samples: Some(2000),
         }
@@ -270,13 +273,16 @@ impl PipelineOptions {
                 t.factor
             )));
         }
+        if self.doubt.is_nan() {
+            return Err(MatchError::Invalid(
+                "the doubt threshold is NaN: give a score (or -inf: every map is in doubt)".into(),
+            ));
+        }
         let sf = &self.second_fit;
-        if sf.k > 0
-            && !(sf.above.is_finite() && sf.below > sf.above && sf.margin > 0.0 && sf.margin <= 1.0)
-        {
+        if sf.k > 0 && !(sf.below > self.doubt && sf.margin > 0.0 && sf.margin <= 1.0) {
             return Err(MatchError::Invalid(format!(
-                "the second fit asks between scores {} and {} with margin {}: need finite bounds, the lower below the upper, and a margin in (0, 1]",
-                sf.above, sf.below, sf.margin
+                "the second fit asks between scores {} (the doubt threshold) and {} with margin {}: need the upper bound above the doubt threshold and a margin in (0, 1]",
+                self.doubt, sf.below, sf.margin
             )));
         }
         if self.samples == Some(0) {
@@ -795,7 +801,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
         let sf = self.opts.second_fit;
-        if !sf.asked(best) {
+        if !sf.asked(best, self.opts.doubt) {
             return Ok(None);
         }
         let fit = FitOptions {
@@ -827,14 +833,21 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let (map, fmap) = self.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, watch)?;
         watch.lap("reversal");
         // Read off the other way, the reverse map can reflect a region it had right (or keep
-        // one it had wrong): repaired once more as a map source → target.
-        let reverse = repaired(
-            self,
-            (map, fmap),
-            Direction::Forward,
-            REVERSED_REPAIR,
-            watch,
-        )?;
+        // one it had wrong): repaired once more as a map source → target where the forward
+        // map is in doubt (where it is not, the reverse map rarely wins, and never by much).
+        let reverse = if forward.score > self.opts.doubt {
+            repaired(
+                self,
+                (map, fmap),
+                Direction::Forward,
+                REVERSED_REPAIR,
+                watch,
+            )?
+        } else {
+            let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
+            watch.lap("map score");
+            Repaired::start(map, fmap, score)
+        };
         // Each repair's own score of its map, the same map_score at k_final.
         let mut candidates = vec![
             Candidate {

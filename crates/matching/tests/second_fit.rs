@@ -15,10 +15,17 @@ fn both_ways(second_fit: SecondFit) -> PipelineOptions {
     }
 }
 
-/// Asked whatever the score (scores are >= 0), kept whenever lower.
+/// Every map in doubt (scores are >= 0).
+fn in_doubt(second_fit: SecondFit) -> PipelineOptions {
+    PipelineOptions {
+        doubt: -1.0,
+        ..both_ways(second_fit)
+    }
+}
+
+/// Asked whatever the score (with every map in doubt), kept whenever lower.
 const ALWAYS: SecondFit = SecondFit {
     k: 20,
-    above: -1.0,
     below: f64::INFINITY,
     margin: 1.0,
 };
@@ -30,21 +37,20 @@ fn the_second_fit_is_offered_only_inside_its_band_and_kept_only_below_its_margin
     let (sa, sb) = (a.shape(), b.shape());
     let k = PipelineOptions::default().zoomout.k_final;
 
-    // Off, or asked outside the scores this pair has: the two maps of both-ways, no third.
-    let off = dense_map(&sa, &sb, &both_ways(SecondFit::OFF)).unwrap();
+    // Off, or asked below any score (between -1 and -0.5): the two maps of both-ways, no third.
+    let off = dense_map(&sa, &sb, &in_doubt(SecondFit::OFF)).unwrap();
     assert_eq!(off.candidates.len(), 2);
     let out_of_band = SecondFit {
-        above: 1e6,
-        below: 1e7,
+        below: -0.5,
         ..ALWAYS
     };
-    let m = dense_map(&sa, &sb, &both_ways(out_of_band)).unwrap();
+    let m = dense_map(&sa, &sb, &in_doubt(out_of_band)).unwrap();
     assert_eq!(m.map, off.map);
     assert_eq!(m.candidates.len(), 2);
 
     // Always asked: a third candidate, made the other way from a 20 × 20 fit, scored by the same
     // map score as the kept map.
-    let m = dense_map(&sa, &sb, &both_ways(ALWAYS)).unwrap();
+    let m = dense_map(&sa, &sb, &in_doubt(ALWAYS)).unwrap();
     assert_eq!(m.candidates.len(), 3);
     let second = m
         .candidates
@@ -76,7 +82,7 @@ fn the_second_fit_is_offered_only_inside_its_band_and_kept_only_below_its_margin
         margin: 1e-300,
         ..ALWAYS
     };
-    let m = dense_map(&sa, &sb, &both_ways(never)).unwrap();
+    let m = dense_map(&sa, &sb, &in_doubt(never)).unwrap();
     assert_eq!(m.candidates.len(), 3);
     assert_eq!(m.map, off.map);
 
@@ -84,7 +90,7 @@ fn the_second_fit_is_offered_only_inside_its_band_and_kept_only_below_its_margin
     // second map scores lower, is kept, and is the better map (the poses share their vertex
     // numbering, so the truth is the identity).
     let poor = |second_fit| {
-        let mut o = both_ways(second_fit);
+        let mut o = in_doubt(second_fit);
         (o.fit.k_from, o.fit.k_to) = (2, 2);
         o
     };
@@ -105,7 +111,7 @@ fn with_the_second_fit_asked_a_shape_is_still_matched_onto_itself_exactly() {
     let (meshes, _) = bodies();
     let side = Side::new(meshes[1].clone());
     let s = side.shape();
-    let m = dense_map(&s, &s, &both_ways(ALWAYS)).unwrap();
+    let m = dense_map(&s, &s, &in_doubt(ALWAYS)).unwrap();
     assert_eq!(m.candidates.len(), 3);
     let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
     assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
@@ -118,15 +124,45 @@ fn with_the_second_fit_asked_a_shape_is_still_matched_onto_itself_exactly() {
 }
 
 #[test]
+fn only_a_map_in_doubt_has_its_reversed_map_repaired_and_a_second_opinion() {
+    let (meshes, _) = bodies();
+    let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let (sa, sb) = (a.shape(), b.shape());
+    let reverse = |opts: &PipelineOptions| {
+        let m = dense_map(&sa, &sb, opts).unwrap();
+        let r = m.candidates.iter().find(|c| c.name == "reverse-oriented");
+        (m.candidates.len(), r.unwrap().score)
+    };
+    // Nothing in doubt: the reversed map as read off, and no second opinion however wide its
+    // band.
+    let (n, unrepaired) = reverse(&PipelineOptions {
+        doubt: 1e300,
+        ..both_ways(SecondFit {
+            below: f64::INFINITY,
+            ..ALWAYS
+        })
+    });
+    assert_eq!(n, 2);
+    // Everything in doubt: the reversed map repaired (kept only if it scores lower).
+    let (n, repaired) = reverse(&in_doubt(ALWAYS));
+    assert_eq!(n, 3);
+    assert!(repaired <= unrepaired, "{unrepaired} -> {repaired}");
+}
+
+#[test]
 fn bad_second_fit_options_are_refused_and_off_needs_none() {
+    let nan = PipelineOptions {
+        doubt: f64::NAN,
+        ..both_ways(SecondFit::OFF)
+    };
+    assert!(nan.check().unwrap_err().to_string().contains("doubt"));
     for bad in [
         SecondFit {
-            above: 3.0,
-            below: 3.0,
+            below: 0.25,
             ..SecondFit::default()
         },
         SecondFit {
-            above: f64::NAN,
+            below: f64::NAN,
             ..SecondFit::default()
         },
         SecondFit {
