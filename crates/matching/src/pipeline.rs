@@ -175,8 +175,8 @@ pub struct PipelineOptions {
     /// 0.2233 and the synthetic bodies 0.0420; with the tear repair (README, "Torn maps")
     /// FAUST_r 0.0226 (16), TOSCA_r_iso 0.0272 (0), TOSCA_r_noniso 0.2237 and the synthetic
     /// bodies 0.0338 (2); with the reversed map repaired and the second fit (README, "A second
-    /// opinion") FAUST_r FAUST_PENDING, TOSCA_r_iso 0.0265 (0), TOSCA_r_noniso 0.2225 and the
-    /// synthetic bodies 0.0339 (2).
+    /// opinion") FAUST_r 0.0189 (6), TOSCA_r_iso 0.0265 (0), TOSCA_r_noniso 0.2225 and the
+    /// synthetic bodies 0.0338 (2).
     /// Without mirror permutations choose `FmapZoomOut` (`Oriented` and `BothWays` refuse).
     pub refinement: Refinement,
     /// The functional-map fit (`fmap`, `fmap-zoomout`, `discrete`, `best`); its orientation
