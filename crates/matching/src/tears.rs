@@ -265,9 +265,12 @@ pub fn repair_tears(
         }
         let inside: Vec<bool> = region.iter().map(|&r| r == 0).collect();
         // The trusted region is most of the body, whose Gram matrix a failed Cholesky would
-        // only call singular for a degenerate basis: then there is nothing to refit from.
-        let Ok(c) = masked_fit(&state.map, &bt, &bs, &inside, zoomout_opts.k_init) else {
-            break;
+        // only call singular for a degenerate basis: then there is nothing to refit from. A
+        // basis too small or a map of the wrong size is the caller's error, and said so.
+        let c = match masked_fit(&state.map, &bt, &bs, &inside, zoomout_opts.k_init) {
+            Ok(c) => c,
+            Err(MatchError::Numerical(_)) => break,
+            Err(e) => return Err(e),
         };
         let r = zoomout(&c, &bt, &bs, zoomout_opts, subsample)?;
         // A collapsed refit is refused whatever its score (not computed), and counts as tried.
