@@ -861,12 +861,11 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 map: reverse.map.clone(),
             },
         ];
-        let (map, fmap) = (reverse.map, reverse.fmap);
         let (mut map, mut fmap) = if candidates[0].score <= candidates[1].score {
             (forward.map, forward.fmap)
         } else {
             candidates.swap(0, 1);
-            (map, fmap)
+            (reverse.map, reverse.fmap)
         };
         let best = candidates[0].score;
         if let Some((second, second_fmap, score)) = self.second_opinion(best, watch)? {
