@@ -189,6 +189,7 @@ fn map_shape(s: &Shape) -> Result<MapShape<'_>, String> {
         ),
         descriptors: s.descriptors.as_ref(),
         mirror: Some(&s.mirror),
+        symmetry: None,
     })
 }
 

@@ -201,12 +201,14 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 basis: view(bases.as_ref().map(|b| &b.0))?,
                 descriptors: s_desc,
                 mirror: Some(&mirror),
+                symmetry: None,
             },
             &MapShape {
                 mesh: &tgt.loaded.mesh,
                 basis: view(bases.as_ref().map(|b| &b.1))?,
                 descriptors: t_desc,
                 mirror: Some(&mirror),
+                symmetry: None,
             },
             &pipeline,
         )

@@ -31,7 +31,8 @@ pub use orientation::{
     orientation_operator, orientation_operators, orientation_operators_of_coefficients,
 };
 pub use pipeline::{
-    dense_map, Candidate, DenseMap, MapShape, PipelineOptions, Refinement, SecondFit,
+    dense_map, shape_symmetry, Candidate, DenseMap, MapShape, PipelineOptions, Refinement,
+    SecondFit,
 };
 pub use sample::farthest_points;
 pub use score::{map_score, stretch, ORIENTATION_PENALTY};

@@ -12,7 +12,7 @@ use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
 use crate::flips::{repair_flips, FlipOptions, Repaired};
-use crate::fmap::{FunctionalMap, Recovery};
+use crate::fmap::{check_map, FunctionalMap, Recovery};
 use crate::nearest::nearest_neighbours;
 use crate::sample::farthest_points;
 use crate::score::map_score;
@@ -107,6 +107,14 @@ impl Refinement {
     /// Whether the pipeline needs eigenbases.
     pub fn needs_basis(self) -> bool {
         self != Refinement::None
+    }
+
+    /// Whether the pipeline's repairs may ask for the shapes' symmetries ([`shape_symmetry`]).
+    pub fn needs_symmetry(self) -> bool {
+        matches!(
+            self,
+            Refinement::Oriented | Refinement::BothWays | Refinement::Best
+        )
     }
 }
 
@@ -308,6 +316,10 @@ pub struct MapShape<'a> {
     /// `descriptors[:, mirror[c]]`. Needed on the target by `oriented`, which maps the target
     /// onto its mirror image for its symmetry; `None` where unknown.
     pub mirror: Option<&'a [usize]>,
+    /// Its intrinsic symmetry (for every vertex, its mirror vertex) if made already, by
+    /// [`shape_symmetry`] with the same options: a shape matched to many others needs it made
+    /// once, not once per pair. `None`: the pipeline makes it when a repair asks for it.
+    pub symmetry: Option<&'a [usize]>,
 }
 
 /// A dense map and what it cost.
@@ -433,6 +445,23 @@ fn repaired(
     })
 }
 
+/// A shape's intrinsic symmetry as the pipeline's repairs make it with `opts` (its
+/// [`symmetry_map`], on the shape's own farthest-point samples when `opts.samples` asks for
+/// fewer than its vertices): what [`MapShape::symmetry`] takes, so that a shape matched to many
+/// others has it made once. The maps are the same as when each pair makes it.
+pub fn shape_symmetry(
+    shape: &MapShape<'_>,
+    opts: &PipelineOptions,
+) -> Result<Vec<usize>, MatchError> {
+    let samples = match opts.samples {
+        Some(k) if k < shape.mesh.vertex_count() => {
+            Some(farthest_points(shape.mesh.positions(), k))
+        }
+        _ => None,
+    };
+    symmetry_map(shape, &opts.zoomout, samples.as_deref())
+}
+
 pub(crate) fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
     s.basis.ok_or_else(|| {
         MatchError::Invalid(format!(
@@ -555,6 +584,16 @@ impl<'s, 'a> Prepared<'s, 'a> {
             }
             _ => None,
         };
+        let known = |s: &MapShape<'_>, side: &str| -> Result<Option<Vec<usize>>, MatchError> {
+            let Some(sym) = s.symmetry else {
+                return Ok(None);
+            };
+            let n = s.mesh.vertex_count();
+            check_map(sym, n, n).map_err(|e| {
+                MatchError::Dimension(format!("the {side} shape's given symmetry: {e}"))
+            })?;
+            Ok(Some(sym.to_vec()))
+        };
         Ok(Prepared {
             source,
             target,
@@ -564,7 +603,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             samples,
             fitted: None,
             reverse: None,
-            symmetries: [None, None],
+            symmetries: [known(target, "target")?, known(source, "source")?],
         })
     }
 

@@ -166,12 +166,14 @@ fn a_rigidly_moved_scaled_permuted_copy_is_matched_exactly() {
                 basis: Some(basis(&s1)),
                 descriptors: d1.as_ref(),
                 mirror: Some(&mirror),
+                symmetry: None,
             },
             &MapShape {
                 mesh: &copy,
                 basis: Some(basis(&s2)),
                 descriptors: d2.as_ref(),
                 mirror: Some(&mirror),
+                symmetry: None,
             },
             &opts,
         )
@@ -396,12 +398,14 @@ fn the_asmwd_pipeline_finds_the_direct_map_onto_a_mirrored_pose() {
                     basis: Some(basis(&s1)),
                     descriptors: d1.as_ref(),
                     mirror: Some(&columns),
+                    symmetry: None,
                 },
                 &MapShape {
                     mesh: &mirror,
                     basis: Some(basis(&s2)),
                     descriptors: d2.as_ref(),
                     mirror: Some(&columns),
+                    symmetry: None,
                 },
                 &PipelineOptions {
                     samples: Some(800),
@@ -513,6 +517,7 @@ fn bad_input_is_an_error_not_a_panic() {
         basis: Some(b),
         descriptors: short,
         mirror: None,
+        symmetry: None,
     };
     assert!(dense_map(&shape, &shape, &PipelineOptions::default()).is_err());
     let fs = FitShape {
@@ -543,6 +548,7 @@ fn bad_input_is_an_error_not_a_panic() {
         basis: None,
         descriptors: d.as_ref(),
         mirror: None,
+        symmetry: None,
     };
     assert!(dense_map(&no_basis, &no_basis, &PipelineOptions::default()).is_err());
 }
@@ -623,6 +629,7 @@ fn stretch_is_one_for_an_isometry_and_grows_for_a_torn_map() {
             basis: None,
             descriptors,
             mirror: None,
+            symmetry: None,
         }
     }
     let side = |m| side(m, d.as_ref());

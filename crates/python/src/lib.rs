@@ -495,12 +495,14 @@ fn dense_map_of(
             basis: view(bases.as_ref().map(|b| &b.0))?,
             descriptors: ds.as_ref(),
             mirror,
+            symmetry: None,
         },
         &MapShape {
             mesh: &tgt.mesh,
             basis: view(bases.as_ref().map(|b| &b.1))?,
             descriptors: dt.as_ref(),
             mirror,
+            symmetry: None,
         },
         opts,
     )

@@ -216,6 +216,16 @@ struct Shape {
     seconds: Vec<f64>,
     /// The isotropic eigenbasis the refinements work in (only when refining).
     basis: Option<Spectrum>,
+    /// Per descriptor, the shape's intrinsic symmetry as the refinements' repairs make it
+    /// (`asmw_match::shape_symmetry`), made once per shape where a refinement needs it.
+    symmetries: Vec<Option<Vec<usize>>>,
+}
+
+impl Shape {
+    /// Its symmetry with descriptor `ki`, if made.
+    fn symmetry(&self, ki: usize) -> Option<&[usize]> {
+        self.symmetries.get(ki).and_then(|x| x.as_deref())
+    }
 }
 
 /// What the refinements need: the pipelines' options, which pipelines and which descriptors.
@@ -425,6 +435,7 @@ fn load_shapes(
                 descriptors,
                 seconds,
                 basis,
+                symmetries: Vec::new(),
             },
         );
     }
@@ -432,8 +443,44 @@ fn load_shapes(
     Ok(shapes)
 }
 
-/// A shape's side of a dense map with its `ki`-th descriptor.
-fn map_shape<'a>(s: &'a Shape, ki: usize, mirror: &'a [usize]) -> Result<MapShape<'a>, String> {
+/// Each shape's symmetry for every refined descriptor, where a refinement's repairs need it:
+/// made once per shape instead of once per pair (the same maps either way).
+fn add_symmetries(
+    shapes: &mut HashMap<String, Shape>,
+    refine: &Refinements,
+) -> Result<(), Failure> {
+    if !refine.methods.iter().any(|m| m.needs_symmetry()) {
+        return Ok(());
+    }
+    let mut progress = Progress::new("symmetries", shapes.len() as u64);
+    let mut names: Vec<String> = shapes.keys().cloned().collect();
+    names.sort();
+    for name in names {
+        let s = &shapes[&name];
+        let mut made = vec![None; s.descriptors.len()];
+        for &ki in &refine.descriptors {
+            let shape = map_shape(s, ki, &refine.mirrors[ki], None)
+                .map_err(|e| (3, format!("{name}: {e}")))?;
+            let sym = asmw_match::shape_symmetry(&shape, &refine.options)
+                .map_err(|e| (3, format!("{name}: symmetry: {e}")))?;
+            made[ki] = Some(sym);
+        }
+        if let Some(s) = shapes.get_mut(&name) {
+            s.symmetries = made;
+        }
+        progress.step(&name);
+    }
+    progress.finish();
+    Ok(())
+}
+
+/// A shape's side of a dense map with its `ki`-th descriptor (and its symmetry, if made).
+fn map_shape<'a>(
+    s: &'a Shape,
+    ki: usize,
+    mirror: &'a [usize],
+    symmetry: Option<&'a [usize]>,
+) -> Result<MapShape<'a>, String> {
     let sp = s.basis.as_ref().ok_or("no eigenbasis")?;
     Ok(MapShape {
         mesh: &s.mesh,
@@ -442,6 +489,7 @@ fn map_shape<'a>(s: &'a Shape, ki: usize, mirror: &'a [usize]) -> Result<MapShap
         ),
         descriptors: s.descriptors[ki].as_ref(),
         mirror: Some(mirror),
+        symmetry,
     })
 }
 
@@ -555,7 +603,10 @@ fn match_pair(
                 ..refinements.options
             };
             let m = &refinements.mirrors[ki];
-            let (from, onto) = (map_shape(a, ki, m)?, map_shape(b, ki, m)?);
+            let (from, onto) = (
+                map_shape(a, ki, m, a.symmetry(ki))?,
+                map_shape(b, ki, m, b.symmetry(ki))?,
+            );
             let dense = dense_map(&from, &onto, &opts).map_err(|e| e.to_string())?;
             if std::env::var_os("ASMW_EVAL_CANDIDATES").is_some() && !dense.candidates.is_empty() {
                 for c in &dense.candidates {
@@ -814,6 +865,8 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             RepairOptions::default()
         },
     )?;
+    let mut shapes = shapes;
+    add_symmetries(&mut shapes, &refine)?;
     let by_target = directed_by_target(&pairs, !a.one_direction);
     let directed_count: usize = by_target.values().map(Vec::len).sum();
     let methods = collection.peer_methods();
@@ -1030,6 +1083,7 @@ mod tests {
             descriptors: Vec::new(),
             seconds: Vec::new(),
             basis: None,
+            symmetries: Vec::new(),
         }
     }
 

@@ -51,6 +51,7 @@ impl Side {
             basis: Some(self.basis()),
             descriptors: self.descriptors.as_ref(),
             mirror: Some(&self.mirror),
+            symmetry: None,
         }
     }
 }
