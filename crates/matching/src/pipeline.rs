@@ -453,13 +453,15 @@ pub fn shape_symmetry(
     shape: &MapShape<'_>,
     opts: &PipelineOptions,
 ) -> Result<Vec<usize>, MatchError> {
-    let samples = match opts.samples {
-        Some(k) if k < shape.mesh.vertex_count() => {
-            Some(farthest_points(shape.mesh.positions(), k))
-        }
-        _ => None,
-    };
+    let samples = own_sample_count(opts.samples, shape.mesh.vertex_count())
+        .map(|k| farthest_points(shape.mesh.positions(), k));
     symmetry_map(shape, &opts.zoomout, samples.as_deref())
+}
+
+/// The samples a shape of `vertices` vertices is subsampled to on its own (for a map onto
+/// itself or its mirror image), if `samples` asks for fewer than its vertices.
+fn own_sample_count(samples: Option<usize>, vertices: usize) -> Option<usize> {
+    samples.filter(|&k| k < vertices)
 }
 
 pub(crate) fn basis<'a>(s: &MapShape<'a>, side: &str) -> Result<Basis<'a>, MatchError> {
@@ -589,8 +591,11 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 return Ok(None);
             };
             let n = s.mesh.vertex_count();
-            check_map(sym, n, n).map_err(|e| {
-                MatchError::Dimension(format!("the {side} shape's given symmetry: {e}"))
+            check_map(sym, n, n).map_err(|e| match e {
+                MatchError::Dimension(m) => {
+                    MatchError::Dimension(format!("the {side} shape's given symmetry: {m}"))
+                }
+                other => other,
             })?;
             Ok(Some(sym.to_vec()))
         };
@@ -622,8 +627,9 @@ impl<'s, 'a> Prepared<'s, 'a> {
     /// when it has more vertices than the samples asked for.
     fn own_samples(&self, d: Direction) -> Option<&[usize]> {
         let (onto, _) = self.sides(d);
-        match (self.opts.samples, &self.samples) {
-            (Some(k), Some((s, t))) if k < onto.0.mesh.vertex_count() => Some(match d {
+        let own = own_sample_count(self.opts.samples, onto.0.mesh.vertex_count());
+        match (own, &self.samples) {
+            (Some(_), Some((s, t))) => Some(match d {
                 Direction::Forward => t.as_slice(),
                 Direction::Reverse => s.as_slice(),
             }),

@@ -75,5 +75,6 @@ fn a_symmetry_of_the_wrong_size_or_range_is_refused() {
         };
         let err = dense_map(&a.shape(), &sb, &opts).unwrap_err().to_string();
         assert!(err.contains("target shape's given symmetry"), "{err}");
+        assert_eq!(err.matches("dimension mismatch").count(), 1, "{err}");
     }
 }

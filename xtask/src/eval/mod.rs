@@ -853,7 +853,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
                 .unwrap_or_else(|| cache::default_dir(&a.out)),
         )
     });
-    let shapes = load_shapes(
+    let mut shapes = load_shapes(
         &names,
         &collection,
         &cfgs,
@@ -865,7 +865,6 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             RepairOptions::default()
         },
     )?;
-    let mut shapes = shapes;
     add_symmetries(&mut shapes, &refine)?;
     let by_target = directed_by_target(&pairs, !a.one_direction);
     let directed_count: usize = by_target.values().map(Vec::len).sum();
