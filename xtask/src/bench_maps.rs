@@ -50,11 +50,15 @@ struct Args {
     refine: Option<Refinement>,
     /// `both-ways`' second-fit size (None: the default; Some(0): off).
     second_fit: Option<usize>,
+    /// Coarse matching's vertex count (None: the default; Some(0): off).
+    coarse: Option<usize>,
+    /// Coarse matching's threshold (None: the default).
+    coarse_above: Option<usize>,
 }
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--second-fit K] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--second-fit K] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -71,6 +75,8 @@ fn parse(args: &[String]) -> Result<Args, String> {
         samples: None,
         refine: None,
         second_fit: None,
+        coarse: None,
+        coarse_above: None,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -115,12 +121,44 @@ fn parse(args: &[String]) -> Result<Args, String> {
                         .ok_or("--second-fit needs a basis size (0: off)")?,
                 )
             }
+            "--coarse" => {
+                a.coarse = Some(
+                    it.next()
+                        .and_then(|v| v.parse().ok())
+                        .ok_or("--coarse needs a vertex count (0: off)")?,
+                )
+            }
+            "--coarse-above" => {
+                a.coarse_above = Some(
+                    it.next()
+                        .and_then(|v| v.parse().ok())
+                        .ok_or("--coarse-above needs a vertex count")?,
+                )
+            }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
             other => return Err(format!("unknown argument {other}")),
         }
     }
     Ok(a)
+}
+
+/// Coarse matching from `--coarse N` (0: off) and `--coarse-above M`, over the defaults.
+pub(crate) fn coarse_options(
+    vertices: Option<usize>,
+    above: Option<usize>,
+) -> Option<asmw_match::Coarse> {
+    let d = asmw_match::Coarse::default();
+    match vertices {
+        Some(0) => None,
+        v => {
+            let vertices = v.unwrap_or(d.vertices);
+            Some(asmw_match::Coarse {
+                vertices,
+                above: above.unwrap_or(d.above.max(vertices)),
+            })
+        }
+    }
 }
 
 /// The CPU's model name and widest SIMD level, from /proc/cpuinfo.
@@ -402,6 +440,11 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if let Some(k) = a.second_fit {
         opts.second_fit.k = k;
     }
+    opts.coarse = coarse_options(a.coarse, a.coarse_above);
+    if let Err(e) = opts.check() {
+        eprintln!("bench-maps: {e}");
+        return ExitCode::FAILURE;
+    }
     let k = opts.zoomout.k_final.max(opts.fit.k_from);
     let mut shapes = HashMap::new();
     for (i, n) in names.iter().enumerate() {
@@ -536,6 +579,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "pipeline": opts.refinement.name(),
         "second_fit": opts.second_fit.k,
         "samples": opts.samples,
+        "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),
         "ours_zoomout": summary(&ours_zoomout, &directed),
         "ours_stage_seconds_per_pair": stage_sums

@@ -4,6 +4,7 @@
 
 pub mod basis;
 mod blocked;
+pub mod coarse;
 mod columns;
 pub mod discrete;
 pub mod error;
@@ -21,6 +22,7 @@ pub mod tears;
 pub mod zoomout;
 
 pub use basis::Basis;
+pub use coarse::Coarse;
 pub use discrete::{discrete_optimisation, DiscreteOptions, DiscreteResult};
 pub use error::MatchError;
 pub use fit::{fit_functional_map, FitOptions, FitProblem, FitShape};

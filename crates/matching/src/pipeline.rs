@@ -8,6 +8,7 @@ use asmw_mesh::TriMesh;
 use faer::MatRef;
 
 use crate::basis::Basis;
+use crate::coarse::{lifted, Coarse, CoarseShape};
 use crate::discrete::{discrete_optimisation, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
@@ -215,6 +216,10 @@ pub struct PipelineOptions {
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
     pub samples: Option<usize>,
+    /// Coarse-to-fine matching of large shapes ([`crate::coarse`]; None: every shape at full
+    /// resolution). Default: shapes above 10 000 vertices are decimated to 5000, the pipeline
+    /// runs on those, and its functional map is read off once at full resolution.
+    pub coarse: Option<Coarse>,
 }
 
 impl Default for PipelineOptions {
@@ -233,6 +238,7 @@ impl Default for PipelineOptions {
             doubt: 0.3,
             second_fit: SecondFit::default(),
             samples: Some(2000),
+            coarse: Some(Coarse::default()),
         }
     }
 }
@@ -297,6 +303,9 @@ impl PipelineOptions {
             return Err(MatchError::Invalid(
                 "0 samples: give a positive number, or None for every vertex".into(),
             ));
+        }
+        if let Some(c) = &self.coarse {
+            c.check()?;
         }
         Ok(())
     }
@@ -449,10 +458,25 @@ fn repaired(
 /// [`symmetry_map`], on the shape's own farthest-point samples when `opts.samples` asks for
 /// fewer than its vertices): what [`MapShape::symmetry`] takes, so that a shape matched to many
 /// others has it made once. The maps are the same as when each pair makes it.
+///
+/// A shape that [`PipelineOptions::coarse`] decimates gets the symmetry of its coarse copy,
+/// read through the regions (every vertex goes to the kept vertex its region's mirror is):
+/// restricted to the coarse copy again, as the coarse pipeline does, it is that symmetry.
 pub fn shape_symmetry(
     shape: &MapShape<'_>,
     opts: &PipelineOptions,
 ) -> Result<Vec<usize>, MatchError> {
+    if let Some(c) = opts.coarse.filter(|c| c.applies(shape.mesh.vertex_count())) {
+        c.check()?;
+        let coarse = CoarseShape::new(shape, c.vertices, "given")?;
+        let fine = PipelineOptions {
+            coarse: None,
+            ..*opts
+        };
+        let s = shape_symmetry(&coarse.shape(shape)?, &fine)?;
+        let d = &coarse.decimated;
+        return Ok(lifted(&s, Some(d), Some(d), shape.mesh.vertex_count()));
+    }
     let samples = own_sample_count(opts.samples, shape.mesh.vertex_count())
         .map(|k| farthest_points(shape.mesh.positions(), k));
     symmetry_map(shape, &opts.zoomout, samples.as_deref())
@@ -514,6 +538,11 @@ pub fn dense_map(
             candidates: Vec::new(),
         });
     }
+    if let Some(c) = opts.coarse {
+        if c.applies(source.mesh.vertex_count()) || c.applies(target.mesh.vertex_count()) {
+            return coarse_to_fine(source, target, opts, c, watch);
+        }
+    }
     let mut prepared = Prepared::new(source, target, opts, &mut watch)?;
     let (map, fmap, candidates) = match opts.refinement {
         Refinement::Best => prepared.best(&mut watch)?,
@@ -523,6 +552,77 @@ pub fn dense_map(
             (map, fmap, Vec::new())
         }
     };
+    Ok(DenseMap {
+        map,
+        fmap: Some(fmap),
+        stages: watch.stages,
+        candidates,
+    })
+}
+
+/// [`dense_map`] of the shapes `coarse` decimates on their coarse copies ([`crate::coarse`]),
+/// its functional map read off at full resolution; the candidates' maps lifted through the
+/// regions ([`lifted`]).
+fn coarse_to_fine(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    opts: &PipelineOptions,
+    coarse: Coarse,
+    mut watch: Stopwatch,
+) -> Result<DenseMap, MatchError> {
+    let decimated = |s: &MapShape<'_>, side: &str| -> Result<Option<CoarseShape>, MatchError> {
+        if coarse.applies(s.mesh.vertex_count()) {
+            CoarseShape::new(s, coarse.vertices, side).map(Some)
+        } else {
+            Ok(None)
+        }
+    };
+    let (cs, ct) = rayon::join(
+        || decimated(source, "source"),
+        || decimated(target, "target"),
+    );
+    let (cs, ct) = (cs?, ct?);
+    watch.lap("decimation");
+    fn on<'a>(c: &'a Option<CoarseShape>, fine: &MapShape<'a>) -> Result<MapShape<'a>, MatchError> {
+        match c {
+            Some(c) => c.shape(fine),
+            None => Ok(*fine),
+        }
+    }
+    let (s, t) = (on(&cs, source)?, on(&ct, target)?);
+    let inner = dense_map(
+        &s,
+        &t,
+        &PipelineOptions {
+            coarse: None,
+            ..*opts
+        },
+    )?;
+    watch.stages.extend(inner.stages);
+    watch.clock = Instant::now();
+    let fmap = inner.fmap.ok_or_else(|| {
+        MatchError::Invalid("coarse matching needs a refinement with a functional map".into())
+    })?;
+    let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
+    let recovery = match opts.refinement {
+        Refinement::Fmap => opts.fit_recovery,
+        _ => opts.zoomout.recovery,
+    };
+    let map = fmap.pointwise(&bt, &bs, recovery)?;
+    watch.lap("full-resolution read-off");
+    let (ds, dt) = (
+        cs.as_ref().map(|c| &c.decimated),
+        ct.as_ref().map(|c| &c.decimated),
+    );
+    let n = source.mesh.vertex_count();
+    let candidates = inner
+        .candidates
+        .into_iter()
+        .map(|c| Candidate {
+            map: lifted(&c.map, ds, dt, n),
+            ..c
+        })
+        .collect();
     Ok(DenseMap {
         map,
         fmap: Some(fmap),

@@ -15,6 +15,8 @@
 //!   vertex normals, edge lengths and lumped vertex areas ([`VertexAreas`]).
 //! - [`CurvatureFrames`] gives the per-face frames `(V_M, V_m, n)` the anisotropic operator
 //!   rotates.
+//! - [`TriMesh::decimate`] makes a coarse copy by shortest-edge collapse onto a subset of the
+//!   vertices ([`Decimated`]), for coarse-to-fine work on large meshes.
 //! - [`primitives`] makes analytic test shapes.
 //!
 //! ```
@@ -29,6 +31,7 @@
 //! ```
 
 pub mod curvature;
+mod decimate;
 pub mod disjoint_sets;
 pub mod error;
 pub mod geometry;
@@ -41,6 +44,7 @@ mod split;
 mod subdivision;
 
 pub use curvature::{CurvatureFrames, CurvatureOptions, VertexCurvatures};
+pub use decimate::Decimated;
 pub use disjoint_sets::DisjointSets;
 pub use error::{Location, MeshError, MeshErrorKind, Result};
 pub use geometry::{BoundingBox, VertexAreas};
