@@ -338,6 +338,15 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                          second_fit=0)
     err = asmw.geodesic_errors(V0, F0, off[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # Coarse to fine: decimated to 600 vertices, read off once at full resolution.
+    assert V.shape[0] > 1000
+    c2f = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                         coarse=600, coarse_above=1000)
+    assert c2f.shape == (V.shape[0],)
+    err = asmw.geodesic_errors(V0, F0, c2f[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    with pytest.raises(asmw.MatchError, match="coarse matching"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, coarse=50, coarse_above=1000)
     with pytest.raises(asmw.MatchError, match="mirror permutations"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30)
     with pytest.raises(asmw.MatchError, match="mirror permutation"):

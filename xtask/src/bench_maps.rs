@@ -43,6 +43,9 @@ struct Args {
     both: bool,
     /// Midpoint subdivisions of every mesh (larger meshes with the same landmarks).
     subdivide: usize,
+    /// Then decimated to this many vertices ([`TriMesh::decimate`]; landmarks go to the kept
+    /// vertex of their region): sizes between the subdivision levels, e.g. 50K.
+    decimate: Option<usize>,
     /// Farthest-point samples for ZoomOut's intermediate iterations (None: the default; Some(0):
     /// every vertex).
     samples: Option<usize>,
@@ -58,7 +61,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--samples N] [--refine METHOD] [--second-fit K] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -72,6 +75,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         peer: true,
         both: false,
         subdivide: 0,
+        decimate: None,
         samples: None,
         refine: None,
         second_fit: None,
@@ -96,6 +100,14 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     .and_then(|v| v.parse().ok())
                     .filter(|&n| n <= 4)
                     .ok_or("--subdivide needs 0..4")?
+            }
+            "--decimate" => {
+                a.decimate = Some(
+                    it.next()
+                        .and_then(|v| v.parse().ok())
+                        .filter(|&n| n >= 100)
+                        .ok_or("--decimate needs a vertex count of at least 100")?,
+                )
             }
             "--samples" => {
                 a.samples = Some(
@@ -184,7 +196,13 @@ pub(crate) fn cpu() -> (String, &'static str) {
     (model, simd)
 }
 
-fn load(collection: &Collection, name: &str, k: usize, subdivide: usize) -> Result<Shape, String> {
+fn load(
+    collection: &Collection,
+    name: &str,
+    k: usize,
+    subdivide: usize,
+    decimate: Option<usize>,
+) -> Result<Shape, String> {
     let path = collection.mesh_path(name);
     let mut loaded = io::read_mesh(&path, &RepairOptions::default()).map_err(|e| e.to_string())?;
     for m in loaded.report.messages() {
@@ -197,6 +215,14 @@ fn load(collection: &Collection, name: &str, k: usize, subdivide: usize) -> Resu
             .subdivide_midpoint()
             .map_err(|e| e.to_string())?;
     }
+    // Decimation keeps a subset of the vertices: a landmark goes to its region's kept vertex
+    // (within about one coarse edge of where it was).
+    let mut region: Option<Vec<u32>> = None;
+    if let Some(n) = decimate.filter(|&n| n < loaded.mesh.vertex_count()) {
+        let d = loaded.mesh.decimate(n).map_err(|e| e.to_string())?;
+        loaded.mesh = d.mesh;
+        region = Some(d.cluster);
+    }
     let to_mesh = loaded.report.file_to_mesh();
     let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
     let descriptors = describe(&loaded.mesh, &cfg)
@@ -207,7 +233,10 @@ fn load(collection: &Collection, name: &str, k: usize, subdivide: usize) -> Resu
         .landmarks(name)
         .map_err(|e| e.to_string())?
         .into_iter()
-        .map(|v| to_mesh.get(v).copied().flatten().map(|x| x as usize))
+        .map(|v| {
+            let x = to_mesh.get(v).copied().flatten()?;
+            Some(region.as_ref().map_or(x, |r| r[x as usize]) as usize)
+        })
         .collect();
     Ok(Shape {
         mesh: loaded.mesh,
@@ -449,7 +478,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     let mut shapes = HashMap::new();
     for (i, n) in names.iter().enumerate() {
         let t = Instant::now();
-        match load(&collection, n, k, a.subdivide) {
+        match load(&collection, n, k, a.subdivide, a.decimate) {
             Ok(s) => {
                 eprintln!(
                     "shapes [{}/{}] {n}: {} vertices, ASMWD and {k} eigenpairs ({:.1} s)",
@@ -567,6 +596,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "directed_pairs": directed.len(),
         "both_directions": a.both,
         "subdivisions": a.subdivide,
+        "decimated_to": a.decimate,
         "vertices_per_shape": mean(
             &names
                 .iter()

@@ -15,7 +15,7 @@
 //!   default shape of the README's main command).
 //! - `bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]`: the default ASMWD end to end
 //!   (`asmw describe`, file to .npy) against scipy's eigsh on the same eigenproblems.
-//! - `bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--no-peer]`: dense
+//! - `bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--coarse N] [--no-peer]`: dense
 //!   maps of the default pipeline against pyFM's (its WKS functional map + ZoomOut, and its
 //!   ZoomOut from our ASMWD nearest-neighbour map) on the same pairs, writing `OUT/bench.json`.
 //! - `bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]`: the
@@ -90,7 +90,7 @@ fn main() -> ExitCode {
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--no-peer]\n       cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--coarse N] [--no-peer]\n       cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]");
             ExitCode::from(2)
         }
     }

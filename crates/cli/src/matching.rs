@@ -70,6 +70,14 @@ pub struct MatchArgs {
     /// Farthest-point samples per shape for the intermediate iterations (0: every vertex).
     #[arg(long, default_value_t = 2000)]
     samples: usize,
+    /// Coarse-to-fine matching: a shape with more than --coarse-above vertices is decimated to
+    /// this many, the pipeline runs on the coarse shapes and its functional map is read off
+    /// once at full resolution (0: every shape at full resolution).
+    #[arg(long, default_value_t = asmw_match::Coarse::default().vertices)]
+    coarse: usize,
+    /// Coarse-to-fine matching's threshold in vertices.
+    #[arg(long, default_value_t = asmw_match::Coarse::default().above)]
+    coarse_above: usize,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
@@ -156,6 +164,10 @@ impl MatchArgs {
                 ..Default::default()
             },
             samples: (self.samples > 0).then_some(self.samples),
+            coarse: (self.coarse > 0).then_some(asmw_match::Coarse {
+                above: self.coarse_above,
+                vertices: self.coarse,
+            }),
             ..PipelineOptions::default()
         }
     }

@@ -382,7 +382,7 @@ fn match_nearest<'py>(
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
     orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
-    second_fit=20))]
+    second_fit=20, coarse=5000, coarse_above=10000))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -401,6 +401,8 @@ fn dense_map<'py>(
     samples: usize,
     mirror: Option<Vec<i64>>,
     second_fit: usize,
+    coarse: usize,
+    coarse_above: usize,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
     let mirror: Option<Vec<usize>> = mirror
         .map(|m| {
@@ -440,6 +442,10 @@ fn dense_map<'py>(
             ..Default::default()
         },
         samples: (samples > 0).then_some(samples),
+        coarse: (coarse > 0).then_some(asmw_match::Coarse {
+            above: coarse_above,
+            vertices: coarse,
+        }),
         ..PipelineOptions::default()
     };
     opts.check()
