@@ -338,7 +338,9 @@ pub struct DenseMap {
     pub map: Vec<usize>,
     /// The final functional map (target → source functions, k_S × k_T), where there is one.
     pub fmap: Option<FunctionalMap>,
-    /// Wall time per stage, in order.
+    /// Wall time per stage, in order. `both-ways` runs its two directions side by side: the
+    /// forward direction's stages, then the reverse direction's (up to "reversal"), overlap in
+    /// time, so the stages can sum to more than the wall time.
     pub stages: Vec<(&'static str, Duration)>,
     /// For `best` and `both-ways`: every candidate, the kept one first.
     pub candidates: Vec<Candidate>,
@@ -362,6 +364,13 @@ struct Stopwatch {
 }
 
 impl Stopwatch {
+    fn new() -> Self {
+        Stopwatch {
+            stages: Vec::new(),
+            clock: Instant::now(),
+        }
+    }
+
     fn lap(&mut self, name: &'static str) {
         self.stages.push((name, self.clock.elapsed()));
         self.clock = Instant::now();
@@ -506,10 +515,7 @@ pub fn dense_map(
     opts: &PipelineOptions,
 ) -> Result<DenseMap, MatchError> {
     opts.check()?;
-    let mut watch = Stopwatch {
-        stages: Vec::new(),
-        clock: Instant::now(),
-    };
+    let mut watch = Stopwatch::new();
     for (s, side) in [(source, "source"), (target, "target")] {
         if s.descriptors.nrows() != s.mesh.vertex_count() {
             return Err(MatchError::Dimension(format!(
@@ -633,6 +639,7 @@ fn coarse_to_fine(
 
 /// What every refinement of one pair shares: the bases, the samples and (computed once, when
 /// first needed) the fitted functional map.
+#[derive(Clone)]
 struct Prepared<'s, 'a> {
     source: &'s MapShape<'a>,
     target: &'s MapShape<'a>,
@@ -973,10 +980,28 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 "`both-ways` needs both shapes' mirror permutations (for their symmetries)".into(),
             ));
         }
-        let forward = self.oriented(watch)?;
-        let c = self.fitted(Direction::Reverse, watch)?;
-        let (map, fmap) = self.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, watch)?;
-        watch.lap("reversal");
+        // The two directions share nothing until their maps are compared: they run side by
+        // side (each stage timed on its own branch, so the two branches' times overlap), and
+        // the reverse branch's fit and symmetry are kept for what follows.
+        let mut other = self.clone();
+        let mut other_watch = Stopwatch::new();
+        let (forward, reversed) = rayon::join(
+            || self.oriented(watch),
+            || {
+                let c = other.fitted(Direction::Reverse, &mut other_watch)?;
+                let r =
+                    other.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, &mut other_watch)?;
+                other_watch.lap("reversal");
+                Ok::<_, MatchError>(r)
+            },
+        );
+        let forward = forward?;
+        let (map, fmap) = reversed?;
+        self.reverse = other.reverse;
+        self.symmetries[Direction::Reverse.index()] =
+            other.symmetries[Direction::Reverse.index()].take();
+        watch.stages.append(&mut other_watch.stages);
+        watch.clock = Instant::now();
         // Read off the other way, the reverse map can reflect a region it had right (or keep
         // one it had wrong): repaired once more as a map source → target where the forward
         // map is in doubt (elsewhere that repair moved no collection's mean error by 1e-4).

@@ -78,3 +78,38 @@ fn a_symmetry_of_the_wrong_size_or_range_is_refused() {
         assert_eq!(err.matches("dimension mismatch").count(), 1, "{err}");
     }
 }
+
+/// `both-ways` runs its two directions side by side: the map, the candidates' scores and the
+/// stages are those of one thread doing one direction after the other, and both directions'
+/// symmetries (the forward repair's and the reverse repair's) are made and kept.
+#[test]
+fn both_ways_side_by_side_equals_one_thread() {
+    let (meshes, _) = bodies();
+    let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let opts = options(Refinement::BothWays);
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| dense_map(&a.shape(), &b.shape(), &opts).unwrap())
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.map, two.map);
+    let scores = |d: &asmw_match::DenseMap| -> Vec<(&'static str, f64)> {
+        d.candidates.iter().map(|c| (c.name, c.score)).collect()
+    };
+    assert_eq!(scores(&one), scores(&two));
+    let names = |d: &asmw_match::DenseMap| -> Vec<&'static str> {
+        d.stages.iter().map(|(n, _)| *n).collect()
+    };
+    assert_eq!(names(&one), names(&two));
+    for stage in ["target symmetry", "source symmetry", "reverse zoomout", "reversal"] {
+        assert!(names(&two).contains(&stage), "{stage}: {:?}", names(&two));
+    }
+    // Each symmetry made once: the reverse branch's is kept for the repairs after it.
+    for stage in ["target symmetry", "source symmetry"] {
+        let n = names(&two).iter().filter(|&&n| n == stage).count();
+        assert_eq!(n, 1, "{stage} made {n} times: {:?}", names(&two));
+    }
+}
