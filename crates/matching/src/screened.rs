@@ -38,33 +38,88 @@ thread_local! {
 /// f32 lanes per vectorised pass.
 const LANES: usize = 16;
 
-/// `[x / scale, …, extra]` rows as an f32 matrix with one more column (`extra` per row).
+/// `[x / scale, …, extra]` rows as an f32 matrix with one more column (`extra` per row), built
+/// a column at a time (each column of `m` read once, in order).
 fn augmented(
     m: MatRef<'_, f64>,
     scale: f64,
     factor: f64,
     extra: impl Fn(usize) -> f32,
 ) -> Mat<f32> {
-    let k = m.ncols();
-    Mat::from_fn(m.nrows(), k + 1, |i, c| {
-        if c < k {
-            (factor * m[(i, c)] / scale) as f32
-        } else {
-            extra(i)
+    let (n, k) = m.shape();
+    let mut out = Mat::<f32>::zeros(n, k + 1);
+    for c in 0..k {
+        for (o, &x) in out.col_mut(c).iter_mut().zip(m.col(c).iter()) {
+            *o = (factor * x / scale) as f32;
         }
-    })
+    }
+    for (i, o) in out.col_mut(k).iter_mut().enumerate() {
+        *o = extra(i);
+    }
+    out
+}
+
+/// Σ_c (m_ic / scale)² for every row i, summed over the columns in order (as a row's own sum
+/// would be), a column at a time.
+fn row_norms2(m: MatRef<'_, f64>, scale: f64) -> Vec<f64> {
+    let mut out = vec![0.0; m.nrows()];
+    for c in 0..m.ncols() {
+        for (o, &x) in out.iter_mut().zip(m.col(c).iter()) {
+            *o += (x / scale).powi(2);
+        }
+    }
+    out
+}
+
+/// The largest |entry| among `x`'s finite entries (0 when there is none), in lanes.
+struct LargestFinite<'a>(&'a [f64]);
+
+impl pulp::WithSimd for LargestFinite<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+        const L: usize = 8;
+        let mut m = [0.0f64; L];
+        let mut chunks = self.0.chunks_exact(L);
+        for ch in &mut chunks {
+            for l in 0..L {
+                let a = ch[l].abs();
+                // NaN and ±∞ fail the test and leave the lane as it was.
+                m[l] = if a < f64::INFINITY && a > m[l] {
+                    a
+                } else {
+                    m[l]
+                };
+            }
+        }
+        let mut big = 0.0f64;
+        for &x in chunks.remainder().iter().chain(m.iter()) {
+            let a = x.abs();
+            if a < f64::INFINITY && a > big {
+                big = a;
+            }
+        }
+        big
+    }
 }
 
 /// The largest finite |entry| of both matrices (1 when there is none).
 fn largest(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
+    let arch = pulp::Arch::new();
     let mut big = 0.0f64;
     for m in [a, b] {
         for c in 0..m.ncols() {
-            for &x in m.col(c).iter() {
-                if x.is_finite() {
-                    big = big.max(x.abs());
-                }
-            }
+            let col = m.col(c);
+            let here = match col.try_as_col_major() {
+                Some(x) => arch.dispatch(LargestFinite(x.as_slice())),
+                None => col
+                    .iter()
+                    .map(|x| x.abs())
+                    .filter(|a| *a < f64::INFINITY)
+                    .fold(0.0, f64::max),
+            };
+            big = big.max(here);
         }
     }
     if big > 0.0 && big.is_finite() {
@@ -74,35 +129,49 @@ fn largest(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
     }
 }
 
-/// The minimum of a column of scores (NaN never the minimum; +∞ when all are NaN).
-struct ColumnMin<'a>(&'a [f32]);
+/// Scores per span: the nearest neighbour's candidates lie in the spans whose minimum is
+/// within the threshold, usually one or two of them, so only those are read a second time.
+const SPAN: usize = 64;
 
-impl pulp::WithSimd for ColumnMin<'_> {
+/// The minimum of a column of scores (NaN never the minimum; +∞ when all are NaN), and in
+/// `mins` the minimum of each [`SPAN`] of it.
+struct SpanMins<'a> {
+    scores: &'a [f32],
+    mins: &'a mut Vec<f32>,
+}
+
+impl pulp::WithSimd for SpanMins<'_> {
     type Output = f32;
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> f32 {
-        let mut m = [f32::INFINITY; LANES];
-        let mut chunks = self.0.chunks_exact(LANES);
-        for ch in &mut chunks {
-            for l in 0..LANES {
-                m[l] = m[l].min(ch[l]);
+        self.mins.clear();
+        let mut best = f32::INFINITY;
+        for span in self.scores.chunks(SPAN) {
+            let mut m = [f32::INFINITY; LANES];
+            let mut chunks = span.chunks_exact(LANES);
+            for ch in &mut chunks {
+                for l in 0..LANES {
+                    m[l] = m[l].min(ch[l]);
+                }
             }
-        }
-        let mut best = chunks
-            .remainder()
-            .iter()
-            .fold(f32::INFINITY, |a, &x| a.min(x));
-        for x in m {
-            best = best.min(x);
+            let mut here = chunks
+                .remainder()
+                .iter()
+                .fold(f32::INFINITY, |a, &x| a.min(x));
+            for x in m {
+                here = here.min(x);
+            }
+            self.mins.push(here);
+            best = best.min(here);
         }
         best
     }
 }
 
 /// Counts the scores below `lower` and calls `between(j)` for every j with
-/// `lower ≤ scores[j] ≤ upper`, in order (chunks tested branch-free; NaN in neither). With
-/// `lower` = −∞ it visits every score up to `upper`, as the nearest neighbour's candidates.
+/// `lower ≤ scores[j] ≤ upper`, in order (chunks tested branch-free; NaN in neither): the
+/// ambiguous targets of a rank.
 struct Between<'a, F: FnMut(usize)> {
     scores: &'a [f32],
     lower: f32,
@@ -205,9 +274,8 @@ fn screen(
     }
     let k = source.ncols();
     let scale = largest(source, target);
-    let norm2 =
-        |m: MatRef<'_, f64>, i: usize| -> f64 { (0..k).map(|c| (m[(i, c)] / scale).powi(2)).sum() };
-    let tn: Vec<f64> = (0..target.nrows()).map(|j| norm2(target, j)).collect();
+    let tn = row_norms2(target, scale);
+    let sn = row_norms2(source, scale);
     let big_p = tn
         .iter()
         .copied()
@@ -262,6 +330,7 @@ fn screen(
     let block = |r0: usize, buf: &mut [f32]| -> Vec<(usize, usize)> {
         let rows = BLOCK.min(source.nrows() - r0);
         let mut kept = Vec::new();
+        let mut mins = Vec::with_capacity(nt.div_ceil(SPAN));
         let mut g = MatMut::from_column_major_slice_mut(&mut buf[..nt * rows], nt, rows);
         matmul(
             g.as_mut(),
@@ -279,22 +348,23 @@ fn screen(
                     Some(s) => s,
                     None => unreachable!("a column-major buffer's column is contiguous"),
                 };
-                let min = arch.dispatch(ColumnMin(scores));
+                let min = arch.dispatch(SpanMins {
+                    scores,
+                    mins: &mut mins,
+                });
                 let rank = |bound: f64| truth.map_or(0, |t| rank(i, t[i], scores, bound));
                 if min == f32::INFINITY {
                     // Every score NaN (a NaN query): no target wins.
                     return (0, rank(0.0));
                 }
-                let q = norm2(source, i).sqrt();
+                let q = sn[i].sqrt();
                 let bound = factor * (2.0 * q * big_p + big_p * big_p) + floor;
                 let threshold = up(f64::from(min) + 2.0 * bound);
                 kept.clear();
-                arch.dispatch(Between {
-                    scores,
-                    lower: f32::NEG_INFINITY,
-                    upper: threshold,
-                    between: |j| kept.push(j),
-                });
+                for (b, _) in mins.iter().enumerate().filter(|(_, &m)| m <= threshold) {
+                    let span = b * SPAN..((b + 1) * SPAN).min(nt);
+                    kept.extend(span.filter(|&j| scores[j] <= threshold));
+                }
                 let closest = |scale: f64| {
                     let mut best = (f64::INFINITY, usize::MAX);
                     for &j in kept.iter() {

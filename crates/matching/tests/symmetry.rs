@@ -104,7 +104,12 @@ fn both_ways_side_by_side_equals_one_thread() {
         d.stages.iter().map(|(n, _)| *n).collect()
     };
     assert_eq!(names(&one), names(&two));
-    for stage in ["target symmetry", "source symmetry", "reverse zoomout", "reversal"] {
+    for stage in [
+        "target symmetry",
+        "source symmetry",
+        "reverse zoomout",
+        "reversal",
+    ] {
         assert!(names(&two).contains(&stage), "{stage}: {:?}", names(&two));
     }
     // Each symmetry made once: the reverse branch's is kept for the repairs after it.
