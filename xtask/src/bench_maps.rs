@@ -66,6 +66,18 @@ fn usage(msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
+/// A flag's value as a count that `ok` accepts, or the flag's message.
+fn number(
+    value: Option<&String>,
+    ok: impl Fn(usize) -> bool,
+    message: &str,
+) -> Result<usize, String> {
+    value
+        .and_then(|v| v.parse().ok())
+        .filter(|&n| ok(n))
+        .ok_or_else(|| message.to_string())
+}
+
 fn parse(args: &[String]) -> Result<Args, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut a = Args {
@@ -88,33 +100,22 @@ fn parse(args: &[String]) -> Result<Args, String> {
             "--dataset" => a.dataset = it.next().ok_or("--dataset needs a folder")?.into(),
             "--out" => a.out = it.next().ok_or("--out needs a folder")?.into(),
             "--pairs" => {
-                a.pairs = it
-                    .next()
-                    .and_then(|v| v.parse().ok())
-                    .filter(|&n| n > 0)
-                    .ok_or("--pairs needs a positive integer")?
+                a.pairs = number(it.next(), |n| n > 0, "--pairs needs a positive integer")?
             }
-            "--subdivide" => {
-                a.subdivide = it
-                    .next()
-                    .and_then(|v| v.parse().ok())
-                    .filter(|&n| n <= 4)
-                    .ok_or("--subdivide needs 0..4")?
-            }
+            "--subdivide" => a.subdivide = number(it.next(), |n| n <= 4, "--subdivide needs 0..4")?,
             "--decimate" => {
-                a.decimate = Some(
-                    it.next()
-                        .and_then(|v| v.parse().ok())
-                        .filter(|&n| n >= 100)
-                        .ok_or("--decimate needs a vertex count of at least 100")?,
-                )
+                a.decimate = Some(number(
+                    it.next(),
+                    |n| n >= 100,
+                    "--decimate needs a vertex count of at least 100",
+                )?)
             }
             "--samples" => {
-                a.samples = Some(
-                    it.next()
-                        .and_then(|v| v.parse().ok())
-                        .ok_or("--samples needs a count (0: every vertex)")?,
-                )
+                a.samples = Some(number(
+                    it.next(),
+                    |_| true,
+                    "--samples needs a count (0: every vertex)",
+                )?)
             }
             "--refine" => {
                 let v = it.next().ok_or("--refine needs a pipeline")?;
@@ -127,25 +128,25 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 );
             }
             "--second-fit" => {
-                a.second_fit = Some(
-                    it.next()
-                        .and_then(|v| v.parse().ok())
-                        .ok_or("--second-fit needs a basis size (0: off)")?,
-                )
+                a.second_fit = Some(number(
+                    it.next(),
+                    |_| true,
+                    "--second-fit needs a basis size (0: off)",
+                )?)
             }
             "--coarse" => {
-                a.coarse = Some(
-                    it.next()
-                        .and_then(|v| v.parse().ok())
-                        .ok_or("--coarse needs a vertex count (0: off)")?,
-                )
+                a.coarse = Some(number(
+                    it.next(),
+                    |_| true,
+                    "--coarse needs a vertex count (0: off)",
+                )?)
             }
             "--coarse-above" => {
-                a.coarse_above = Some(
-                    it.next()
-                        .and_then(|v| v.parse().ok())
-                        .ok_or("--coarse-above needs a vertex count")?,
-                )
+                a.coarse_above = Some(number(
+                    it.next(),
+                    |_| true,
+                    "--coarse-above needs a vertex count",
+                )?)
             }
             "--no-peer" => a.peer = false,
             "--both-directions" => a.both = true,
