@@ -345,7 +345,8 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
     assert c2f.shape == (V.shape[0],)
     err = asmw.geodesic_errors(V0, F0, c2f[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
-    with pytest.raises(asmw.MatchError, match="coarse matching"):
+    # A coarse size out of range is a bad argument, refused before any work (as every option).
+    with pytest.raises(ValueError, match="coarse matching"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, coarse=50, coarse_above=1000)
     with pytest.raises(asmw.MatchError, match="mirror permutations"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30)
