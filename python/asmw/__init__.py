@@ -3,7 +3,9 @@
 Meshes are plain arrays: ``V`` (n × 3, float64 or float32) and ``F`` (m × 3 integers), any
 memory layout. Every mesh is checked and repaired as the ``asmw`` command repairs it; results
 come back in your vertex numbering (NaN rows, or -1 in maps, for vertices that repair removed).
-Long calls release the GIL and can be interrupted with Ctrl-C.
+Long calls release the GIL and can be interrupted with Ctrl-C. An argument out of range raises
+``ValueError`` before any work; a mesh, descriptor or map that cannot be made raises
+``MeshError``, ``DescriptorError`` or ``MatchError`` (each an ``AsmwError``).
 
 >>> import numpy as np, asmw
 >>> V, F = asmw.read_mesh("fixtures/bunny_small.off")          # doctest: +SKIP
