@@ -157,10 +157,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
 }
 
 /// Coarse matching from `--coarse N` (0: off) and `--coarse-above M`, over the defaults.
-pub(crate) fn coarse_options(
-    vertices: Option<usize>,
-    above: Option<usize>,
-) -> Option<asmw_match::Coarse> {
+fn coarse_options(vertices: Option<usize>, above: Option<usize>) -> Option<asmw_match::Coarse> {
     let d = asmw_match::Coarse::default();
     match vertices {
         Some(0) => None,

@@ -164,10 +164,7 @@ impl MatchArgs {
                 ..Default::default()
             },
             samples: (self.samples > 0).then_some(self.samples),
-            coarse: (self.coarse > 0).then_some(asmw_match::Coarse {
-                above: self.coarse_above,
-                vertices: self.coarse,
-            }),
+            coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             ..PipelineOptions::default()
         }
     }

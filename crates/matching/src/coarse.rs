@@ -10,6 +10,7 @@ use faer::Mat;
 
 use crate::basis::Basis;
 use crate::error::MatchError;
+use crate::fmap::gather_rows;
 use crate::pipeline::{basis, MapShape};
 
 /// When and how far shapes are decimated before matching ([`crate::PipelineOptions::coarse`]).
@@ -32,6 +33,12 @@ impl Default for Coarse {
 }
 
 impl Coarse {
+    /// Coarse matching to `vertices` above `above`, or none when `vertices` is 0 (the CLI's and
+    /// the Python package's "0: every shape at full resolution").
+    pub fn sized(vertices: usize, above: usize) -> Option<Self> {
+        (vertices > 0).then_some(Coarse { above, vertices })
+    }
+
     /// Whether a shape of `n` vertices is decimated.
     pub fn applies(&self, n: usize) -> bool {
         n > self.above
@@ -83,10 +90,10 @@ impl CoarseShape {
         for (&c, &m) in decimated.cluster.iter().zip(b.mass()) {
             mass[c as usize] += m;
         }
-        let phi = b.vectors();
-        let vectors = Mat::from_fn(kept.len(), b.len(), |i, j| phi[(kept[i] as usize, j)]);
+        let rows: Vec<usize> = kept.iter().map(|&v| v as usize).collect();
+        let vectors = gather_rows(b.vectors(), &rows, b.len());
         let d = shape.descriptors;
-        let descriptors = Mat::from_fn(kept.len(), d.ncols(), |i, j| d[(kept[i] as usize, j)]);
+        let descriptors = gather_rows(d, &rows, d.ncols());
         // A given symmetry, read through the regions: a kept vertex goes where its mirror
         // vertex's region is.
         let symmetry = shape.symmetry.map(|s| {

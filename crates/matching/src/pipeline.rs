@@ -375,6 +375,13 @@ impl Stopwatch {
         self.stages.push((name, self.clock.elapsed()));
         self.clock = Instant::now();
     }
+
+    /// Appends stages timed elsewhere (an inner pipeline, a branch run beside this one) and
+    /// restarts the clock, so the next lap counts only what follows them.
+    fn include(&mut self, stages: Vec<(&'static str, Duration)>) {
+        self.stages.extend(stages);
+        self.clock = Instant::now();
+    }
 }
 
 /// Stage names of one repair: the symmetry (when made), the flip repair (the rest of it) and
@@ -604,8 +611,7 @@ fn coarse_to_fine(
             ..*opts
         },
     )?;
-    watch.stages.extend(inner.stages);
-    watch.clock = Instant::now();
+    watch.include(inner.stages);
     let fmap = inner.fmap.ok_or_else(|| {
         MatchError::Invalid("coarse matching needs a refinement with a functional map".into())
     })?;
@@ -1000,8 +1006,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         self.reverse = other.reverse;
         self.symmetries[Direction::Reverse.index()] =
             other.symmetries[Direction::Reverse.index()].take();
-        watch.stages.append(&mut other_watch.stages);
-        watch.clock = Instant::now();
+        watch.include(other_watch.stages);
         // Read off the other way, the reverse map can reflect a region it had right (or keep
         // one it had wrong): repaired once more as a map source → target where the forward
         // map is in doubt (elsewhere that repair moved no collection's mean error by 1e-4).

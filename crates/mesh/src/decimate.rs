@@ -7,6 +7,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::error::Result;
+use crate::geometry::{cross, dot, sub};
 use crate::mesh::TriMesh;
 
 /// A decimated mesh and how it relates to the original.
@@ -60,20 +61,10 @@ struct Collapser<'m> {
     size: Vec<u32>,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+/// The distance between two points.
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub(a, b);
+    dot(d, d).sqrt()
 }
 
 impl Collapser<'_> {
@@ -167,13 +158,8 @@ impl Collapser<'_> {
         self.parent[b as usize] = a;
         self.size[a as usize] += self.size[b as usize];
         for w in self.neighbours(a) {
-            let length = dot(
-                sub(self.p[a as usize], self.p[w as usize]),
-                sub(self.p[a as usize], self.p[w as usize]),
-            )
-            .sqrt();
             heap.push(Offer {
-                length,
+                length: distance(self.p[a as usize], self.p[w as usize]),
                 a: a.min(w),
                 b: a.max(w),
             });
@@ -235,11 +221,7 @@ impl TriMesh {
             .edges
             .iter()
             .map(|&[a, b]| Offer {
-                length: dot(
-                    sub(p[a as usize], p[b as usize]),
-                    sub(p[a as usize], p[b as usize]),
-                )
-                .sqrt(),
+                length: distance(p[a as usize], p[b as usize]),
                 a,
                 b,
             })

@@ -4,6 +4,26 @@ use nalgebra::Vector3;
 
 use crate::mesh::TriMesh;
 
+/// `a − b` of two points as arrays (the arithmetic of repair and decimation, which work on the
+/// position arrays directly).
+pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a · b`.
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a × b`.
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 /// How a vertex's share of the surface area (the lumped mass) is defined.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum VertexAreas {

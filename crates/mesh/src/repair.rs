@@ -5,6 +5,7 @@ use std::fmt;
 
 use crate::disjoint_sets::DisjointSets;
 use crate::error::{MeshError, MeshErrorKind, Result};
+use crate::geometry::{cross, dot, sub};
 use crate::mesh::{Topology, TriMesh, NO_FACE};
 use crate::raw::RawMesh;
 
@@ -283,20 +284,6 @@ fn is_zero_area(p: [f64; 3], q: [f64; 3], r: [f64; 3]) -> bool {
     let longest = dot(u, u).max(dot(v, v)).max(dot(w, w));
     // NaN counts as zero.
     twice_area.partial_cmp(&(ZERO_AREA_RATIO * longest)) != Some(std::cmp::Ordering::Greater)
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 struct Counter {

@@ -382,7 +382,8 @@ fn match_nearest<'py>(
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
     orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
-    second_fit=20, coarse=5000, coarse_above=10000))]
+    second_fit=20, coarse=asmw_match::Coarse::default().vertices,
+    coarse_above=asmw_match::Coarse::default().above))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -442,10 +443,7 @@ fn dense_map<'py>(
             ..Default::default()
         },
         samples: (samples > 0).then_some(samples),
-        coarse: (coarse > 0).then_some(asmw_match::Coarse {
-            above: coarse_above,
-            vertices: coarse,
-        }),
+        coarse: asmw_match::Coarse::sized(coarse, coarse_above),
         ..PipelineOptions::default()
     };
     opts.check()
