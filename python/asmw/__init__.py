@@ -183,7 +183,7 @@ def match(desc_src, desc_tgt):
 
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
-              mirror=None, second_fit=20, coarse=5000, coarse_above=10000):
+              mirror=None, second_fit=20, trust=None, coarse=5000, coarse_above=10000):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
 
@@ -200,6 +200,9 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     second_fit: ``both-ways`` only: the size of the second opinion's fit (k × k), the other
         direction fitted once more when the map scores as possibly wrong on a near-isometric
         pair (0: off).
+    trust: ``both-ways`` only: a forward map whose map score is below this (and not in doubt)
+        is kept without running the reverse direction (0: both directions on every pair;
+        None: the library default).
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution)."""
@@ -209,6 +212,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         kw["mirror"] = [int(c) for c in mirror]
     if orientation_weight is not None:
         kw["orientation_weight"] = orientation_weight
+    if trust is not None:
+        kw["trust"] = trust
     return _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
                            _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
                            _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)

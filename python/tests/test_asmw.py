@@ -338,6 +338,18 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                          second_fit=0)
     err = asmw.geodesic_errors(V0, F0, off[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # Trusted maps: the forward map kept alone when it scores below the threshold; both
+    # directions on every pair when it is 0.
+    fwd = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                         trust=0.3)
+    err = asmw.geodesic_errors(V0, F0, fwd[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    never = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                           trust=0.0)
+    err = asmw.geodesic_errors(V0, F0, never[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    with pytest.raises(ValueError, match="trust"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, trust=-1.0)
     # Coarse to fine: decimated to 600 vertices, read off once at full resolution.
     assert V.shape[0] > 1000
     c2f = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,

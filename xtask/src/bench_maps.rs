@@ -53,6 +53,7 @@ struct Args {
     refine: Option<Refinement>,
     /// `both-ways`' second-fit size (None: the default; Some(0): off).
     second_fit: Option<usize>,
+    trust: Option<f64>,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
     coarse: Option<usize>,
     /// Coarse matching's threshold (None: the default).
@@ -61,17 +62,17 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
 
 /// A flag's value as a count that `ok` accepts, or the flag's message.
-fn number(
+fn number<T: std::str::FromStr + Copy>(
     value: Option<&String>,
-    ok: impl Fn(usize) -> bool,
+    ok: impl Fn(T) -> bool,
     message: &str,
-) -> Result<usize, String> {
+) -> Result<T, String> {
     value
         .and_then(|v| v.parse().ok())
         .filter(|&n| ok(n))
@@ -91,6 +92,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         samples: None,
         refine: None,
         second_fit: None,
+        trust: None,
         coarse: None,
         coarse_above: None,
     };
@@ -126,6 +128,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                             format!("unknown pipeline {v:?}: {} (not none)", Refinement::names())
                         })?,
                 );
+            }
+            "--trust" => {
+                a.trust = Some(number(
+                    it.next(),
+                    |t: f64| t.is_finite() && t >= 0.0,
+                    "--trust needs a map score >= 0 (0: never trusted)",
+                )?)
             }
             "--second-fit" => {
                 a.second_fit = Some(number(
@@ -467,6 +476,9 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if let Some(k) = a.second_fit {
         opts.second_fit.k = k;
     }
+    if let Some(t) = a.trust {
+        opts.trust = t;
+    }
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {
         eprintln!("bench-maps: {e}");
@@ -606,6 +618,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "threads": threads,
         "pipeline": opts.refinement.name(),
         "second_fit": opts.second_fit.k,
+        "trust": opts.trust,
         "samples": opts.samples,
         "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),

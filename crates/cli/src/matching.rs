@@ -64,6 +64,10 @@ pub struct MatchArgs {
     /// scores as possibly wrong on a near-isometric pair (0: off).
     #[arg(long, default_value_t = asmw_match::SecondFit::default().k)]
     second_fit: usize,
+    /// `both-ways`: a forward map scoring below this (and not in doubt) is kept without running
+    /// the reverse direction (0: both directions on every pair).
+    #[arg(long, default_value_t = PipelineOptions::default().trust)]
+    trust: f64,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -163,6 +167,7 @@ impl MatchArgs {
                 k: self.second_fit,
                 ..Default::default()
             },
+            trust: self.trust,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             ..PipelineOptions::default()

@@ -553,7 +553,12 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         assert_eq!(summary["refine"], refine);
         // Only the pipelines that choose among maps name candidates.
         let candidates = summary["candidates"].as_array().unwrap().len();
-        assert_eq!(candidates, if refine == "both-ways" { 2 } else { 0 });
+        if refine == "both-ways" {
+            // One when the forward map is trusted (--trust), two otherwise.
+            assert!((1..=2).contains(&candidates), "{candidates}");
+        } else {
+            assert_eq!(candidates, 0);
+        }
         let stages = summary["seconds"]["stages"].as_array().unwrap();
         assert!(!stages.is_empty() && stages.iter().all(|s| s["seconds"].as_f64().unwrap() >= 0.0));
         let m: Vec<usize> = lines(&map).iter().map(|l| l.parse().unwrap()).collect();
@@ -568,13 +573,14 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
     }
     // ... and the discrete optimisation lands within a fraction of an edge of the truth.
     assert!(errors[4].1 < 0.5, "discrete: {:.2} edges", errors[4].1);
-    // The default is the both-ways pipeline: fmap-zoomout and the flip repair, both ways.
+    // The default is the both-ways pipeline: fmap-zoomout and the flip repair, both ways
+    // (with --trust 0: every map, trusted or not, goes both ways).
     let map = dir.path().join("default.txt");
     let out = asmw()
         .arg("match")
         .arg(&a)
         .arg(&b)
-        .args(["--samples", "800", "--json", "--out"])
+        .args(["--samples", "800", "--trust", "0", "--json", "--out"])
         .arg(&map)
         .output()
         .unwrap();
@@ -642,6 +648,8 @@ fn bad_refinement_options_are_one_line_with_exit_2() {
         vec!["--k-final", "5000"],
         vec!["--k-init", "0"],
         vec!["--step", "0"],
+        vec!["--trust=-1"],
+        vec!["--trust", "NaN"],
     ] {
         run(&b, &extra);
     }

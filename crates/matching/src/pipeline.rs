@@ -210,6 +210,13 @@ pub struct PipelineOptions {
     /// and the synthetic bodies, to 1e-4, for more time on most pairs (README, "A second
     /// opinion").
     pub doubt: f64,
+    /// `both-ways`: a forward map (fitted, ZoomOut, repaired) whose [`map_score`] is positive
+    /// and below this, and not in doubt, is kept without the reverse direction, which then is
+    /// not run (the forward direction runs first, alone, instead of side by side with the
+    /// reverse one). 0: both directions on every pair, side by side. Default 0.2: on FAUST_r
+    /// (300 pairs both ways) 67 % of the forward maps score below it, and matching a pair takes
+    /// 19 % less time for 0.0002 more mean error (README, "Trusted maps").
+    pub trust: f64,
     /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
     pub second_fit: SecondFit,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
@@ -236,6 +243,7 @@ impl Default for PipelineOptions {
             flips: FlipOptions::default(),
             tears: TearOptions::default(),
             doubt: 0.3,
+            trust: 0.2,
             second_fit: SecondFit::default(),
             samples: Some(2000),
             coarse: Some(Coarse::default()),
@@ -291,6 +299,12 @@ impl PipelineOptions {
             return Err(MatchError::Invalid(
                 "the doubt threshold is NaN: give a score (or -inf: every map is in doubt)".into(),
             ));
+        }
+        if !(self.trust >= 0.0 && self.trust.is_finite()) {
+            return Err(MatchError::Invalid(format!(
+                "the trust threshold is {}: give a finite score >= 0 (0: never trusted)",
+                self.trust
+            )));
         }
         let sf = &self.second_fit;
         if sf.k > 0 && !(sf.below > self.doubt && sf.margin > 0.0 && sf.margin <= 1.0) {
@@ -986,27 +1000,52 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 "`both-ways` needs both shapes' mirror permutations (for their symmetries)".into(),
             ));
         }
-        // The two directions share nothing until their maps are compared: they run side by
-        // side (each stage timed on its own branch, so the two branches' times overlap), and
-        // the reverse branch's fit and symmetry are kept for what follows.
-        let mut other = self.clone();
-        let mut other_watch = Stopwatch::new();
-        let (forward, reversed) = rayon::join(
-            || self.oriented(watch),
-            || {
-                let c = other.fitted(Direction::Reverse, &mut other_watch)?;
-                let r =
-                    other.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, &mut other_watch)?;
-                other_watch.lap("reversal");
-                Ok::<_, MatchError>(r)
-            },
-        );
-        let forward = forward?;
-        let (map, fmap) = reversed?;
-        self.reverse = other.reverse;
-        self.symmetries[Direction::Reverse.index()] =
-            other.symmetries[Direction::Reverse.index()].take();
-        watch.include(other_watch.stages);
+        let (forward, (map, fmap)) = if self.opts.trust > 0.0 {
+            // The forward direction first, alone: a map it trusts is kept as it is.
+            let forward = self.oriented(watch)?;
+            if forward.score > 0.0
+                && forward.score < self.opts.trust
+                && forward.score <= self.opts.doubt
+            {
+                let kept = Candidate {
+                    name: "oriented",
+                    score: forward.score,
+                    map: forward.map.clone(),
+                };
+                return Ok((forward.map, forward.fmap, vec![kept]));
+            }
+            let c = self.fitted(Direction::Reverse, watch)?;
+            let r = self.reverse_map(&c, "reverse zoomout", REVERSE_REPAIR, watch)?;
+            watch.lap("reversal");
+            (forward, r)
+        } else {
+            // The two directions share nothing until their maps are compared: they run side
+            // by side (each stage timed on its own branch, so the two branches' times overlap),
+            // and the reverse branch's fit and symmetry are kept for what follows.
+            let mut other = self.clone();
+            let mut other_watch = Stopwatch::new();
+            let (forward, reversed) = rayon::join(
+                || self.oriented(watch),
+                || {
+                    let c = other.fitted(Direction::Reverse, &mut other_watch)?;
+                    let r = other.reverse_map(
+                        &c,
+                        "reverse zoomout",
+                        REVERSE_REPAIR,
+                        &mut other_watch,
+                    )?;
+                    other_watch.lap("reversal");
+                    Ok::<_, MatchError>(r)
+                },
+            );
+            let forward = forward?;
+            let reversed = reversed?;
+            self.reverse = other.reverse;
+            self.symmetries[Direction::Reverse.index()] =
+                other.symmetries[Direction::Reverse.index()].take();
+            watch.include(other_watch.stages);
+            (forward, reversed)
+        };
         // Read off the other way, the reverse map can reflect a region it had right (or keep
         // one it had wrong): repaired once more as a map source → target where the forward
         // map is in doubt (elsewhere that repair moved no collection's mean error by 1e-4).

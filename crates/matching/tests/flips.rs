@@ -309,9 +309,11 @@ fn both_ways_keeps_the_direction_that_explains_itself_better() {
     let (meshes, _) = bodies();
     let (source, target) = (Side::new(meshes[2].clone()), Side::new(meshes[0].clone()));
     let identity: Vec<usize> = (0..source.mesh.vertex_count()).collect();
+    // Both directions on every pair (no map trusted alone: see tests/trust.rs).
     let opts = PipelineOptions {
         refinement: Refinement::BothWays,
         samples: Some(800),
+        trust: 0.0,
         ..Default::default()
     };
     let m = dense_map(&source.shape(), &target.shape(), &opts).unwrap();

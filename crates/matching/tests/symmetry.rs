@@ -86,20 +86,29 @@ fn a_symmetry_of_the_wrong_size_or_range_is_refused() {
 fn both_ways_side_by_side_equals_one_thread() {
     let (meshes, _) = bodies();
     let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
-    let opts = options(Refinement::BothWays);
-    let on = |threads: usize| {
+    // trust 0: the two directions side by side (with a trust above 0 and every map in
+    // doubt, one after the other: the same maps, compared below).
+    let opts = PipelineOptions {
+        trust: 0.0,
+        ..options(Refinement::BothWays)
+    };
+    let on = |threads: usize, opts: &PipelineOptions| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| dense_map(&a.shape(), &b.shape(), &opts).unwrap())
+            .install(|| dense_map(&a.shape(), &b.shape(), opts).unwrap())
     };
-    let (one, two) = (on(1), on(2));
+    let (one, two) = (on(1, &opts), on(2, &opts));
+    let in_turn = on(2, &options(Refinement::BothWays));
+    assert!(in_turn.candidates.len() >= 2);
+    assert_eq!(in_turn.map, two.map);
     assert_eq!(one.map, two.map);
     let scores = |d: &asmw_match::DenseMap| -> Vec<(&'static str, f64)> {
         d.candidates.iter().map(|c| (c.name, c.score)).collect()
     };
     assert_eq!(scores(&one), scores(&two));
+    assert_eq!(scores(&in_turn), scores(&two));
     let names = |d: &asmw_match::DenseMap| -> Vec<&'static str> {
         d.stages.iter().map(|(n, _)| *n).collect()
     };

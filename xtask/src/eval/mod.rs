@@ -121,6 +121,10 @@ pub struct Args {
     /// scores as possibly wrong on a near-isometric pair (0: off).
     #[arg(long, default_value_t = asmw_match::SecondFit::default().k)]
     second_fit: usize,
+    /// `both-ways`: a forward map scoring below this (and not in doubt) is kept without running
+    /// the reverse direction (0: both directions on every pair).
+    #[arg(long, default_value_t = asmw_match::PipelineOptions::default().trust)]
+    trust: f64,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -805,6 +809,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             k: a.second_fit,
             ..Default::default()
         },
+        trust: a.trust,
         samples: (a.samples > 0).then_some(a.samples),
         ..PipelineOptions::default()
     };
@@ -1013,7 +1018,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "area_weighted_delta": a.area_weighted_delta, "awft_scaling": a.awft_scaling,
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
-            "second_fit": a.second_fit,
+            "second_fit": a.second_fit, "trust": a.trust,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
