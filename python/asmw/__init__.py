@@ -183,7 +183,8 @@ def match(desc_src, desc_tgt):
 
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
-              mirror=None, second_fit=20, trust=None, coarse=5000, coarse_above=10000):
+              mirror=None, second_fit=20, trust=None, nearest_opinion=True, coarse=5000,
+              coarse_above=10000):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
 
@@ -203,11 +204,14 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     trust: ``both-ways`` only: a forward map whose map score is below this (and not in doubt)
         is kept without running the reverse direction (0: both directions on every pair;
         None: the library default).
+    nearest_opinion: ``both-ways`` only: for a map in doubt, one more candidate, ZoomOut from
+        the descriptors' nearest-neighbour map (False: off).
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
-              samples=samples, second_fit=second_fit, coarse=coarse, coarse_above=coarse_above)
+              samples=samples, second_fit=second_fit, nearest_opinion=bool(nearest_opinion),
+              coarse=coarse, coarse_above=coarse_above)
     if mirror is not None:
         kw["mirror"] = [int(c) for c in mirror]
     if orientation_weight is not None:

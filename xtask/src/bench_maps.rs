@@ -54,6 +54,7 @@ struct Args {
     /// `both-ways`' second-fit size (None: the default; Some(0): off).
     second_fit: Option<usize>,
     trust: Option<f64>,
+    no_nearest_opinion: bool,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
     coarse: Option<usize>,
     /// Coarse matching's threshold (None: the default).
@@ -62,7 +63,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -93,6 +94,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         refine: None,
         second_fit: None,
         trust: None,
+        no_nearest_opinion: false,
         coarse: None,
         coarse_above: None,
     };
@@ -129,6 +131,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
                         })?,
                 );
             }
+            "--no-nearest-opinion" => a.no_nearest_opinion = true,
             "--trust" => {
                 a.trust = Some(number(
                     it.next(),
@@ -479,6 +482,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if let Some(t) = a.trust {
         opts.trust = t;
     }
+    opts.nearest_opinion = !a.no_nearest_opinion;
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {
         eprintln!("bench-maps: {e}");
@@ -619,6 +623,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "pipeline": opts.refinement.name(),
         "second_fit": opts.second_fit.k,
         "trust": opts.trust,
+        "nearest_opinion": opts.nearest_opinion,
         "samples": opts.samples,
         "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),

@@ -68,6 +68,10 @@ pub struct MatchArgs {
     /// the reverse direction (0: both directions on every pair).
     #[arg(long, default_value_t = PipelineOptions::default().trust)]
     trust: f64,
+    /// `both-ways`: no third opinion (ZoomOut from the nearest-neighbour map) for a map in
+    /// doubt.
+    #[arg(long)]
+    no_nearest_opinion: bool,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -168,6 +172,7 @@ impl MatchArgs {
                 ..Default::default()
             },
             trust: self.trust,
+            nearest_opinion: !self.no_nearest_opinion,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             ..PipelineOptions::default()

@@ -219,6 +219,11 @@ pub struct PipelineOptions {
     pub trust: f64,
     /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
     pub second_fit: SecondFit,
+    /// `both-ways`: where the best map (of both directions and the second opinion) is in doubt
+    /// and below [`SecondFit::below`], one more candidate, from another basin: ZoomOut from
+    /// the descriptors' nearest-neighbour map (no functional-map fit) and its repairs, kept
+    /// under the second fit's margin. Default on (README, "A third opinion").
+    pub nearest_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -245,6 +250,7 @@ impl Default for PipelineOptions {
             doubt: 0.3,
             trust: 0.2,
             second_fit: SecondFit::default(),
+            nearest_opinion: true,
             samples: Some(2000),
             coarse: Some(Coarse::default()),
         }
@@ -412,6 +418,11 @@ const REVERSED_REPAIR: RepairStages = [
     "target symmetry",
     "reversed-map flip repair",
     "reversed-map tear repair",
+];
+const NEAREST_REPAIR: RepairStages = [
+    "target symmetry",
+    "nearest-neighbour flip repair",
+    "nearest-neighbour tear repair",
 ];
 const SECOND_FIT_REPAIR: RepairStages = [
     "source symmetry",
@@ -989,6 +1000,39 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(Some((map, fmap, score)))
     }
 
+    /// [`PipelineOptions::nearest_opinion`]'s map source → target, its functional map and its
+    /// score, if the best map so far, scored `best`, asks for it (in doubt, below the second
+    /// fit's upper bound): ZoomOut from the descriptors' nearest-neighbour map, with no fit, and
+    /// its repairs.
+    fn nearest_opinion(
+        &mut self,
+        best: f64,
+        watch: &mut Stopwatch,
+    ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
+        let opts = self.opts;
+        if !(opts.nearest_opinion && best > opts.doubt && best < opts.second_fit.below) {
+            return Ok(None);
+        }
+        let init = self.nearest(watch)?;
+        let (bs, bt) = (self.bs, self.bt);
+        let r = zoomout_from_pointwise(
+            &init,
+            &bt,
+            &bs,
+            &opts.zoomout,
+            self.subsample(Direction::Forward),
+        )?;
+        watch.lap("nearest-neighbour zoomout");
+        let r = repaired(
+            self,
+            (r.map, r.fmap),
+            Direction::Forward,
+            NEAREST_REPAIR,
+            watch,
+        )?;
+        Ok(Some((r.map, r.fmap, r.score)))
+    }
+
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
     /// candidates (two, three with a second opinion; the kept one first).
     fn both_ways(
@@ -1092,6 +1136,19 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 let last = candidates.len() - 1;
                 candidates.swap(0, last);
                 (map, fmap) = (second, second_fmap);
+            }
+        }
+        let best = candidates[0].score;
+        if let Some((nearest, nearest_fmap, score)) = self.nearest_opinion(best, watch)? {
+            candidates.push(Candidate {
+                name: "nearest-zoomout",
+                score,
+                map: nearest.clone(),
+            });
+            if score < self.opts.second_fit.margin * best {
+                let last = candidates.len() - 1;
+                candidates.swap(0, last);
+                (map, fmap) = (nearest, nearest_fmap);
             }
         }
         Ok((map, fmap, candidates))

@@ -6,13 +6,15 @@ use common::{bodies, error, Side};
 
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
-/// Both directions on every pair (no map trusted alone: see tests/trust.rs).
+/// Both directions on every pair (no map trusted alone: see tests/trust.rs), and no third
+/// opinion (tests/nearest_opinion.rs).
 fn both_ways(second_fit: SecondFit) -> PipelineOptions {
     PipelineOptions {
         refinement: Refinement::BothWays,
         samples: Some(800),
         second_fit,
         trust: 0.0,
+        nearest_opinion: false,
         ..Default::default()
     }
 }

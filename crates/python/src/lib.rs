@@ -382,7 +382,8 @@ fn match_nearest<'py>(
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
     orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
-    second_fit=20, trust=asmw_match::PipelineOptions::default().trust, coarse=asmw_match::Coarse::default().vertices,
+    second_fit=20, trust=asmw_match::PipelineOptions::default().trust,
+    nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion, coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
@@ -403,6 +404,7 @@ fn dense_map<'py>(
     mirror: Option<Vec<i64>>,
     second_fit: usize,
     trust: f64,
+    nearest_opinion: bool,
     coarse: usize,
     coarse_above: usize,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
@@ -444,6 +446,7 @@ fn dense_map<'py>(
             ..Default::default()
         },
         trust,
+        nearest_opinion,
         samples: (samples > 0).then_some(samples),
         coarse: asmw_match::Coarse::sized(coarse, coarse_above),
         ..PipelineOptions::default()

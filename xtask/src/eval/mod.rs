@@ -125,6 +125,10 @@ pub struct Args {
     /// the reverse direction (0: both directions on every pair).
     #[arg(long, default_value_t = asmw_match::PipelineOptions::default().trust)]
     trust: f64,
+    /// `both-ways`: no third opinion (ZoomOut from the nearest-neighbour map) for a map in
+    /// doubt.
+    #[arg(long)]
+    no_nearest_opinion: bool,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -810,6 +814,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             ..Default::default()
         },
         trust: a.trust,
+        nearest_opinion: !a.no_nearest_opinion,
         samples: (a.samples > 0).then_some(a.samples),
         ..PipelineOptions::default()
     };
@@ -1018,7 +1023,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "area_weighted_delta": a.area_weighted_delta, "awft_scaling": a.awft_scaling,
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
-            "second_fit": a.second_fit, "trust": a.trust,
+            "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({

@@ -1,0 +1,94 @@
+//! `both-ways`' third opinion (`PipelineOptions::nearest_opinion`): for a map in doubt, ZoomOut
+//! from the descriptors' nearest-neighbour map and its repairs, one more candidate.
+
+mod common;
+use common::{bodies, error, Side};
+
+use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
+
+fn both_ways(doubt: f64, nearest_opinion: bool) -> PipelineOptions {
+    PipelineOptions {
+        refinement: Refinement::BothWays,
+        samples: Some(800),
+        trust: 0.0,
+        second_fit: SecondFit::OFF,
+        doubt,
+        nearest_opinion,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_map_in_doubt_gets_the_nearest_neighbour_zoomout_as_a_candidate() {
+    let (meshes, _) = bodies();
+    let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let (sa, sb) = (a.shape(), b.shape());
+    let k = PipelineOptions::default().zoomout.k_final;
+
+    // Off: the two maps of both directions.
+    let off = dense_map(&sa, &sb, &both_ways(-1.0, false)).unwrap();
+    assert_eq!(off.candidates.len(), 2);
+    // Nothing in doubt: not asked.
+    let sure = dense_map(&sa, &sb, &both_ways(1e300, true)).unwrap();
+    assert_eq!(sure.candidates.len(), 2);
+    assert!(!sure.stages.iter().any(|(n, _)| n.starts_with("nearest")));
+
+    // Every map in doubt: a third candidate, scored by the same map score, its repairs only
+    // lowering the score of ZoomOut's map from the nearest neighbours.
+    let on = dense_map(&sa, &sb, &both_ways(-1.0, true)).unwrap();
+    assert_eq!(on.candidates.len(), 3);
+    let third = on
+        .candidates
+        .iter()
+        .find(|c| c.name == "nearest-zoomout")
+        .expect("the third opinion");
+    assert_eq!(map_score(&sa, &sb, &third.map, k).unwrap(), third.score);
+    let zoomout = PipelineOptions {
+        refinement: Refinement::ZoomOut,
+        ..both_ways(-1.0, true)
+    };
+    let plain = dense_map(&sa, &sb, &zoomout).unwrap();
+    assert!(third.score <= map_score(&sa, &sb, &plain.map, k).unwrap());
+    assert!(on
+        .stages
+        .iter()
+        .any(|(n, _)| *n == "nearest-neighbour zoomout"));
+    // Kept only below the margin of the better of the other two; the kept map comes first.
+    let best = off.candidates[0].score;
+    let margin = SecondFit::default().margin;
+    assert_eq!(on.map, on.candidates[0].map);
+    if third.score < margin * best {
+        assert_eq!(on.candidates[0].name, "nearest-zoomout");
+    } else {
+        assert_eq!(on.map, off.map);
+        assert_eq!(on.candidates[0].name, off.candidates[0].name);
+    }
+    // On these bodies (same vertex numbering) ZoomOut from the nearest neighbours lands farther
+    // from the truth than the fitted maps, and scores worse: the kept map stays near it.
+    let identity: Vec<usize> = (0..a.mesh.vertex_count()).collect();
+    let (kept, third_error) = (
+        error(&b.mesh, &on.map, &identity),
+        error(&b.mesh, &third.map, &identity),
+    );
+    eprintln!(
+        "kept {kept:.4} ({}), third opinion {third_error:.4}",
+        on.candidates[0].name
+    );
+    assert!(kept < 0.02, "{kept}");
+}
+
+#[test]
+fn with_the_third_opinion_a_shape_is_still_matched_onto_itself_exactly() {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let s = side.shape();
+    let m = dense_map(&s, &s, &both_ways(-1.0, true)).unwrap();
+    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
+    assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
+    let third = m
+        .candidates
+        .iter()
+        .find(|c| c.name == "nearest-zoomout")
+        .unwrap();
+    assert_eq!(third.map, identity);
+}
