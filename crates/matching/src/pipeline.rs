@@ -215,14 +215,17 @@ pub struct PipelineOptions {
     /// not run (the forward direction runs first, alone, instead of side by side with the
     /// reverse one). 0: both directions on every pair, side by side. Default 0.2: on FAUST_r
     /// (300 pairs both ways) 67 % of the forward maps score below it, and matching a pair takes
-    /// 19 % less time for 0.0002 more mean error (README, "Trusted maps").
+    /// 16 % less time for 0.0003 more mean error (0.0189 → 0.0192, the same 6 directed pairs
+    /// above 0.06; README, "Trusted maps").
     pub trust: f64,
     /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
     pub second_fit: SecondFit,
     /// `both-ways`: where the best map (of both directions and the second opinion) is in doubt
     /// and below [`SecondFit::below`], one more candidate, from another basin: ZoomOut from
     /// the descriptors' nearest-neighbour map (no functional-map fit) and its repairs, kept
-    /// under the second fit's margin. Default on (README, "A third opinion").
+    /// under the second fit's margin. Default on: FAUST_r (300 pairs both ways) 0.0192 → 0.0188
+    /// (6 → 4 directed pairs above 0.06), the synthetic bodies 0.0340 → 0.0270, TOSCA_r as
+    /// before, for 5–29 % more time per pair (README, "A third opinion").
     pub nearest_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
