@@ -63,8 +63,10 @@ pub enum Refinement {
     /// other way: of the 31 directed FAUST_r pairs (of 600) that `oriented` leaves above 0.06,
     /// the reverse of 23 is below it. Then, where the kept map's score says it may be wrong on
     /// a near-isometric pair, a second opinion ([`SecondFit`]): the reverse direction again
-    /// from a smaller fit, kept if it scores clearly lower. Needs both shapes' mirror
-    /// permutations.
+    /// from a smaller fit, kept if it scores clearly lower, and a third
+    /// ([`PipelineOptions::nearest_opinion`]): ZoomOut from the nearest-neighbour map. A forward
+    /// map that scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse
+    /// direction not run. Needs both shapes' mirror permutations.
     BothWays,
 }
 
@@ -1037,7 +1039,8 @@ impl<'s, 'a> Prepared<'s, 'a> {
     }
 
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
-    /// candidates (two, three with a second opinion; the kept one first).
+    /// candidates (one for a trusted forward map; otherwise two, and one more for each of the
+    /// second and third opinions; the kept one first).
     fn both_ways(
         &mut self,
         watch: &mut Stopwatch,
