@@ -500,6 +500,30 @@ fn repaired(
     })
 }
 
+/// One more opinion of `both-ways`: `opinion` (a map, its functional map, its score) joins the
+/// candidates, and becomes the kept map (its candidate first) if it scores under `margin` times
+/// the best so far.
+fn offer(
+    candidates: &mut Vec<Candidate>,
+    kept: &mut (Vec<usize>, FunctionalMap),
+    name: &'static str,
+    opinion: (Vec<usize>, FunctionalMap, f64),
+    margin: f64,
+) {
+    let (map, fmap, score) = opinion;
+    let best = candidates[0].score;
+    candidates.push(Candidate {
+        name,
+        score,
+        map: map.clone(),
+    });
+    if score < margin * best {
+        let last = candidates.len() - 1;
+        candidates.swap(0, last);
+        *kept = (map, fmap);
+    }
+}
+
 /// A shape's intrinsic symmetry as the pipeline's repairs make it with `opts` (its
 /// [`symmetry_map`], on the shape's own farthest-point samples when `opts.samples` asks for
 /// fewer than its vertices): what [`MapShape::symmetry`] takes, so that a shape matched to many
@@ -1125,38 +1149,21 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 map: reverse.map.clone(),
             },
         ];
-        let (mut map, mut fmap) = if candidates[0].score <= candidates[1].score {
+        let (map, fmap) = if candidates[0].score <= candidates[1].score {
             (forward.map, forward.fmap)
         } else {
             candidates.swap(0, 1);
             (reverse.map, reverse.fmap)
         };
-        let best = candidates[0].score;
-        if let Some((second, second_fmap, score)) = self.second_opinion(best, watch)? {
-            candidates.push(Candidate {
-                name: "reverse-second-fit",
-                score,
-                map: second.clone(),
-            });
-            if score < self.opts.second_fit.margin * best {
-                let last = candidates.len() - 1;
-                candidates.swap(0, last);
-                (map, fmap) = (second, second_fmap);
-            }
+        let mut kept = (map, fmap);
+        let margin = self.opts.second_fit.margin;
+        if let Some(o) = self.second_opinion(candidates[0].score, watch)? {
+            offer(&mut candidates, &mut kept, "reverse-second-fit", o, margin);
         }
-        let best = candidates[0].score;
-        if let Some((nearest, nearest_fmap, score)) = self.nearest_opinion(best, watch)? {
-            candidates.push(Candidate {
-                name: "nearest-zoomout",
-                score,
-                map: nearest.clone(),
-            });
-            if score < self.opts.second_fit.margin * best {
-                let last = candidates.len() - 1;
-                candidates.swap(0, last);
-                (map, fmap) = (nearest, nearest_fmap);
-            }
+        if let Some(o) = self.nearest_opinion(candidates[0].score, watch)? {
+            offer(&mut candidates, &mut kept, "nearest-zoomout", o, margin);
         }
+        let (map, fmap) = kept;
         Ok((map, fmap, candidates))
     }
 
