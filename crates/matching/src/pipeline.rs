@@ -818,6 +818,19 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(m)
     }
 
+    /// ZoomOut source → target from the descriptors' nearest-neighbour map (`zoomout`, and
+    /// `both-ways`' third opinion).
+    fn nearest_zoomout(&self, watch: &mut Stopwatch) -> Result<Refined, MatchError> {
+        let init = self.nearest(watch)?;
+        zoomout_from_pointwise(
+            &init,
+            &self.bt,
+            &self.bs,
+            &self.opts.zoomout,
+            self.subsample(Direction::Forward),
+        )
+    }
+
     /// The functional map fitted to the descriptors in direction `d` (computed once each).
     /// Fitted the other way and reversed, it is for an isometry the same map, but the other
     /// direction's least-squares problem, which succeeds on different pairs.
@@ -1042,15 +1055,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         if !(opts.nearest_opinion && best > opts.doubt && best < opts.second_fit.below) {
             return Ok(None);
         }
-        let init = self.nearest(watch)?;
-        let (bs, bt) = (self.bs, self.bt);
-        let r = zoomout_from_pointwise(
-            &init,
-            &bt,
-            &bs,
-            &opts.zoomout,
-            self.subsample(Direction::Forward),
-        )?;
+        let r = self.nearest_zoomout(watch)?;
         watch.lap("nearest-neighbour zoomout");
         let r = repaired(
             self,
@@ -1189,14 +1194,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 (map, c)
             }
             Refinement::ZoomOut => {
-                let init = self.nearest(watch)?;
-                let r = zoomout_from_pointwise(
-                    &init,
-                    &bt,
-                    &bs,
-                    &opts.zoomout,
-                    self.subsample(Direction::Forward),
-                )?;
+                let r = self.nearest_zoomout(watch)?;
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }

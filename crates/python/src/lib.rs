@@ -383,7 +383,8 @@ fn match_nearest<'py>(
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
     orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
     second_fit=20, trust=asmw_match::PipelineOptions::default().trust,
-    nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion, coarse=asmw_match::Coarse::default().vertices,
+    nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion,
+    coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
