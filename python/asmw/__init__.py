@@ -204,8 +204,9 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     trust: ``both-ways`` only: a forward map whose map score is below this (and not in doubt)
         is kept without running the reverse direction (0: both directions on every pair;
         None: the library default).
-    nearest_opinion: ``both-ways`` only: for a map in doubt, one more candidate, ZoomOut from
-        the descriptors' nearest-neighbour map (False: off).
+    nearest_opinion: ``both-ways`` only: for a map in doubt, two more candidates, ZoomOut from
+        the descriptors' nearest-neighbour map in each direction, the reverse one reversed
+        (False: off).
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution)."""

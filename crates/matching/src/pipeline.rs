@@ -64,7 +64,8 @@ pub enum Refinement {
     /// the reverse of 23 is below it. Then, where the kept map's score says it may be wrong on
     /// a near-isometric pair, a second opinion ([`SecondFit`]): the reverse direction again
     /// from a smaller fit, kept if it scores clearly lower, and a third
-    /// ([`PipelineOptions::nearest_opinion`]): ZoomOut from the nearest-neighbour map. A forward
+    /// ([`PipelineOptions::nearest_opinion`]): ZoomOut from the nearest-neighbour map, forward
+    /// and then from the reverse direction's, reversed. A forward
     /// map that scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse
     /// direction not run. Needs both shapes' mirror permutations.
     BothWays,
@@ -223,11 +224,13 @@ pub struct PipelineOptions {
     /// `both-ways`' second opinion ([`SecondFit::OFF`] turns it off).
     pub second_fit: SecondFit,
     /// `both-ways`: where the best map (of both directions and the second opinion) is in doubt
-    /// and below [`SecondFit::below`], one more candidate, from another basin: ZoomOut from
-    /// the descriptors' nearest-neighbour map (no functional-map fit) and its repairs, kept
-    /// under the second fit's margin. Default on: FAUST_r (300 pairs both ways) 0.0192 → 0.0188
-    /// (6 → 4 directed pairs above 0.06), the synthetic bodies 0.0340 → 0.0270, TOSCA_r as
-    /// before, for 5–29 % more time per pair (README, "A third opinion").
+    /// and below [`SecondFit::below`], two more candidates, from other basins: ZoomOut from
+    /// the descriptors' nearest-neighbour map (no functional-map fit) and its repairs, then
+    /// ZoomOut from the reverse direction's nearest-neighbour map, reversed; each kept under
+    /// the second fit's margin. Default on: FAUST_r (300 pairs both ways) 0.0192 → 0.0188 (6 →
+    /// 4 directed pairs above 0.06) with the forward one, → 0.0183 (3) with both; the
+    /// synthetic bodies 0.0340 → 0.0270; TOSCA_r as before; 5–29 % more time per pair (README,
+    /// "A third opinion").
     pub nearest_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
@@ -1042,6 +1045,13 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(Some((map, fmap, score)))
     }
 
+    /// Whether a best map so far scored `best` asks for the third opinion: in doubt, below the
+    /// second fit's upper bound.
+    fn asks_nearest(&self, best: f64) -> bool {
+        let opts = self.opts;
+        opts.nearest_opinion && best > opts.doubt && best < opts.second_fit.below
+    }
+
     /// [`PipelineOptions::nearest_opinion`]'s map source → target, its functional map and its
     /// score, if the best map so far, scored `best`, asks for it (in doubt, below the second
     /// fit's upper bound): ZoomOut from the descriptors' nearest-neighbour map, with no fit, and
@@ -1051,8 +1061,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
-        let opts = self.opts;
-        if !(opts.nearest_opinion && best > opts.doubt && best < opts.second_fit.below) {
+        if !self.asks_nearest(best) {
             return Ok(None);
         }
         let r = self.nearest_zoomout(watch)?;
@@ -1065,6 +1074,35 @@ impl<'s, 'a> Prepared<'s, 'a> {
             watch,
         )?;
         Ok(Some((r.map, r.fmap, r.score)))
+    }
+
+    /// The third opinion's other half, asked as [`Self::nearest_opinion`] is, after it: ZoomOut
+    /// target → source from the descriptors' nearest neighbours, reversed ([`Self::reversed`])
+    /// into a map source → target and scored; not repaired (on FAUST_r, 300 pairs both ways,
+    /// repairing it in either direction changed the mean error by 2e-5 for twice the time). A
+    /// pair whose forward nearest-neighbour map falls into the wrong basin is often solved from
+    /// the other side: FAUST_r tr_reg_089 → tr_reg_008 went from 0.275 to 0.023.
+    fn reverse_nearest_opinion(
+        &mut self,
+        best: f64,
+        watch: &mut Stopwatch,
+    ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
+        if !self.asks_nearest(best) {
+            return Ok(None);
+        }
+        let init = nearest_neighbours(self.target.descriptors, self.source.descriptors)?;
+        let r = zoomout_from_pointwise(
+            &init,
+            &self.bs,
+            &self.bt,
+            &self.opts.zoomout,
+            self.subsample(Direction::Reverse),
+        )?;
+        watch.lap("reverse nearest-neighbour zoomout");
+        let (map, fmap) = self.reversed(&r.fmap)?;
+        let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
+        watch.lap("reverse nearest-neighbour reversal");
+        Ok(Some((map, fmap, score)))
     }
 
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
@@ -1167,6 +1205,15 @@ impl<'s, 'a> Prepared<'s, 'a> {
         }
         if let Some(o) = self.nearest_opinion(candidates[0].score, watch)? {
             offer(&mut candidates, &mut kept, "nearest-zoomout", o, margin);
+        }
+        if let Some(o) = self.reverse_nearest_opinion(candidates[0].score, watch)? {
+            offer(
+                &mut candidates,
+                &mut kept,
+                "reverse-nearest-zoomout",
+                o,
+                margin,
+            );
         }
         let (map, fmap) = kept;
         Ok((map, fmap, candidates))

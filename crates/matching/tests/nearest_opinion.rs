@@ -1,5 +1,6 @@
 //! `both-ways`' third opinion (`PipelineOptions::nearest_opinion`): for a map in doubt, ZoomOut
-//! from the descriptors' nearest-neighbour map and its repairs, one more candidate.
+//! from the descriptors' nearest-neighbour map and its repairs, in each direction (the reverse
+//! one reversed), two more candidates.
 
 mod common;
 use common::{bodies, error, Side};
@@ -31,12 +32,23 @@ fn a_map_in_doubt_gets_the_nearest_neighbour_zoomout_as_a_candidate() {
     // Nothing in doubt: not asked.
     let sure = dense_map(&sa, &sb, &both_ways(1e300, true)).unwrap();
     assert_eq!(sure.candidates.len(), 2);
-    assert!(!sure.stages.iter().any(|(n, _)| n.starts_with("nearest")));
+    assert!(!sure.stages.iter().any(|(n, _)| n.contains("nearest")));
 
-    // Every map in doubt: a third candidate, scored by the same map score, its repairs only
-    // lowering the score of ZoomOut's map from the nearest neighbours.
+    // Every map in doubt: two more candidates, scored by the same map score, the forward one's
+    // repairs only lowering the score of ZoomOut's map from the nearest neighbours.
     let on = dense_map(&sa, &sb, &both_ways(-1.0, true)).unwrap();
-    assert_eq!(on.candidates.len(), 3);
+    assert_eq!(on.candidates.len(), 4);
+    let reverse = on
+        .candidates
+        .iter()
+        .find(|c| c.name == "reverse-nearest-zoomout")
+        .expect("the third opinion's reverse direction");
+    assert_eq!(map_score(&sa, &sb, &reverse.map, k).unwrap(), reverse.score);
+    assert_eq!(reverse.map.len(), a.mesh.vertex_count());
+    assert!(on
+        .stages
+        .iter()
+        .any(|(n, _)| *n == "reverse nearest-neighbour zoomout"));
     let third = on
         .candidates
         .iter()
@@ -53,15 +65,22 @@ fn a_map_in_doubt_gets_the_nearest_neighbour_zoomout_as_a_candidate() {
         .stages
         .iter()
         .any(|(n, _)| *n == "nearest-neighbour zoomout"));
-    // Kept only below the margin of the better of the other two; the kept map comes first.
+    // Each kept only below the margin of the best before it; the kept map comes first.
     let best = off.candidates[0].score;
     let margin = SecondFit::default().margin;
     assert_eq!(on.map, on.candidates[0].map);
-    if third.score < margin * best {
-        assert_eq!(on.candidates[0].name, "nearest-zoomout");
+    let after_forward = if third.score < margin * best {
+        ("nearest-zoomout", third.score)
     } else {
-        assert_eq!(on.map, off.map);
-        assert_eq!(on.candidates[0].name, off.candidates[0].name);
+        (off.candidates[0].name, best)
+    };
+    if reverse.score < margin * after_forward.1 {
+        assert_eq!(on.candidates[0].name, "reverse-nearest-zoomout");
+    } else {
+        assert_eq!(on.candidates[0].name, after_forward.0);
+        if after_forward.0 == off.candidates[0].name {
+            assert_eq!(on.map, off.map);
+        }
     }
     // On these bodies (same vertex numbering) ZoomOut from the nearest neighbours lands farther
     // from the truth than the fitted maps, and scores worse: the kept map stays near it.
@@ -85,10 +104,8 @@ fn with_the_third_opinion_a_shape_is_still_matched_onto_itself_exactly() {
     let m = dense_map(&s, &s, &both_ways(-1.0, true)).unwrap();
     let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
     assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
-    let third = m
-        .candidates
-        .iter()
-        .find(|c| c.name == "nearest-zoomout")
-        .unwrap();
-    assert_eq!(third.map, identity);
+    for name in ["nearest-zoomout", "reverse-nearest-zoomout"] {
+        let opinion = m.candidates.iter().find(|c| c.name == name).unwrap();
+        assert_eq!(opinion.map, identity, "{name}");
+    }
 }

@@ -125,8 +125,8 @@ pub struct Args {
     /// the reverse direction (0: both directions on every pair).
     #[arg(long, default_value_t = asmw_match::PipelineOptions::default().trust)]
     trust: f64,
-    /// `both-ways`: no third opinion (ZoomOut from the nearest-neighbour map) for a map in
-    /// doubt.
+    /// `both-ways`: no third opinion (ZoomOut from the nearest-neighbour map, in each
+    /// direction) for a map in doubt.
     #[arg(long)]
     no_nearest_opinion: bool,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
