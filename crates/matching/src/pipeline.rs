@@ -815,23 +815,19 @@ impl<'s, 'a> Prepared<'s, 'a> {
         })
     }
 
-    fn nearest(&self, watch: &mut Stopwatch) -> Result<Vec<usize>, MatchError> {
-        let m = nearest_neighbours(self.source.descriptors, self.target.descriptors)?;
-        watch.lap("nearest neighbours");
-        Ok(m)
-    }
-
-    /// ZoomOut source → target from the descriptors' nearest-neighbour map (`zoomout`, and
-    /// `both-ways`' third opinion).
-    fn nearest_zoomout(&self, watch: &mut Stopwatch) -> Result<Refined, MatchError> {
-        let init = self.nearest(watch)?;
-        zoomout_from_pointwise(
-            &init,
-            &self.bt,
-            &self.bs,
-            &self.opts.zoomout,
-            self.subsample(Direction::Forward),
-        )
+    /// ZoomOut in direction `d` (Forward: source → target) from the descriptors'
+    /// nearest-neighbour map (`zoomout`, and both halves of `both-ways`' third opinion), the
+    /// nearest neighbours timed as their own stage.
+    fn nearest_zoomout(&self, d: Direction, watch: &mut Stopwatch) -> Result<Refined, MatchError> {
+        let ((from, from_basis), (to, to_basis)) = self.sides(d);
+        // For every vertex of `to`, its nearest vertex of `from` in descriptor space.
+        let init = nearest_neighbours(to.descriptors, from.descriptors)?;
+        watch.lap(match d {
+            Direction::Forward => "nearest neighbours",
+            Direction::Reverse => "reverse nearest neighbours",
+        });
+        let opts = &self.opts.zoomout;
+        zoomout_from_pointwise(&init, &from_basis, &to_basis, opts, self.subsample(d))
     }
 
     /// The functional map fitted to the descriptors in direction `d` (computed once each).
@@ -1064,7 +1060,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         if !self.asks_nearest(best) {
             return Ok(None);
         }
-        let r = self.nearest_zoomout(watch)?;
+        let r = self.nearest_zoomout(Direction::Forward, watch)?;
         watch.lap("nearest-neighbour zoomout");
         let r = repaired(
             self,
@@ -1090,14 +1086,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         if !self.asks_nearest(best) {
             return Ok(None);
         }
-        let init = nearest_neighbours(self.target.descriptors, self.source.descriptors)?;
-        let r = zoomout_from_pointwise(
-            &init,
-            &self.bs,
-            &self.bt,
-            &self.opts.zoomout,
-            self.subsample(Direction::Reverse),
-        )?;
+        let r = self.nearest_zoomout(Direction::Reverse, watch)?;
         watch.lap("reverse nearest-neighbour zoomout");
         let (map, fmap) = self.reversed(&r.fmap)?;
         let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
@@ -1241,7 +1230,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 (map, c)
             }
             Refinement::ZoomOut => {
-                let r = self.nearest_zoomout(watch)?;
+                let r = self.nearest_zoomout(Direction::Forward, watch)?;
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }
