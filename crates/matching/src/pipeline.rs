@@ -1095,8 +1095,8 @@ impl<'s, 'a> Prepared<'s, 'a> {
     }
 
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
-    /// candidates (one for a trusted forward map; otherwise two, and one more for each of the
-    /// second and third opinions; the kept one first).
+    /// candidates (one for a trusted forward map; otherwise two, one more for the second
+    /// opinion and two more for the third, one per direction; the kept one first).
     fn both_ways(
         &mut self,
         watch: &mut Stopwatch,
