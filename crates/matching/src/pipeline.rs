@@ -229,8 +229,8 @@ pub struct PipelineOptions {
     /// ZoomOut from the reverse direction's nearest-neighbour map, reversed; each kept under
     /// the second fit's margin. Default on: FAUST_r (300 pairs both ways) 0.0192 → 0.0188 (6 →
     /// 4 directed pairs above 0.06) with the forward one, → 0.0183 (3) with both; the
-    /// synthetic bodies 0.0340 → 0.0270; TOSCA_r as before; 5–29 % more time per pair (README,
-    /// "A third opinion").
+    /// synthetic bodies 0.0340 → 0.0270; TOSCA_r as before; the forward half 5–29 % more time
+    /// per pair, the reverse half 0.26–0.29 s on each map that asks (README, "A third opinion").
     pub nearest_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
