@@ -57,7 +57,9 @@ def dense_map(
     V_src: _Floats, F_src: _Ints, desc_src: _Floats, V_tgt: _Floats, F_tgt: _Ints,
     desc_tgt: _Floats, refine: str = "fmap-zoomout", *, k_fit: int = 30, k_init: int = 20,
     k_final: int = 100, step: int = 5, orientation_weight: Optional[float] = None,
-    samples: int = 2000, mirror: Optional[Sequence[int]] = None,
+    samples: int = 2000, mirror: Optional[Sequence[int]] = None, second_fit: int = 20,
+    trust: Optional[float] = None, nearest_opinion: bool = True, discrete_opinion: bool = True,
+    coarse: int = 5000, coarse_above: int = 10000,
 ) -> I64: ...
 def mirror_columns(
     descriptor: str = "asmwd", *, alpha: Union[float, Sequence[float]] = 10.0, angles: int = 8,

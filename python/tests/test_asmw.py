@@ -353,6 +353,11 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                            nearest_opinion=False)
     err = asmw.geodesic_errors(V0, F0, alone[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # The fourth opinion off (the discrete optimisation, asked only for maps still in doubt).
+    no4 = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                         discrete_opinion=False)
+    err = asmw.geodesic_errors(V0, F0, no4[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
     with pytest.raises(ValueError, match="trust"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, trust=-1.0)
     # Coarse to fine: decimated to 600 vertices, read off once at full resolution.

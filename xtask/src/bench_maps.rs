@@ -55,6 +55,7 @@ struct Args {
     second_fit: Option<usize>,
     trust: Option<f64>,
     no_nearest_opinion: bool,
+    no_discrete_opinion: bool,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
     coarse: Option<usize>,
     /// Coarse matching's threshold (None: the default).
@@ -63,7 +64,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -95,6 +96,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         second_fit: None,
         trust: None,
         no_nearest_opinion: false,
+        no_discrete_opinion: false,
         coarse: None,
         coarse_above: None,
     };
@@ -132,6 +134,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 );
             }
             "--no-nearest-opinion" => a.no_nearest_opinion = true,
+            "--no-discrete-opinion" => a.no_discrete_opinion = true,
             "--trust" => {
                 a.trust = Some(number(
                     it.next(),
@@ -483,6 +486,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         opts.trust = t;
     }
     opts.nearest_opinion = !a.no_nearest_opinion;
+    opts.discrete_opinion = !a.no_discrete_opinion;
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {
         eprintln!("bench-maps: {e}");
@@ -624,6 +628,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "second_fit": opts.second_fit.k,
         "trust": opts.trust,
         "nearest_opinion": opts.nearest_opinion,
+        "discrete_opinion": opts.discrete_opinion,
         "samples": opts.samples,
         "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),

@@ -72,6 +72,10 @@ pub struct MatchArgs {
     /// direction) for a map in doubt.
     #[arg(long)]
     no_nearest_opinion: bool,
+    /// `both-ways`: no fourth opinion (the discrete optimisation) for a map still in doubt
+    /// after the third.
+    #[arg(long)]
+    no_discrete_opinion: bool,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -173,6 +177,7 @@ impl MatchArgs {
             },
             trust: self.trust,
             nearest_opinion: !self.no_nearest_opinion,
+            discrete_opinion: !self.no_discrete_opinion,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             ..PipelineOptions::default()

@@ -243,6 +243,52 @@ pub fn discrete_optimisation(
     opts: &DiscreteOptions,
     samples: Option<(&[usize], &[usize])>,
 ) -> Result<DiscreteResult, MatchError> {
+    let (map, reverse, fmap, reverse_fmap, iterations) =
+        optimise(init, source, target, schedule, opts, samples, true)?;
+    Ok(DiscreteResult {
+        map,
+        reverse: reverse.unwrap_or_default(),
+        fmap,
+        reverse_fmap,
+        iterations,
+    })
+}
+
+/// [`discrete_optimisation`]'s map source → target and its functional map alone: the same
+/// steps, without the final read-off of the map target → source (one full-resolution
+/// nearest-neighbour query less), for the pipelines, which keep only the forward map.
+pub(crate) fn discrete_forward(
+    init: &[usize],
+    source: (MatRef<'_, f64>, &Basis<'_>),
+    target: (MatRef<'_, f64>, &Basis<'_>),
+    schedule: &ZoomOutOptions,
+    opts: &DiscreteOptions,
+    samples: Option<(&[usize], &[usize])>,
+) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+    let (map, _, fmap, _, _) = optimise(init, source, target, schedule, opts, samples, false)?;
+    Ok((map, fmap))
+}
+
+/// Both maps at every size; the final map target → source only if `reverse` asks for it.
+#[allow(clippy::type_complexity)]
+fn optimise(
+    init: &[usize],
+    source: (MatRef<'_, f64>, &Basis<'_>),
+    target: (MatRef<'_, f64>, &Basis<'_>),
+    schedule: &ZoomOutOptions,
+    opts: &DiscreteOptions,
+    samples: Option<(&[usize], &[usize])>,
+    reverse: bool,
+) -> Result<
+    (
+        Vec<usize>,
+        Option<Vec<usize>>,
+        FunctionalMap,
+        FunctionalMap,
+        usize,
+    ),
+    MatchError,
+> {
     let (fs, bs) = source;
     let (ft, bt) = target;
     schedule.check(bt, bs)?;
@@ -326,12 +372,83 @@ pub fn discrete_optimisation(
         None => (None, None),
     };
     let map = pointwise_step(&full_s, &full_t, c_ts.as_ref(), c_st.as_ref(), kf, opts, ds)?;
-    let reverse = pointwise_step(&full_t, &full_s, c_st.as_ref(), c_ts.as_ref(), kf, opts, dt)?;
-    Ok(DiscreteResult {
+    let reverse = if reverse {
+        Some(pointwise_step(
+            &full_t,
+            &full_s,
+            c_st.as_ref(),
+            c_ts.as_ref(),
+            kf,
+            opts,
+            dt,
+        )?)
+    } else {
+        None
+    };
+    Ok((
         map,
         reverse,
-        fmap: FunctionalMap::new(c_ts)?,
-        reverse_fmap: FunctionalMap::new(c_st)?,
+        FunctionalMap::new(c_ts)?,
+        FunctionalMap::new(c_st)?,
         iterations,
-    })
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random matrix (no dependency needed for a fixture).
+    fn fixture(rows: usize, cols: usize, seed: u64) -> Mat<f64> {
+        let mut x = seed;
+        Mat::from_fn(rows, cols, |_, _| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        })
+    }
+
+    #[test]
+    fn the_forward_reading_is_the_full_optimisations_forward_map() {
+        let (n, m, k, p) = (60, 50, 12, 5);
+        let (vs, vt) = (fixture(n, k, 1), fixture(m, k, 2));
+        let values: Vec<f64> = (0..k).map(|i| i as f64).collect();
+        let (ms, mt) = (vec![1.0 / n as f64; n], vec![1.0 / m as f64; m]);
+        let bs = Basis::new(&values, vs.as_ref(), &ms).unwrap();
+        let bt = Basis::new(&values, vt.as_ref(), &mt).unwrap();
+        let (fs, ft) = (fixture(n, p, 3), fixture(m, p, 4));
+        let init: Vec<usize> = (0..n).map(|i| (i * 7) % m).collect();
+        let schedule = ZoomOutOptions {
+            k_init: 4,
+            step: 4,
+            k_final: k,
+            ..Default::default()
+        };
+        let opts = DiscreteOptions::default();
+        let (ss, st): (Vec<usize>, Vec<usize>) = ((0..n).step_by(2).collect(), (0..m).collect());
+        for samples in [None, Some((ss.as_slice(), st.as_slice()))] {
+            let full = discrete_optimisation(
+                &init,
+                (fs.as_ref(), &bs),
+                (ft.as_ref(), &bt),
+                &schedule,
+                &opts,
+                samples,
+            )
+            .unwrap();
+            let (map, fmap) = discrete_forward(
+                &init,
+                (fs.as_ref(), &bs),
+                (ft.as_ref(), &bt),
+                &schedule,
+                &opts,
+                samples,
+            )
+            .unwrap();
+            assert_eq!(map, full.map);
+            assert_eq!(fmap.matrix(), full.fmap.matrix());
+            assert_eq!(full.reverse.len(), m);
+        }
+    }
 }

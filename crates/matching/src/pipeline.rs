@@ -9,7 +9,7 @@ use faer::MatRef;
 
 use crate::basis::Basis;
 use crate::coarse::{lifted, Coarse, CoarseShape};
-use crate::discrete::{discrete_optimisation, DiscreteOptions};
+use crate::discrete::{discrete_forward, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
 use crate::flips::{repair_flips, FlipOptions, Repaired};
@@ -65,7 +65,8 @@ pub enum Refinement {
     /// a near-isometric pair, a second opinion ([`SecondFit`]): the reverse direction again
     /// from a smaller fit, kept if it scores clearly lower, and a third
     /// ([`PipelineOptions::nearest_opinion`]): ZoomOut from the nearest-neighbour map, forward
-    /// and then from the reverse direction's, reversed. A forward
+    /// and then from the reverse direction's, reversed; where it is still in doubt, a fourth
+    /// ([`PipelineOptions::discrete_opinion`]): the discrete optimisation. A forward
     /// map that scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse
     /// direction not run. Needs both shapes' mirror permutations.
     BothWays,
@@ -232,6 +233,11 @@ pub struct PipelineOptions {
     /// synthetic bodies 0.0340 → 0.0270; TOSCA_r as before; the forward half 5–29 % more time
     /// per pair, the reverse half 0.26–0.29 s on each map that asks (README, "A third opinion").
     pub nearest_opinion: bool,
+    /// `both-ways`: where the best map after the third opinion is still in doubt and below
+    /// [`SecondFit::below`], one more candidate, from another method: the discrete
+    /// optimisation ([`Refinement::Discrete`]), not repaired, kept under the second fit's
+    /// margin. Default on (README, "A fourth opinion").
+    pub discrete_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -259,6 +265,7 @@ impl Default for PipelineOptions {
             trust: 0.2,
             second_fit: SecondFit::default(),
             nearest_opinion: true,
+            discrete_opinion: true,
             samples: Some(2000),
             coarse: Some(Coarse::default()),
         }
@@ -1094,9 +1101,31 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok(Some((map, fmap, score)))
     }
 
+    /// [`PipelineOptions::discrete_opinion`]'s map source → target, its functional map and its
+    /// score, if the best map after the third opinion, scored `best`, still asks for it (in
+    /// doubt, below the second fit's upper bound): the discrete optimisation from the fitted
+    /// functional map's pointwise map (both directions at once, ASMWD in every pointwise step),
+    /// scored, not repaired: on the 63 FAUST_r maps (of 600) that ask, repairing it changed no
+    /// map's error, for 0.14–0.18 s more each.
+    fn discrete_opinion(
+        &mut self,
+        best: f64,
+        watch: &mut Stopwatch,
+    ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
+        let opts = self.opts;
+        if !(opts.discrete_opinion && best > opts.doubt && best < opts.second_fit.below) {
+            return Ok(None);
+        }
+        let (map, fmap) = self.discrete(&opts.zoomout, watch)?;
+        let score = map_score(self.source, self.target, &map, opts.zoomout.k_final)?;
+        watch.lap("discrete map score");
+        Ok(Some((map, fmap, score)))
+    }
+
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
     /// candidates (one for a trusted forward map; otherwise two, one more for the second
-    /// opinion and two more for the third, one per direction; the kept one first).
+    /// opinion, two more for the third, one per direction, and one more for the fourth; the
+    /// kept one first).
     fn both_ways(
         &mut self,
         watch: &mut Stopwatch,
@@ -1204,8 +1233,35 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 margin,
             );
         }
+        if let Some(o) = self.discrete_opinion(candidates[0].score, watch)? {
+            offer(&mut candidates, &mut kept, "discrete", o, margin);
+        }
         let (map, fmap) = kept;
         Ok((map, fmap, candidates))
+    }
+
+    /// The discrete optimisation on `schedule` from the fitted functional map's pointwise map:
+    /// the map source → target and its functional map.
+    fn discrete(
+        &mut self,
+        schedule: &ZoomOutOptions,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
+        let c = self.fitted(Direction::Forward, watch)?;
+        let (bs, bt) = (self.bs, self.bt);
+        let init = c.pointwise(&bt, &bs, self.opts.fit_recovery)?;
+        let r = discrete_forward(
+            &init,
+            (self.source.descriptors, &bs),
+            (self.target.descriptors, &bt),
+            schedule,
+            &self.opts.discrete,
+            self.samples
+                .as_ref()
+                .map(|(s, t)| (s.as_slice(), t.as_slice())),
+        )?;
+        watch.lap("discrete optimisation");
+        Ok(r)
     }
 
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.
@@ -1240,22 +1296,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }
-            Refinement::Discrete => {
-                let c = self.fitted(Direction::Forward, watch)?;
-                let init = c.pointwise(&bt, &bs, opts.fit_recovery)?;
-                let r = discrete_optimisation(
-                    &init,
-                    (self.source.descriptors, &bs),
-                    (self.target.descriptors, &bt),
-                    &opts.zoomout,
-                    &opts.discrete,
-                    self.samples
-                        .as_ref()
-                        .map(|(s, t)| (s.as_slice(), t.as_slice())),
-                )?;
-                watch.lap("discrete optimisation");
-                (r.map, r.fmap)
-            }
+            Refinement::Discrete => self.discrete(&opts.zoomout, watch)?,
             Refinement::Oriented => {
                 let r = self.oriented(watch)?;
                 (r.map, r.fmap)

@@ -15,6 +15,8 @@ fn both_ways(doubt: f64, nearest_opinion: bool) -> PipelineOptions {
         second_fit: SecondFit::OFF,
         doubt,
         nearest_opinion,
+        // The fourth opinion has its own tests (tests/discrete_opinion.rs).
+        discrete_opinion: false,
         ..Default::default()
     }
 }

@@ -7,7 +7,7 @@ use common::{bodies, error, Side};
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
 /// Both directions on every pair (no map trusted alone: see tests/trust.rs), and no third
-/// opinion (tests/nearest_opinion.rs).
+/// opinion (tests/nearest_opinion.rs) or fourth (tests/discrete_opinion.rs).
 fn both_ways(second_fit: SecondFit) -> PipelineOptions {
     PipelineOptions {
         refinement: Refinement::BothWays,
@@ -15,6 +15,7 @@ fn both_ways(second_fit: SecondFit) -> PipelineOptions {
         second_fit,
         trust: 0.0,
         nearest_opinion: false,
+        discrete_opinion: false,
         ..Default::default()
     }
 }

@@ -384,6 +384,7 @@ fn match_nearest<'py>(
     orientation_weight=asmw_match::pipeline::ORIENTATION_WEIGHT, samples=2000, mirror=None,
     second_fit=20, trust=asmw_match::PipelineOptions::default().trust,
     nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion,
+    discrete_opinion=asmw_match::PipelineOptions::default().discrete_opinion,
     coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above))]
 #[allow(clippy::too_many_arguments)]
@@ -406,6 +407,7 @@ fn dense_map<'py>(
     second_fit: usize,
     trust: f64,
     nearest_opinion: bool,
+    discrete_opinion: bool,
     coarse: usize,
     coarse_above: usize,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
@@ -448,6 +450,7 @@ fn dense_map<'py>(
         },
         trust,
         nearest_opinion,
+        discrete_opinion,
         samples: (samples > 0).then_some(samples),
         coarse: asmw_match::Coarse::sized(coarse, coarse_above),
         ..PipelineOptions::default()

@@ -129,6 +129,9 @@ pub struct Args {
     /// direction) for a map in doubt.
     #[arg(long)]
     no_nearest_opinion: bool,
+    /// `both-ways`: no fourth opinion (the discrete optimisation) for a map still in doubt.
+    #[arg(long)]
+    no_discrete_opinion: bool,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -815,6 +818,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
         },
         trust: a.trust,
         nearest_opinion: !a.no_nearest_opinion,
+        discrete_opinion: !a.no_discrete_opinion,
         samples: (a.samples > 0).then_some(a.samples),
         ..PipelineOptions::default()
     };
@@ -1024,6 +1028,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
+            "discrete_opinion": !a.no_discrete_opinion,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
