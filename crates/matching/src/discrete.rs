@@ -428,24 +428,9 @@ mod tests {
         let opts = DiscreteOptions::default();
         let (ss, st): (Vec<usize>, Vec<usize>) = ((0..n).step_by(2).collect(), (0..m).collect());
         for samples in [None, Some((ss.as_slice(), st.as_slice()))] {
-            let full = discrete_optimisation(
-                &init,
-                (fs.as_ref(), &bs),
-                (ft.as_ref(), &bt),
-                &schedule,
-                &opts,
-                samples,
-            )
-            .unwrap();
-            let (map, fmap) = discrete_forward(
-                &init,
-                (fs.as_ref(), &bs),
-                (ft.as_ref(), &bt),
-                &schedule,
-                &opts,
-                samples,
-            )
-            .unwrap();
+            let (s, t) = ((fs.as_ref(), &bs), (ft.as_ref(), &bt));
+            let full = discrete_optimisation(&init, s, t, &schedule, &opts, samples).unwrap();
+            let (map, fmap) = discrete_forward(&init, s, t, &schedule, &opts, samples).unwrap();
             assert_eq!(map, full.map);
             assert_eq!(fmap.matrix(), full.fmap.matrix());
             assert_eq!(full.reverse.len(), m);

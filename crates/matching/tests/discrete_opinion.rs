@@ -2,7 +2,7 @@
 //! after the third opinion, the discrete optimisation (not repaired), one more candidate.
 
 mod common;
-use common::{bodies, error, Side};
+use common::{bodies, kept_and_opinion_errors, matched_onto_itself, Side};
 
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
@@ -73,27 +73,11 @@ fn a_map_still_in_doubt_gets_the_discrete_optimisation_as_a_candidate() {
     }
     // These bodies share their vertex numbering: both the kept map and the discrete
     // optimisation's land near the identity.
-    let identity: Vec<usize> = (0..a.mesh.vertex_count()).collect();
-    let (kept, fourth_error) = (
-        error(&b.mesh, &on.map, &identity),
-        error(&b.mesh, &fourth.map, &identity),
-    );
-    eprintln!(
-        "kept {kept:.4} ({}), fourth opinion {fourth_error:.4}",
-        on.candidates[0].name
-    );
-    assert!(kept < 0.02, "{kept}");
+    let (_, fourth_error) = kept_and_opinion_errors(&b.mesh, &on, &fourth.map, "fourth opinion");
     assert!(fourth_error < 0.05, "{fourth_error}");
 }
 
 #[test]
 fn with_the_fourth_opinion_a_shape_is_still_matched_onto_itself_exactly() {
-    let (meshes, _) = bodies();
-    let side = Side::new(meshes[1].clone());
-    let s = side.shape();
-    let m = dense_map(&s, &s, &both_ways(-1.0, true)).unwrap();
-    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
-    assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
-    let fourth = m.candidates.iter().find(|c| c.name == "discrete").unwrap();
-    assert_eq!(fourth.map, identity);
+    matched_onto_itself(&both_ways(-1.0, true), &["discrete"]);
 }

@@ -3,7 +3,7 @@
 //! one reversed), two more candidates.
 
 mod common;
-use common::{bodies, error, Side};
+use common::{bodies, kept_and_opinion_errors, matched_onto_itself, Side};
 
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
@@ -86,28 +86,13 @@ fn a_map_in_doubt_gets_the_nearest_neighbour_zoomout_as_a_candidate() {
     }
     // On these bodies (same vertex numbering) ZoomOut from the nearest neighbours lands farther
     // from the truth than the fitted maps, and scores worse: the kept map stays near it.
-    let identity: Vec<usize> = (0..a.mesh.vertex_count()).collect();
-    let (kept, third_error) = (
-        error(&b.mesh, &on.map, &identity),
-        error(&b.mesh, &third.map, &identity),
-    );
-    eprintln!(
-        "kept {kept:.4} ({}), third opinion {third_error:.4}",
-        on.candidates[0].name
-    );
-    assert!(kept < 0.02, "{kept}");
+    kept_and_opinion_errors(&b.mesh, &on, &third.map, "third opinion");
 }
 
 #[test]
 fn with_the_third_opinion_a_shape_is_still_matched_onto_itself_exactly() {
-    let (meshes, _) = bodies();
-    let side = Side::new(meshes[1].clone());
-    let s = side.shape();
-    let m = dense_map(&s, &s, &both_ways(-1.0, true)).unwrap();
-    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
-    assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
-    for name in ["nearest-zoomout", "reverse-nearest-zoomout"] {
-        let opinion = m.candidates.iter().find(|c| c.name == name).unwrap();
-        assert_eq!(opinion.map, identity, "{name}");
-    }
+    matched_onto_itself(
+        &both_ways(-1.0, true),
+        &["nearest-zoomout", "reverse-nearest-zoomout"],
+    );
 }

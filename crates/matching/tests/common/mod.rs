@@ -71,3 +71,37 @@ pub fn error(mesh: &TriMesh, map: &[usize], truth: &[usize]) -> f64 {
         .sum();
     sum / map.len() as f64 / mesh.total_area().sqrt()
 }
+
+/// Body 1 matched onto itself with `opts`: the kept map and each named candidate must be the
+/// identity (an opinion asked must not spoil a map it cannot improve).
+pub fn matched_onto_itself(opts: &asmw_match::PipelineOptions, opinions: &[&str]) {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let s = side.shape();
+    let m = asmw_match::dense_map(&s, &s, opts).unwrap();
+    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
+    assert_eq!(error(&side.mesh, &m.map, &identity), 0.0);
+    for name in opinions {
+        let opinion = m.candidates.iter().find(|c| c.name == *name).unwrap();
+        assert_eq!(opinion.map, identity, "{name}");
+    }
+}
+
+/// The errors of a pair of bodies' kept map and of one opinion's against the identity (the
+/// bodies share their vertex numbering), printed with the kept candidate's name; the kept
+/// map must be below 0.02.
+pub fn kept_and_opinion_errors(
+    target: &TriMesh,
+    kept: &asmw_match::DenseMap,
+    opinion: &[usize],
+    what: &str,
+) -> (f64, f64) {
+    let identity: Vec<usize> = (0..kept.map.len()).collect();
+    let (k, o) = (
+        error(target, &kept.map, &identity),
+        error(target, opinion, &identity),
+    );
+    eprintln!("kept {k:.4} ({}), {what} {o:.4}", kept.candidates[0].name);
+    assert!(k < 0.02, "{k}");
+    (k, o)
+}
