@@ -58,7 +58,8 @@ impl Default for DiscreteOptions {
 pub struct DiscreteResult {
     /// For every source vertex, a target vertex.
     pub map: Vec<usize>,
-    /// For every target vertex, a source vertex.
+    /// For every target vertex, a source vertex (empty where the pipelines ask only for the
+    /// forward map).
     pub reverse: Vec<usize>,
     /// The functional map carrying functions on the target to the source (k_final²).
     pub fmap: FunctionalMap,
@@ -243,35 +244,13 @@ pub fn discrete_optimisation(
     opts: &DiscreteOptions,
     samples: Option<(&[usize], &[usize])>,
 ) -> Result<DiscreteResult, MatchError> {
-    let (map, reverse, fmap, reverse_fmap, iterations) =
-        optimise(init, source, target, schedule, opts, samples, true)?;
-    Ok(DiscreteResult {
-        map,
-        reverse: reverse.unwrap_or_default(),
-        fmap,
-        reverse_fmap,
-        iterations,
-    })
+    optimise(init, source, target, schedule, opts, samples, true)
 }
 
-/// [`discrete_optimisation`]'s map source → target and its functional map alone: the same
-/// steps, without the final read-off of the map target → source (one full-resolution
-/// nearest-neighbour query less), for the pipelines, which keep only the forward map.
-pub(crate) fn discrete_forward(
-    init: &[usize],
-    source: (MatRef<'_, f64>, &Basis<'_>),
-    target: (MatRef<'_, f64>, &Basis<'_>),
-    schedule: &ZoomOutOptions,
-    opts: &DiscreteOptions,
-    samples: Option<(&[usize], &[usize])>,
-) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
-    let (map, _, fmap, _, _) = optimise(init, source, target, schedule, opts, samples, false)?;
-    Ok((map, fmap))
-}
-
-/// Both maps at every size; the final map target → source only if `reverse` asks for it.
-#[allow(clippy::type_complexity)]
-fn optimise(
+/// [`discrete_optimisation`], with the final read-off of the map target → source only if
+/// `reverse` asks for it (otherwise `reverse` is empty: one full-resolution nearest-neighbour
+/// query less, for the pipelines, which keep only the forward map).
+pub(crate) fn optimise(
     init: &[usize],
     source: (MatRef<'_, f64>, &Basis<'_>),
     target: (MatRef<'_, f64>, &Basis<'_>),
@@ -279,16 +258,7 @@ fn optimise(
     opts: &DiscreteOptions,
     samples: Option<(&[usize], &[usize])>,
     reverse: bool,
-) -> Result<
-    (
-        Vec<usize>,
-        Option<Vec<usize>>,
-        FunctionalMap,
-        FunctionalMap,
-        usize,
-    ),
-    MatchError,
-> {
+) -> Result<DiscreteResult, MatchError> {
     let (fs, bs) = source;
     let (ft, bt) = target;
     schedule.check(bt, bs)?;
@@ -373,25 +343,17 @@ fn optimise(
     };
     let map = pointwise_step(&full_s, &full_t, c_ts.as_ref(), c_st.as_ref(), kf, opts, ds)?;
     let reverse = if reverse {
-        Some(pointwise_step(
-            &full_t,
-            &full_s,
-            c_st.as_ref(),
-            c_ts.as_ref(),
-            kf,
-            opts,
-            dt,
-        )?)
+        pointwise_step(&full_t, &full_s, c_st.as_ref(), c_ts.as_ref(), kf, opts, dt)?
     } else {
-        None
+        Vec::new()
     };
-    Ok((
+    Ok(DiscreteResult {
         map,
         reverse,
-        FunctionalMap::new(c_ts)?,
-        FunctionalMap::new(c_st)?,
+        fmap: FunctionalMap::new(c_ts)?,
+        reverse_fmap: FunctionalMap::new(c_st)?,
         iterations,
-    ))
+    })
 }
 
 #[cfg(test)]
@@ -430,10 +392,11 @@ mod tests {
         for samples in [None, Some((ss.as_slice(), st.as_slice()))] {
             let (s, t) = ((fs.as_ref(), &bs), (ft.as_ref(), &bt));
             let full = discrete_optimisation(&init, s, t, &schedule, &opts, samples).unwrap();
-            let (map, fmap) = discrete_forward(&init, s, t, &schedule, &opts, samples).unwrap();
-            assert_eq!(map, full.map);
-            assert_eq!(fmap.matrix(), full.fmap.matrix());
+            let forward = optimise(&init, s, t, &schedule, &opts, samples, false).unwrap();
+            assert_eq!(forward.map, full.map);
+            assert_eq!(forward.fmap.matrix(), full.fmap.matrix());
             assert_eq!(full.reverse.len(), m);
+            assert!(forward.reverse.is_empty());
         }
     }
 }

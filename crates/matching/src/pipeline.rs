@@ -9,7 +9,7 @@ use faer::MatRef;
 
 use crate::basis::Basis;
 use crate::coarse::{lifted, Coarse, CoarseShape};
-use crate::discrete::{discrete_forward, DiscreteOptions};
+use crate::discrete::{optimise, DiscreteOptions};
 use crate::error::MatchError;
 use crate::fit::{fit_functional_map, FitOptions, FitShape};
 use crate::flips::{repair_flips, FlipOptions, Repaired};
@@ -1250,7 +1250,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let c = self.fitted(Direction::Forward, watch)?;
         let (bs, bt) = (self.bs, self.bt);
         let init = c.pointwise(&bt, &bs, self.opts.fit_recovery)?;
-        let r = discrete_forward(
+        let r = optimise(
             &init,
             (self.source.descriptors, &bs),
             (self.target.descriptors, &bt),
@@ -1259,9 +1259,10 @@ impl<'s, 'a> Prepared<'s, 'a> {
             self.samples
                 .as_ref()
                 .map(|(s, t)| (s.as_slice(), t.as_slice())),
+            false,
         )?;
         watch.lap("discrete optimisation");
-        Ok(r)
+        Ok((r.map, r.fmap))
     }
 
     /// One refinement (not `None` or `Best`): the map source → target and its functional map.
