@@ -236,7 +236,10 @@ pub struct PipelineOptions {
     /// `both-ways`: where the best map after the third opinion is still in doubt and below
     /// [`SecondFit::below`], one more candidate, from another method: the discrete
     /// optimisation ([`Refinement::Discrete`]), not repaired, kept under the second fit's
-    /// margin. Default on (README, "A fourth opinion").
+    /// margin. Default on: FAUST_r (300 pairs both ways) 0.0183 → 0.0178, 3 → 2 directed pairs
+    /// above 0.06, worst 0.325 → 0.139; TOSCA_r_iso 0.0264 → 0.0263; TOSCA_r_noniso and the
+    /// synthetic bodies unchanged; 0.51–0.85 s on each map that asks (README, "A fourth
+    /// opinion").
     pub discrete_opinion: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
@@ -1116,7 +1119,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         if !(opts.discrete_opinion && best > opts.doubt && best < opts.second_fit.below) {
             return Ok(None);
         }
-        let (map, fmap) = self.discrete(&opts.zoomout, watch)?;
+        let (map, fmap) = self.discrete(watch)?;
         let score = map_score(self.source, self.target, &map, opts.zoomout.k_final)?;
         watch.lap("discrete map score");
         Ok(Some((map, fmap, score)))
@@ -1240,11 +1243,10 @@ impl<'s, 'a> Prepared<'s, 'a> {
         Ok((map, fmap, candidates))
     }
 
-    /// The discrete optimisation on `schedule` from the fitted functional map's pointwise map:
-    /// the map source → target and its functional map.
+    /// The discrete optimisation on ZoomOut's schedule from the fitted functional map's
+    /// pointwise map: the map source → target and its functional map.
     fn discrete(
         &mut self,
-        schedule: &ZoomOutOptions,
         watch: &mut Stopwatch,
     ) -> Result<(Vec<usize>, FunctionalMap), MatchError> {
         let c = self.fitted(Direction::Forward, watch)?;
@@ -1254,7 +1256,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
             &init,
             (self.source.descriptors, &bs),
             (self.target.descriptors, &bt),
-            schedule,
+            &self.opts.zoomout,
             &self.opts.discrete,
             self.samples
                 .as_ref()
@@ -1297,7 +1299,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 watch.lap("zoomout");
                 (r.map, r.fmap)
             }
-            Refinement::Discrete => self.discrete(&opts.zoomout, watch)?,
+            Refinement::Discrete => self.discrete(watch)?,
             Refinement::Oriented => {
                 let r = self.oriented(watch)?;
                 (r.map, r.fmap)
