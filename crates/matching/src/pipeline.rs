@@ -163,11 +163,6 @@ impl SecondFit {
         below: 3.0,
         margin: 0.9,
     };
-
-    /// Whether a map scored `best` asks for it, where scores above `doubt` are in doubt.
-    fn asked(&self, best: f64, doubt: f64) -> bool {
-        self.k > 0 && best > doubt && best < self.below
-    }
 }
 
 /// Every option of every pipeline.
@@ -1035,7 +1030,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
         let sf = self.opts.second_fit;
-        if !sf.asked(best, self.opts.doubt) {
+        if !self.asks(sf.k > 0, best) {
             return Ok(None);
         }
         let fit = FitOptions {
@@ -1045,17 +1040,30 @@ impl<'s, 'a> Prepared<'s, 'a> {
         };
         let c = self.fit_with(Direction::Reverse, &fit)?;
         watch.lap("second fit");
-        let (map, fmap) = self.reverse_map(&c, "second-fit zoomout", SECOND_FIT_REPAIR, watch)?;
-        let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
-        watch.lap("second-fit map score");
-        Ok(Some((map, fmap, score)))
+        let map = self.reverse_map(&c, "second-fit zoomout", SECOND_FIT_REPAIR, watch)?;
+        self.scored(map, "second-fit map score", watch).map(Some)
     }
 
-    /// Whether a best map so far scored `best` asks for the third opinion: in doubt, below the
-    /// second fit's upper bound.
-    fn asks_nearest(&self, best: f64) -> bool {
+    /// Whether an opinion switched `on` is asked where the best map so far scored `best`: in
+    /// doubt ([`PipelineOptions::doubt`]), and below the second fit's upper bound
+    /// ([`SecondFit::below`], the near-isometric pairs). The second, third and fourth opinions
+    /// share this band.
+    fn asks(&self, on: bool, best: f64) -> bool {
         let opts = self.opts;
-        opts.nearest_opinion && best > opts.doubt && best < opts.second_fit.below
+        on && best > opts.doubt && best < opts.second_fit.below
+    }
+
+    /// A map source → target with its functional map and its [`map_score`] at ZoomOut's
+    /// k_final, the score timed as `stage`.
+    fn scored(
+        &self,
+        (map, fmap): (Vec<usize>, FunctionalMap),
+        stage: &'static str,
+        watch: &mut Stopwatch,
+    ) -> Result<(Vec<usize>, FunctionalMap, f64), MatchError> {
+        let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
+        watch.lap(stage);
+        Ok((map, fmap, score))
     }
 
     /// [`PipelineOptions::nearest_opinion`]'s map source → target, its functional map and its
@@ -1067,7 +1075,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
-        if !self.asks_nearest(best) {
+        if !self.asks(self.opts.nearest_opinion, best) {
             return Ok(None);
         }
         let r = self.nearest_zoomout(Direction::Forward, watch)?;
@@ -1093,15 +1101,14 @@ impl<'s, 'a> Prepared<'s, 'a> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
-        if !self.asks_nearest(best) {
+        if !self.asks(self.opts.nearest_opinion, best) {
             return Ok(None);
         }
         let r = self.nearest_zoomout(Direction::Reverse, watch)?;
         watch.lap("reverse nearest-neighbour zoomout");
-        let (map, fmap) = self.reversed(&r.fmap)?;
-        let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
-        watch.lap("reverse nearest-neighbour reversal");
-        Ok(Some((map, fmap, score)))
+        let map = self.reversed(&r.fmap)?;
+        self.scored(map, "reverse nearest-neighbour reversal", watch)
+            .map(Some)
     }
 
     /// [`PipelineOptions::discrete_opinion`]'s map source → target, its functional map and its
@@ -1115,14 +1122,11 @@ impl<'s, 'a> Prepared<'s, 'a> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<(Vec<usize>, FunctionalMap, f64)>, MatchError> {
-        let opts = self.opts;
-        if !(opts.discrete_opinion && best > opts.doubt && best < opts.second_fit.below) {
+        if !self.asks(self.opts.discrete_opinion, best) {
             return Ok(None);
         }
-        let (map, fmap) = self.discrete(watch)?;
-        let score = map_score(self.source, self.target, &map, opts.zoomout.k_final)?;
-        watch.lap("discrete map score");
-        Ok(Some((map, fmap, score)))
+        let map = self.discrete(watch)?;
+        self.scored(map, "discrete map score", watch).map(Some)
     }
 
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
@@ -1196,8 +1200,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
                 watch,
             )?
         } else {
-            let score = map_score(self.source, self.target, &map, self.opts.zoomout.k_final)?;
-            watch.lap("map score");
+            let (map, fmap, score) = self.scored((map, fmap), "map score", watch)?;
             Repaired::start(map, fmap, score)
         };
         // Each repair's own score of its map, the same map_score at k_final.
