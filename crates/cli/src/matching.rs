@@ -90,6 +90,13 @@ pub struct MatchArgs {
     /// Coarse-to-fine matching's threshold in vertices.
     #[arg(long, default_value_t = asmw_match::Coarse::default().above)]
     coarse_above: usize,
+    /// Also write every candidate map that `both-ways` or `best` chose from into this folder
+    /// (created if missing), one NAME.txt per candidate in --out's format (with --one-based),
+    /// to look at with `asmw viz map`; --json gives each its score and file. (Shapes matched
+    /// coarse to fine have their candidates lifted from the coarse shapes to every vertex,
+    /// while --out is read off at full resolution.)
+    #[arg(long)]
+    candidates: Option<PathBuf>,
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
@@ -193,6 +200,19 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     pipeline
         .check()
         .map_err(|e| Failure::input(e.to_string()))?;
+    if args.candidates.is_some()
+        && !matches!(pipeline.refinement, Refinement::BothWays | Refinement::Best)
+    {
+        return Err(Failure::input(format!(
+            "--candidates: only both-ways and best choose among candidate maps, not {}",
+            pipeline.refinement.name()
+        )));
+    }
+    if let Some(dir) = &args.candidates {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Failure::input(format!("{}: cannot create the folder: {e}", dir.display()))
+        })?;
+    }
     let resources = args.opts.resources(None)?;
     let src = load_and_describe(&args.source, &cfg, &resources)?;
     let tgt = load_and_describe(&args.target, &cfg, &resources)?;
@@ -241,12 +261,26 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
             _ => Failure::input(e.to_string()),
         })?;
         stages = dense.stages;
-        candidates = dense.candidates.iter().map(|c| (c.name, c.score)).collect();
+        candidates = dense
+            .candidates
+            .into_iter()
+            .map(|c| (c.name, c.score, c.map))
+            .collect();
         dense.map.into_iter().map(Some).collect()
     };
     let matching = t_match.elapsed();
     let map = file_map(&src, &tgt, &nearest);
     write_map(&args.out, &map, args.one_based)?;
+    // Each candidate's file, where --candidates asks for them.
+    let mut files: Vec<Option<String>> = vec![None; candidates.len()];
+    if let Some(dir) = &args.candidates {
+        for ((name, _, cand), file) in candidates.iter().zip(&mut files) {
+            let path = dir.join(format!("{name}.txt"));
+            let m: Vec<Option<usize>> = cand.iter().map(|&t| Some(t)).collect();
+            write_map(&path, &file_map(&src, &tgt, &m), args.one_based)?;
+            *file = Some(path.display().to_string());
+        }
+    }
     let mut hit = vec![false; tgt.loaded.mesh.vertex_count()];
     for &t in nearest.iter().flatten() {
         hit[t] = true;
@@ -266,7 +300,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
                 "out": args.out.display().to_string(),
                 "descriptor": cfg.kind.name(),
                 "refine": pipeline.refinement.name(),
-                "candidates": candidates.iter().map(|(name, score)| json!({"name": name, "score": score})).collect::<Vec<_>>(),
+                "candidates": candidates.iter().zip(&files).map(|((name, score, _), file)| json!({"name": name, "score": score, "file": file})).collect::<Vec<_>>(),
                 "source_vertices": map.len(),
                 "target_vertices": tgt.loaded.report.file_vertex_count,
                 "unmatched_source_vertices": removed,
@@ -308,7 +342,7 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
         if ctx.verbose && !candidates.is_empty() {
             let scores: Vec<String> = candidates
                 .iter()
-                .map(|(name, score)| format!("{name} {score:.4}"))
+                .map(|(name, score, _)| format!("{name} {score:.4}"))
                 .collect();
             eprintln!(
                 "kept {} of the candidates by their map score ({})",

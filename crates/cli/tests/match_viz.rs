@@ -668,3 +668,66 @@ fn bad_refinement_options_are_one_line_with_exit_2() {
         );
     }
 }
+
+#[test]
+fn candidates_are_written_beside_the_map_the_kept_one_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = common::bodies(dir.path());
+    let map = dir.path().join("map.txt");
+    let folder = dir.path().join("candidates");
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(FAST)
+        .args(["--trust", "0", "--one-based", "--json", "--out"])
+        .arg(&map)
+        .arg("--candidates")
+        .arg(&folder)
+        .output()
+        .unwrap();
+    common::assert_ok(&out);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let candidates = summary["candidates"].as_array().unwrap();
+    // Both directions' maps at least (--trust 0), each in its own file, in --out's format.
+    assert!(candidates.len() >= 2, "{candidates:?}");
+    let kept = lines(&map);
+    let mut names = Vec::new();
+    for (i, c) in candidates.iter().enumerate() {
+        let name = c["name"].as_str().unwrap();
+        let file = std::path::PathBuf::from(c["file"].as_str().unwrap());
+        assert_eq!(file, folder.join(format!("{name}.txt")));
+        let written = lines(&file);
+        assert_eq!(written.len(), kept.len(), "{name}");
+        // 1-based, as --one-based asks.
+        assert!(written
+            .iter()
+            .all(|l| (1..=kept.len()).contains(&l.parse::<usize>().unwrap())));
+        if i == 0 {
+            assert_eq!(
+                written, kept,
+                "the kept candidate is the map written to --out"
+            );
+        }
+        names.push(name.to_string());
+    }
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), candidates.len(), "one file per candidate");
+    // Only the pipelines that choose among maps have candidates to write.
+    let out = asmw()
+        .arg("match")
+        .arg(&a)
+        .arg(&b)
+        .args(FAST)
+        .args(["--refine", "zoomout", "--out"])
+        .arg(&map)
+        .arg("--candidates")
+        .arg(&folder)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("--candidates"), "{err}");
+}
