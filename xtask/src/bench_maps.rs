@@ -56,6 +56,7 @@ struct Args {
     trust: Option<f64>,
     no_nearest_opinion: bool,
     no_discrete_opinion: bool,
+    symmetry_k_final: Option<usize>,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
     coarse: Option<usize>,
     /// Coarse matching's threshold (None: the default).
@@ -64,7 +65,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--symmetry-k-final K] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -97,6 +98,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         trust: None,
         no_nearest_opinion: false,
         no_discrete_opinion: false,
+        symmetry_k_final: None,
         coarse: None,
         coarse_above: None,
     };
@@ -140,6 +142,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     it.next(),
                     |t: f64| t.is_finite() && t >= 0.0,
                     "--trust needs a map score >= 0 (0: never trusted)",
+                )?)
+            }
+            "--symmetry-k-final" => {
+                a.symmetry_k_final = Some(number(
+                    it.next(),
+                    |k: usize| k > 0,
+                    "--symmetry-k-final needs a positive basis size",
                 )?)
             }
             "--second-fit" => {
@@ -487,6 +496,9 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     }
     opts.nearest_opinion = !a.no_nearest_opinion;
     opts.discrete_opinion = !a.no_discrete_opinion;
+    if let Some(k) = a.symmetry_k_final {
+        opts.flips.symmetry_k_final = k;
+    }
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {
         eprintln!("bench-maps: {e}");
@@ -629,6 +641,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "trust": opts.trust,
         "nearest_opinion": opts.nearest_opinion,
         "discrete_opinion": opts.discrete_opinion,
+        "symmetry_k_final": opts.flips.symmetry_k_final,
         "samples": opts.samples,
         "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),

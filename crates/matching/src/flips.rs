@@ -32,6 +32,12 @@ pub struct FlipOptions {
     /// costs 0.003 on those 82 pairs (33 instead of 30 above 0.06) and saves no time on the
     /// first 8 FAUST_r pairs, whose maps all have a larger one to try.
     pub rounds: usize,
+    /// The size ZoomOut goes up to for the shapes' symmetry maps ([`crate::symmetry_map`],
+    /// capped by the pipeline's own k_final). Default 100, the pipeline's k_final. 50 would
+    /// save about a third of each symmetry's time, but costs FAUST_r (300 pairs both ways)
+    /// 0.0178 → 0.0180, with 2 → 4 directed pairs above 0.06 (tr_reg_043 → tr_reg_063 0.017
+    /// → 0.110; README, "Why the right maps from tr_reg_032 read as flipped").
+    pub symmetry_k_final: usize,
 }
 
 impl Default for FlipOptions {
@@ -39,6 +45,20 @@ impl Default for FlipOptions {
         FlipOptions {
             smoothing: crate::score::ORIENTATION_SMOOTHING,
             rounds: 3,
+            symmetry_k_final: 100,
+        }
+    }
+}
+
+impl FlipOptions {
+    /// ZoomOut's schedule for the symmetry maps: `zoomout` up to [`FlipOptions::symmetry_k_final`]
+    /// (its k_init lowered to that where it is larger).
+    pub fn symmetry_zoomout(&self, zoomout: &ZoomOutOptions) -> ZoomOutOptions {
+        let k_final = self.symmetry_k_final.min(zoomout.k_final);
+        ZoomOutOptions {
+            k_init: zoomout.k_init.min(k_final),
+            k_final,
+            ..*zoomout
         }
     }
 }

@@ -307,6 +307,11 @@ impl PipelineOptions {
                 "the flip repair's smoothing must be positive".into(),
             ));
         }
+        if self.flips.symmetry_k_final == 0 {
+            return Err(MatchError::Invalid(
+                "the symmetry maps' ZoomOut size must be positive".into(),
+            ));
+        }
         let t = &self.tears;
         if t.rounds > 0 && !(t.factor > 0.0 && t.factor.is_finite()) {
             return Err(MatchError::Invalid(format!(
@@ -468,7 +473,11 @@ fn repaired(
                 Some(s) => Ok(s),
                 None => {
                     let t = Instant::now();
-                    let s = symmetry_map(onto, &opts.zoomout, p.own_samples(d))?;
+                    let s = symmetry_map(
+                        onto,
+                        &opts.flips.symmetry_zoomout(&opts.zoomout),
+                        p.own_samples(d),
+                    )?;
                     made = Some((s.clone(), t.elapsed()));
                     Ok(s)
                 }
@@ -557,7 +566,11 @@ pub fn shape_symmetry(
     }
     let samples = own_sample_count(opts.samples, shape.mesh.vertex_count())
         .map(|k| farthest_points(shape.mesh.positions(), k));
-    symmetry_map(shape, &opts.zoomout, samples.as_deref())
+    symmetry_map(
+        shape,
+        &opts.flips.symmetry_zoomout(&opts.zoomout),
+        samples.as_deref(),
+    )
 }
 
 /// The samples a shape of `vertices` vertices is subsampled to on its own (for a map onto

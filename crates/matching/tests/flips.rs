@@ -283,6 +283,14 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         ..opts
     };
     assert!(zero.check().is_err());
+    let no_symmetry = PipelineOptions {
+        flips: FlipOptions {
+            symmetry_k_final: 0,
+            ..FlipOptions::default()
+        },
+        ..opts
+    };
+    assert!(no_symmetry.check().is_err());
     for factor in [0.0, -1.0, f64::NAN] {
         let bad = PipelineOptions {
             tears: TearOptions {
@@ -417,4 +425,33 @@ fn the_map_score_differs_between_a_body_and_its_mirror_image_by_the_orientation_
     let direct = map_score(&side.shape(), &own, &sym, 50).unwrap();
     let reflected = map_score(&side.shape(), &own, &identity, 50).unwrap();
     assert!(direct < reflected, "{direct} against {reflected}");
+}
+
+/// The symmetry maps' schedule: the pipeline's, up to the flip options' size, never above the
+/// pipeline's k_final, with k_init lowered where the size is below it.
+#[test]
+fn the_symmetry_zoomout_is_capped_by_both_sizes() {
+    let zoomout = ZoomOutOptions::default();
+    let flips = FlipOptions::default();
+    // The default is the pipeline's own schedule.
+    assert_eq!(flips.symmetry_zoomout(&zoomout), zoomout);
+    let half = FlipOptions {
+        symmetry_k_final: 50,
+        ..flips
+    };
+    let s = half.symmetry_zoomout(&zoomout);
+    assert_eq!((s.k_init, s.step, s.k_final), (20, 5, 50));
+    assert_eq!(s.recovery, zoomout.recovery);
+    let small = ZoomOutOptions {
+        k_final: 30,
+        ..zoomout
+    };
+    assert_eq!(flips.symmetry_zoomout(&small).k_final, 30);
+    let tiny = FlipOptions {
+        symmetry_k_final: 10,
+        ..flips
+    };
+    let t = tiny.symmetry_zoomout(&zoomout);
+    assert_eq!((t.k_init, t.k_final), (10, 10));
+    t.check_schedule().unwrap();
 }

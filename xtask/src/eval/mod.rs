@@ -132,6 +132,10 @@ pub struct Args {
     /// `both-ways`: no fourth opinion (the discrete optimisation) for a map still in doubt.
     #[arg(long)]
     no_discrete_opinion: bool,
+    /// The size ZoomOut goes up to for the shapes' symmetry maps (the flip repair's; capped by
+    /// --k-final).
+    #[arg(long, default_value_t = asmw_match::FlipOptions::default().symmetry_k_final)]
+    symmetry_k_final: usize,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -820,6 +824,10 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
         nearest_opinion: !a.no_nearest_opinion,
         discrete_opinion: !a.no_discrete_opinion,
         samples: (a.samples > 0).then_some(a.samples),
+        flips: asmw_match::FlipOptions {
+            symmetry_k_final: a.symmetry_k_final,
+            ..Default::default()
+        },
         ..PipelineOptions::default()
     };
     Ok(Refinements {
@@ -1028,7 +1036,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
-            "discrete_opinion": !a.no_discrete_opinion,
+            "discrete_opinion": !a.no_discrete_opinion, "symmetry_k_final": a.symmetry_k_final,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
