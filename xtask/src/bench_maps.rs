@@ -497,7 +497,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     opts.nearest_opinion = !a.no_nearest_opinion;
     opts.discrete_opinion = !a.no_discrete_opinion;
     if let Some(k) = a.symmetry_k_final {
-        opts.flips.symmetry_k_final = k;
+        opts.flips.symmetry_k_final = Some(k);
     }
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {

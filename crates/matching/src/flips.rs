@@ -33,11 +33,11 @@ pub struct FlipOptions {
     /// first 8 FAUST_r pairs, whose maps all have a larger one to try.
     pub rounds: usize,
     /// The size ZoomOut goes up to for the shapes' symmetry maps ([`crate::symmetry_map`],
-    /// capped by the pipeline's own k_final). Default 100, the pipeline's k_final. 50 would
+    /// capped by the pipeline's own k_final). Default None: the pipeline's k_final. 50 would
     /// save about a third of each symmetry's time, but costs FAUST_r (300 pairs both ways)
     /// 0.0178 → 0.0180, with 2 → 4 directed pairs above 0.06 (tr_reg_043 → tr_reg_063 0.017
     /// → 0.110; README, "Why the right maps from tr_reg_032 read as flipped").
-    pub symmetry_k_final: usize,
+    pub symmetry_k_final: Option<usize>,
 }
 
 impl Default for FlipOptions {
@@ -45,7 +45,7 @@ impl Default for FlipOptions {
         FlipOptions {
             smoothing: crate::score::ORIENTATION_SMOOTHING,
             rounds: 3,
-            symmetry_k_final: 100,
+            symmetry_k_final: None,
         }
     }
 }
@@ -54,7 +54,9 @@ impl FlipOptions {
     /// ZoomOut's schedule for the symmetry maps: `zoomout` up to [`FlipOptions::symmetry_k_final`]
     /// (its k_init lowered to that where it is larger).
     pub fn symmetry_zoomout(&self, zoomout: &ZoomOutOptions) -> ZoomOutOptions {
-        let k_final = self.symmetry_k_final.min(zoomout.k_final);
+        let k_final = self
+            .symmetry_k_final
+            .map_or(zoomout.k_final, |k| k.min(zoomout.k_final));
         ZoomOutOptions {
             k_init: zoomout.k_init.min(k_final),
             k_final,

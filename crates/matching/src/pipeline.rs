@@ -307,7 +307,7 @@ impl PipelineOptions {
                 "the flip repair's smoothing must be positive".into(),
             ));
         }
-        if self.flips.symmetry_k_final == 0 {
+        if self.flips.symmetry_k_final == Some(0) {
             return Err(MatchError::Invalid(
                 "the symmetry maps' ZoomOut size must be positive".into(),
             ));

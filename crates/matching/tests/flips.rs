@@ -285,7 +285,7 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
     assert!(zero.check().is_err());
     let no_symmetry = PipelineOptions {
         flips: FlipOptions {
-            symmetry_k_final: 0,
+            symmetry_k_final: Some(0),
             ..FlipOptions::default()
         },
         ..opts
@@ -433,10 +433,15 @@ fn the_map_score_differs_between_a_body_and_its_mirror_image_by_the_orientation_
 fn the_symmetry_zoomout_is_capped_by_both_sizes() {
     let zoomout = ZoomOutOptions::default();
     let flips = FlipOptions::default();
-    // The default is the pipeline's own schedule.
+    // The default is the pipeline's own schedule, whatever its size.
     assert_eq!(flips.symmetry_zoomout(&zoomout), zoomout);
+    let big = ZoomOutOptions {
+        k_final: 150,
+        ..zoomout
+    };
+    assert_eq!(flips.symmetry_zoomout(&big), big);
     let half = FlipOptions {
-        symmetry_k_final: 50,
+        symmetry_k_final: Some(50),
         ..flips
     };
     let s = half.symmetry_zoomout(&zoomout);
@@ -446,9 +451,9 @@ fn the_symmetry_zoomout_is_capped_by_both_sizes() {
         k_final: 30,
         ..zoomout
     };
-    assert_eq!(flips.symmetry_zoomout(&small).k_final, 30);
+    assert_eq!(half.symmetry_zoomout(&small).k_final, 30);
     let tiny = FlipOptions {
-        symmetry_k_final: 10,
+        symmetry_k_final: Some(10),
         ..flips
     };
     let t = tiny.symmetry_zoomout(&zoomout);

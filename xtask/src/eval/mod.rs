@@ -133,9 +133,9 @@ pub struct Args {
     #[arg(long)]
     no_discrete_opinion: bool,
     /// The size ZoomOut goes up to for the shapes' symmetry maps (the flip repair's; capped by
-    /// --k-final).
-    #[arg(long, default_value_t = asmw_match::FlipOptions::default().symmetry_k_final)]
-    symmetry_k_final: usize,
+    /// --k-final, which it is by default).
+    #[arg(long)]
+    symmetry_k_final: Option<usize>,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
