@@ -184,9 +184,11 @@ def match(desc_src, desc_tgt):
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
               mirror=None, second_fit=20, trust=None, nearest_opinion=True, discrete_opinion=True,
-              coarse=5000, coarse_above=10000):
+              coarse=5000, coarse_above=10000, candidates=False):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
-    repair removed the vertex), as ``asmw match`` makes it from the two descriptors.
+    repair removed the vertex), as ``asmw match`` makes it from the two descriptors. With
+    ``candidates=True``, ``(map, candidates)``: the maps ``both-ways`` and ``best`` chose from,
+    as ``(name, map score, map)`` with the kept one first (empty for the other pipelines).
 
     refine: one of ``REFINEMENTS`` — ``none`` (nearest neighbours), ``fmap`` (a functional
         map fitted on k_fit eigenfunctions), ``zoomout`` (ZoomOut from the nearest-neighbour
@@ -221,9 +223,12 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         kw["orientation_weight"] = orientation_weight
     if trust is not None:
         kw["trust"] = trust
-    return _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
-                           _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
-                           _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)
+    out = _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
+                          _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
+                          _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)
+    if candidates:
+        return out["map"], list(out["candidates"])
+    return out["map"]
 
 
 def mirror_columns(descriptor="asmwd", *, alpha=10.0, angles=8, scales=5, angle_range="half",

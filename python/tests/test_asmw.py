@@ -358,6 +358,16 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                          discrete_opinion=False)
     err = asmw.geodesic_errors(V0, F0, no4[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # The candidates both-ways chose from: the kept one first, each with its score and map.
+    kept, cands = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30,
+                                 mirror=m, trust=0.0, candidates=True)
+    assert np.array_equal(kept, never)
+    assert len(cands) >= 2 and {c[0] for c in cands} >= {"oriented", "reverse-oriented"}
+    name, score, first = cands[0]
+    assert np.array_equal(first, kept) and np.isfinite(score) and score > 0
+    assert all(c[2].dtype == np.int64 and c[2].shape == kept.shape for c in cands)
+    plain, none = asmw.dense_map(V, F, D, V0, F0, D0, "zoomout", k_final=60, candidates=True)
+    assert none == [] and plain.shape == kept.shape
     with pytest.raises(ValueError, match="trust"):
         asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, trust=-1.0)
     # Coarse to fine: decimated to 600 vertices, read off once at full resolution.

@@ -377,7 +377,9 @@ fn match_nearest<'py>(
 }
 
 /// A dense vertex-to-vertex map from descriptors, as `asmw match` makes it: the functional
-/// map fit, ZoomOut, the discrete optimisation or the best of several candidates.
+/// map fit, ZoomOut, the discrete optimisation or the best of several candidates. Returns
+/// `{"map": int64 array, "candidates": [(name, score, int64 array), …]}` (the candidates that
+/// `both-ways` and `best` chose from, the kept one first; empty for the other pipelines).
 #[pyfunction]
 #[pyo3(signature = (v_source, f_source, d_source, v_target, f_target, d_target,
     refine="fmap-zoomout", k_fit=30, k_init=20, k_final=100, step=5,
@@ -410,7 +412,7 @@ fn dense_map<'py>(
     discrete_opinion: bool,
     coarse: usize,
     coarse_above: usize,
-) -> PyResult<Bound<'py, PyArray1<i64>>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let mirror: Option<Vec<usize>> = mirror
         .map(|m| {
             m.into_iter()
@@ -466,8 +468,25 @@ fn dense_map<'py>(
         let r = dense_map_of(&src, &tgt, (&ds, &dt), mirror.as_deref(), &opts, k);
         (src, tgt, r)
     })?;
-    let map = r?;
-    Ok(PyArray1::from_vec(py, file_map(&src, &tgt, &map)))
+    let dense = r?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "map",
+        PyArray1::from_vec(py, file_map(&src, &tgt, &dense.map)),
+    )?;
+    let candidates = dense
+        .candidates
+        .iter()
+        .map(|c| {
+            (
+                c.name,
+                c.score,
+                PyArray1::from_vec(py, file_map(&src, &tgt, &c.map)),
+            )
+        })
+        .collect::<Vec<_>>();
+    d.set_item("candidates", candidates)?;
+    Ok(d)
 }
 
 /// A borrowed basis of a computed spectrum.
@@ -484,7 +503,7 @@ fn dense_map_of(
     mirror: Option<&[usize]>,
     opts: &PipelineOptions,
     k: usize,
-) -> PyResult<Vec<usize>> {
+) -> PyResult<asmw_match::DenseMap> {
     let cfg = DescriptorConfig::new(DescriptorKind::Asmwd);
     let bases = if opts.refinement.needs_basis() {
         for p in [src, tgt] {
@@ -502,7 +521,7 @@ fn dense_map_of(
     } else {
         None
     };
-    let dense = lib_dense_map(
+    lib_dense_map(
         &MapShape {
             mesh: &src.mesh,
             basis: view(bases.as_ref().map(|b| &b.0))?,
@@ -519,8 +538,7 @@ fn dense_map_of(
         },
         opts,
     )
-    .map_err(library_error)?;
-    Ok(dense.map)
+    .map_err(library_error)
 }
 
 /// Heat-method geodesic distances from each of `sources` (vertex indices) to every vertex:
