@@ -33,10 +33,10 @@ pub struct FlipOptions {
     /// first 8 FAUST_r pairs, whose maps all have a larger one to try.
     pub rounds: usize,
     /// The size ZoomOut goes up to for the shapes' symmetry maps ([`crate::symmetry_map`],
-    /// capped by the pipeline's own k_final). Default None: the pipeline's k_final. 50 would
-    /// save about a third of each symmetry's time, but costs FAUST_r (300 pairs both ways)
-    /// 0.0178 → 0.0180, with 2 → 4 directed pairs above 0.06 (tr_reg_043 → tr_reg_063 0.017
-    /// → 0.110; README, "Why the right maps from tr_reg_032 read as flipped").
+    /// capped by the pipeline's own k_final). Default None: the pipeline's k_final. 50, tried
+    /// to make the symmetries cheaper, costs FAUST_r (300 pairs both ways) 0.0178 → 0.0180,
+    /// with 2 → 4 directed pairs above 0.06 (tr_reg_043 → tr_reg_063 0.017 → 0.110; README,
+    /// "Why the right maps from tr_reg_032 read as flipped").
     pub symmetry_k_final: Option<usize>,
 }
 
