@@ -2,20 +2,15 @@
 //! after the third opinion, the discrete optimisation (not repaired), one more candidate.
 
 mod common;
-use common::{bodies, kept_and_opinion_errors, matched_onto_itself, Side};
+use common::{bodies, both_ways_alone, kept_and_opinion_errors, matched_onto_itself, Side};
 
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
 fn both_ways(doubt: f64, discrete_opinion: bool) -> PipelineOptions {
     PipelineOptions {
-        refinement: Refinement::BothWays,
-        samples: Some(800),
-        trust: 0.0,
-        second_fit: SecondFit::OFF,
-        nearest_opinion: false,
         doubt,
         discrete_opinion,
-        ..Default::default()
+        ..both_ways_alone()
     }
 }
 

@@ -3,21 +3,15 @@
 //! one reversed), two more candidates.
 
 mod common;
-use common::{bodies, kept_and_opinion_errors, matched_onto_itself, Side};
+use common::{bodies, both_ways_alone, kept_and_opinion_errors, matched_onto_itself, Side};
 
 use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
 
 fn both_ways(doubt: f64, nearest_opinion: bool) -> PipelineOptions {
     PipelineOptions {
-        refinement: Refinement::BothWays,
-        samples: Some(800),
-        trust: 0.0,
-        second_fit: SecondFit::OFF,
         doubt,
         nearest_opinion,
-        // The fourth opinion has its own tests (tests/discrete_opinion.rs).
-        discrete_opinion: false,
-        ..Default::default()
+        ..both_ways_alone()
     }
 }
 

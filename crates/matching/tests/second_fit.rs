@@ -2,21 +2,16 @@
 //! kept, and the options it refuses.
 
 mod common;
-use common::{bodies, error, Side};
+use common::{bodies, both_ways_alone, error, Side};
 
-use asmw_match::{dense_map, map_score, PipelineOptions, Refinement, SecondFit};
+use asmw_match::{dense_map, map_score, PipelineOptions, SecondFit};
 
 /// Both directions on every pair (no map trusted alone: see tests/trust.rs), and no third
 /// opinion (tests/nearest_opinion.rs) or fourth (tests/discrete_opinion.rs).
 fn both_ways(second_fit: SecondFit) -> PipelineOptions {
     PipelineOptions {
-        refinement: Refinement::BothWays,
-        samples: Some(800),
         second_fit,
-        trust: 0.0,
-        nearest_opinion: false,
-        discrete_opinion: false,
-        ..Default::default()
+        ..both_ways_alone()
     }
 }
 

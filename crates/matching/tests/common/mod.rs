@@ -105,3 +105,18 @@ pub fn kept_and_opinion_errors(
     assert!(k < 0.02, "{k}");
     (k, o)
 }
+
+/// `both-ways` with both directions on every pair (no map trusted alone: tests/trust.rs), on
+/// 800 samples, and none of its opinions (second fit, nearest neighbours, discrete
+/// optimisation): each opinion's tests switch on the one they are about.
+pub fn both_ways_alone() -> asmw_match::PipelineOptions {
+    asmw_match::PipelineOptions {
+        refinement: asmw_match::Refinement::BothWays,
+        samples: Some(800),
+        trust: 0.0,
+        second_fit: asmw_match::SecondFit::OFF,
+        nearest_opinion: false,
+        discrete_opinion: false,
+        ..Default::default()
+    }
+}
