@@ -200,15 +200,13 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
     pipeline
         .check()
         .map_err(|e| Failure::input(e.to_string()))?;
-    if args.candidates.is_some()
-        && !matches!(pipeline.refinement, Refinement::BothWays | Refinement::Best)
-    {
-        return Err(Failure::input(format!(
-            "--candidates: only both-ways and best choose among candidate maps, not {}",
-            pipeline.refinement.name()
-        )));
-    }
     if let Some(dir) = &args.candidates {
+        if !matches!(pipeline.refinement, Refinement::BothWays | Refinement::Best) {
+            return Err(Failure::input(format!(
+                "--candidates: only both-ways and best choose among candidate maps, not {}",
+                pipeline.refinement.name()
+            )));
+        }
         std::fs::create_dir_all(dir).map_err(|e| {
             Failure::input(format!("{}: cannot create the folder: {e}", dir.display()))
         })?;
