@@ -28,6 +28,8 @@
 //!   residuals at scipy's level); `--fast` runs the library's defaults (tol 1e-12, no polish).
 //!   `--mesh FILE` benchmarks another mesh (`--sizes`: it, and its midpoint subdivisions).
 
+#[path = "../../crates/cli/src/allocator.rs"]
+mod allocator;
 mod bench_describe;
 mod bench_eigs;
 mod bench_maps;
@@ -77,6 +79,7 @@ pub(crate) fn task<T: clap::Parser>(
 }
 
 fn main() -> ExitCode {
+    allocator::retain_freed_memory();
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("datasets") => datasets(args.get(1).map(PathBuf::from)),

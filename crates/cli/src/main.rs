@@ -1,6 +1,7 @@
 //! The `asmw` command line: inspect meshes, compute spectra and descriptors, match shapes and
 //! draw the results. Bad input exits 2 with one line naming the file and the fault.
 
+mod allocator;
 mod config;
 mod describe;
 mod info;
@@ -141,6 +142,7 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
+    allocator::retain_freed_memory();
     let args = match config::expand(std::env::args_os().collect()) {
         Ok(a) => a,
         Err(message) => {
