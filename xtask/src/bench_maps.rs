@@ -57,6 +57,7 @@ struct Args {
     no_nearest_opinion: bool,
     no_discrete_opinion: bool,
     symmetry_k_final: Option<usize>,
+    symmetry_step: Option<usize>,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
     coarse: Option<usize>,
     /// Coarse matching's threshold (None: the default).
@@ -65,7 +66,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--symmetry-k-final K] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--symmetry-k-final K] [--symmetry-step N] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -99,6 +100,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         no_nearest_opinion: false,
         no_discrete_opinion: false,
         symmetry_k_final: None,
+        symmetry_step: None,
         coarse: None,
         coarse_above: None,
     };
@@ -149,6 +151,13 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     it.next(),
                     |k: usize| k > 0,
                     "--symmetry-k-final needs a positive basis size",
+                )?)
+            }
+            "--symmetry-step" => {
+                a.symmetry_step = Some(number(
+                    it.next(),
+                    |_| true,
+                    "--symmetry-step needs a step (0: the pipeline's own)",
                 )?)
             }
             "--second-fit" => {
@@ -499,6 +508,9 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     if let Some(k) = a.symmetry_k_final {
         opts.flips.symmetry_k_final = Some(k);
     }
+    if let Some(s) = a.symmetry_step {
+        opts.flips.symmetry_step = (s > 0).then_some(s);
+    }
     opts.coarse = coarse_options(a.coarse, a.coarse_above);
     if let Err(e) = opts.check() {
         eprintln!("bench-maps: {e}");
@@ -642,6 +654,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "nearest_opinion": opts.nearest_opinion,
         "discrete_opinion": opts.discrete_opinion,
         "symmetry_k_final": opts.flips.symmetry_k_final,
+        "symmetry_step": opts.flips.symmetry_step,
         "samples": opts.samples,
         "coarse": opts.coarse.map(|c| json!({"above": c.above, "vertices": c.vertices})),
         "ours": summary(&ours, &directed),

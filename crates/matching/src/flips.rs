@@ -38,7 +38,15 @@ pub struct FlipOptions {
     /// with 2 → 4 directed pairs above 0.06 (tr_reg_043 → tr_reg_063 0.017 → 0.110; README,
     /// "Why the right maps from tr_reg_032 read as flipped").
     pub symmetry_k_final: Option<usize>,
+    /// Basis functions ZoomOut adds per iteration for the symmetry maps; None: the pipeline's
+    /// own step. Default [`SYMMETRY_STEP`].
+    pub symmetry_step: Option<usize>,
 }
+
+/// The symmetry maps' ZoomOut step: a shape onto its own mirror image is a near-isometry, which
+/// ZoomOut follows in steps of 10 as well as in steps of 5, in half the iterations (README,
+/// "Symmetry maps in steps of 10").
+pub const SYMMETRY_STEP: usize = 10;
 
 impl Default for FlipOptions {
     fn default() -> Self {
@@ -46,13 +54,15 @@ impl Default for FlipOptions {
             smoothing: crate::score::ORIENTATION_SMOOTHING,
             rounds: 3,
             symmetry_k_final: None,
+            symmetry_step: Some(SYMMETRY_STEP),
         }
     }
 }
 
 impl FlipOptions {
     /// ZoomOut's schedule for the symmetry maps: `zoomout` up to [`FlipOptions::symmetry_k_final`]
-    /// (its k_init lowered to that where it is larger).
+    /// (its k_init lowered to that where it is larger), in steps of
+    /// [`FlipOptions::symmetry_step`].
     pub fn symmetry_zoomout(&self, zoomout: &ZoomOutOptions) -> ZoomOutOptions {
         let k_final = self
             .symmetry_k_final
@@ -60,6 +70,7 @@ impl FlipOptions {
         ZoomOutOptions {
             k_init: zoomout.k_init.min(k_final),
             k_final,
+            step: self.symmetry_step.unwrap_or(zoomout.step),
             ..*zoomout
         }
     }

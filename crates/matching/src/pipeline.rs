@@ -312,6 +312,11 @@ impl PipelineOptions {
                 "the symmetry maps' ZoomOut size must be positive".into(),
             ));
         }
+        if self.flips.symmetry_step == Some(0) {
+            return Err(MatchError::Invalid(
+                "the symmetry maps' ZoomOut step must be positive".into(),
+            ));
+        }
         let t = &self.tears;
         if t.rounds > 0 && !(t.factor > 0.0 && t.factor.is_finite()) {
             return Err(MatchError::Invalid(format!(

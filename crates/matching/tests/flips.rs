@@ -291,6 +291,14 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         ..opts
     };
     assert!(no_symmetry.check().is_err());
+    let no_step = PipelineOptions {
+        flips: FlipOptions {
+            symmetry_step: Some(0),
+            ..FlipOptions::default()
+        },
+        ..opts
+    };
+    assert!(no_step.check().is_err());
     for factor in [0.0, -1.0, f64::NAN] {
         let bad = PipelineOptions {
             tears: TearOptions {
@@ -433,19 +441,35 @@ fn the_map_score_differs_between_a_body_and_its_mirror_image_by_the_orientation_
 fn the_symmetry_zoomout_is_capped_by_both_sizes() {
     let zoomout = ZoomOutOptions::default();
     let flips = FlipOptions::default();
-    // The default is the pipeline's own schedule, whatever its size.
-    assert_eq!(flips.symmetry_zoomout(&zoomout), zoomout);
+    // The default is the pipeline's own schedule, whatever its size, in steps of 10.
+    let tens = |z: ZoomOutOptions| ZoomOutOptions {
+        step: asmw_match::flips::SYMMETRY_STEP,
+        ..z
+    };
+    assert_eq!(asmw_match::flips::SYMMETRY_STEP, 10);
+    assert_eq!(flips.symmetry_zoomout(&zoomout), tens(zoomout));
+    assert_eq!(
+        flips.symmetry_zoomout(&zoomout).schedule(),
+        vec![30, 40, 50, 60, 70, 80, 90, 100]
+    );
     let big = ZoomOutOptions {
         k_final: 150,
         ..zoomout
     };
-    assert_eq!(flips.symmetry_zoomout(&big), big);
+    assert_eq!(flips.symmetry_zoomout(&big), tens(big));
+    // Without a step of its own, the pipeline's schedule exactly.
+    let own = FlipOptions {
+        symmetry_step: None,
+        ..flips
+    };
+    assert_eq!(own.symmetry_zoomout(&zoomout), zoomout);
+    assert_eq!(own.symmetry_zoomout(&big), big);
     let half = FlipOptions {
         symmetry_k_final: Some(50),
         ..flips
     };
     let s = half.symmetry_zoomout(&zoomout);
-    assert_eq!((s.k_init, s.step, s.k_final), (20, 5, 50));
+    assert_eq!((s.k_init, s.step, s.k_final), (20, 10, 50));
     assert_eq!(s.recovery, zoomout.recovery);
     let small = ZoomOutOptions {
         k_final: 30,

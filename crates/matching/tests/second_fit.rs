@@ -88,10 +88,14 @@ fn the_second_fit_is_offered_only_inside_its_band_and_kept_only_below_its_margin
 
     // A first fit too small to find the map (2 × 2) against the second opinion's 20 × 20: the
     // second map scores lower, is kept, and is the better map (the poses share their vertex
-    // numbering, so the truth is the identity).
+    // numbering, so the truth is the identity). The symmetry maps keep the pipeline's step:
+    // with the default step of 10 the reverse direction's repair already turns the 2 × 2
+    // fit's map into one of error 0.048, which the second fit's (0.095) outscores, 0.23
+    // against 0.33, so the construction would no longer have a first fit that fails.
     let poor = |second_fit| {
         let mut o = in_doubt(second_fit);
         (o.fit.k_from, o.fit.k_to) = (2, 2);
+        o.flips.symmetry_step = None;
         o
     };
     let alone = dense_map(&sa, &sb, &poor(SecondFit::OFF)).unwrap();

@@ -136,6 +136,9 @@ pub struct Args {
     /// --k-final, which it is by default).
     #[arg(long)]
     symmetry_k_final: Option<usize>,
+    /// Basis functions added per ZoomOut iteration for the symmetry maps (0: --step's).
+    #[arg(long, default_value_t = asmw_match::flips::SYMMETRY_STEP)]
+    symmetry_step: usize,
     /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -826,6 +829,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
         samples: (a.samples > 0).then_some(a.samples),
         flips: asmw_match::FlipOptions {
             symmetry_k_final: a.symmetry_k_final,
+            symmetry_step: (a.symmetry_step > 0).then_some(a.symmetry_step),
             ..Default::default()
         },
         ..PipelineOptions::default()
@@ -1036,7 +1040,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
-            "discrete_opinion": !a.no_discrete_opinion, "symmetry_k_final": a.symmetry_k_final,
+            "discrete_opinion": !a.no_discrete_opinion, "symmetry_k_final": a.symmetry_k_final, "symmetry_step": a.symmetry_step,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({
