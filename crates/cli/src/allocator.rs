@@ -13,8 +13,8 @@ const TRIM_THRESHOLD: i32 = 1 << 30;
 
 /// Sets glibc's thresholds: call first in `main`, before any thread starts. Returns whether
 /// they were applied (`false` on other C libraries, where nothing is done). On a 5K-vertex
-/// `asmw describe` it takes the page faults from 37.6K to 15.8K (the peak resident memory grows
-/// by 4 %, 65 → 68 MB).
+/// `asmw describe` it takes the page faults from 36.9–37.6K to 15.8K (the peak resident memory
+/// grows by 4 %, 65 → 68 MB; README, "Freed memory kept for reuse").
 pub fn retain_freed_memory() -> bool {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
