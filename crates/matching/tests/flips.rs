@@ -275,30 +275,22 @@ fn the_oriented_pipeline_keeps_a_good_map_and_needs_the_mirror_permutation() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("mirror permutation"), "{err}");
-    let zero = PipelineOptions {
-        flips: FlipOptions {
-            smoothing: 0,
-            ..FlipOptions::default()
-        },
-        ..opts
-    };
-    assert!(zero.check().is_err());
-    let no_symmetry = PipelineOptions {
-        flips: FlipOptions {
+    // No smoothing, a symmetry ZoomOut up to size 0, or in steps of 0: each refused.
+    let d = FlipOptions::default();
+    for flips in [
+        FlipOptions { smoothing: 0, ..d },
+        FlipOptions {
             symmetry_k_final: Some(0),
-            ..FlipOptions::default()
+            ..d
         },
-        ..opts
-    };
-    assert!(no_symmetry.check().is_err());
-    let no_step = PipelineOptions {
-        flips: FlipOptions {
+        FlipOptions {
             symmetry_step: Some(0),
-            ..FlipOptions::default()
+            ..d
         },
-        ..opts
-    };
-    assert!(no_step.check().is_err());
+    ] {
+        let bad = PipelineOptions { flips, ..opts };
+        assert!(bad.check().is_err(), "{flips:?}");
+    }
     for factor in [0.0, -1.0, f64::NAN] {
         let bad = PipelineOptions {
             tears: TearOptions {
