@@ -34,7 +34,7 @@ __all__ = [
 DESCRIPTORS = ("asmwd", "hks", "wks", "sgws", "ahks", "wft", "awft", "dep")
 #: The dense-map pipelines of ``dense_map``.
 REFINEMENTS = ("none", "fmap", "zoomout", "fmap-zoomout", "discrete", "best", "oriented",
-               "both-ways")
+               "both-ways", "bcicp")
 
 
 def _vertices(V, name="V"):
@@ -195,7 +195,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``,
         ``oriented`` (``fmap-zoomout`` with its flipped regions repaired; needs ``mirror``),
         ``both-ways`` (``oriented`` in each direction, the lower map score kept; needs
-        ``mirror``).
+        ``mirror``), ``bcicp`` (``both-ways`` each way, then both maps refined together by
+        BCICP, for shapes that are not isometric; needs ``mirror``; at most 20 000 vertices).
     orientation_weight: the fit's orientation term (None: the library default).
     samples: farthest-point samples for the intermediate iterations (0: every vertex).
     mirror: how a reflection permutes the descriptor columns, ``mirror_columns(...)`` with the

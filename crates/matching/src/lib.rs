@@ -3,6 +3,7 @@
 //! term) meshes; knows nothing of how descriptors or bases are computed, nor of evaluation.
 
 pub mod basis;
+pub mod bcicp;
 mod blocked;
 pub mod coarse;
 mod columns;
@@ -22,6 +23,7 @@ pub mod tears;
 pub mod zoomout;
 
 pub use basis::Basis;
+pub use bcicp::{bcicp, BcicpOptions, BcicpShape};
 pub use coarse::Coarse;
 pub use discrete::{discrete_optimisation, DiscreteOptions, DiscreteResult};
 pub use error::MatchError;

@@ -8,6 +8,7 @@ use asmw_mesh::TriMesh;
 use faer::MatRef;
 
 use crate::basis::Basis;
+use crate::bcicp::{BcicpOptions, BcicpShape};
 use crate::coarse::{lifted, Coarse, CoarseShape};
 use crate::discrete::{optimise, DiscreteOptions};
 use crate::error::MatchError;
@@ -70,11 +71,20 @@ pub enum Refinement {
     /// map that scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse
     /// direction not run. Needs both shapes' mirror permutations.
     BothWays,
+    /// `both-ways` in each direction, then the two maps refined together by BCICP
+    /// ([`crate::bcicp`]): continuity, coverage and the two maps' agreement. Made for pairs
+    /// that are not isometric (TOSCA_r_noniso), where ZoomOut alone leaves the maps torn and
+    /// patchy. Refuses meshes above [`BCICP_MAX_VERTICES`] (its pointwise steps compare every
+    /// vertex of one shape with every vertex of the other).
+    Bcicp,
 }
+
+/// The largest mesh `bcicp` accepts.
+pub const BCICP_MAX_VERTICES: usize = 20_000;
 
 impl Refinement {
     /// Every pipeline, in the order of the CLI's help.
-    pub const ALL: [Refinement; 8] = [
+    pub const ALL: [Refinement; 9] = [
         Refinement::None,
         Refinement::Fmap,
         Refinement::ZoomOut,
@@ -83,6 +93,7 @@ impl Refinement {
         Refinement::Best,
         Refinement::Oriented,
         Refinement::BothWays,
+        Refinement::Bcicp,
     ];
 
     /// The CLI's name.
@@ -96,6 +107,7 @@ impl Refinement {
             Refinement::Best => "best",
             Refinement::Oriented => "oriented",
             Refinement::BothWays => "both-ways",
+            Refinement::Bcicp => "bcicp",
         }
     }
 
@@ -118,7 +130,7 @@ impl Refinement {
     pub fn needs_symmetry(self) -> bool {
         matches!(
             self,
-            Refinement::Oriented | Refinement::BothWays | Refinement::Best
+            Refinement::Oriented | Refinement::BothWays | Refinement::Best | Refinement::Bcicp
         )
     }
 }
@@ -244,6 +256,8 @@ pub struct PipelineOptions {
     /// resolution). Default: shapes above 10 000 vertices are decimated to 5000, the pipeline
     /// runs on those, and its functional map is read off once at full resolution.
     pub coarse: Option<Coarse>,
+    /// BCICP's options (`bcicp`).
+    pub bcicp: BcicpOptions,
 }
 
 impl Default for PipelineOptions {
@@ -266,6 +280,7 @@ impl Default for PipelineOptions {
             discrete_opinion: true,
             samples: Some(2000),
             coarse: Some(Coarse::default()),
+            bcicp: BcicpOptions::default(),
         }
     }
 }
@@ -300,8 +315,10 @@ impl PipelineOptions {
                 )));
             }
         }
-        if matches!(self.refinement, Refinement::Oriented | Refinement::BothWays)
-            && self.flips.smoothing == 0
+        if matches!(
+            self.refinement,
+            Refinement::Oriented | Refinement::BothWays | Refinement::Bcicp
+        ) && self.flips.smoothing == 0
         {
             return Err(MatchError::Invalid(
                 "the flip repair's smoothing must be positive".into(),
@@ -631,6 +648,9 @@ pub fn dense_map(
             candidates: Vec::new(),
         });
     }
+    if opts.refinement == Refinement::Bcicp {
+        return bcicp_map(source, target, opts, watch);
+    }
     if let Some(c) = opts.coarse {
         if c.applies(source.mesh.vertex_count()) || c.applies(target.mesh.vertex_count()) {
             return coarse_to_fine(source, target, opts, c, watch);
@@ -650,6 +670,57 @@ pub fn dense_map(
         fmap: Some(fmap),
         stages: watch.stages,
         candidates,
+    })
+}
+
+/// `bcicp`: both-ways each way (side by side), then [`crate::bcicp::bcicp`].
+fn bcicp_map(
+    source: &MapShape<'_>,
+    target: &MapShape<'_>,
+    opts: &PipelineOptions,
+    mut watch: Stopwatch,
+) -> Result<DenseMap, MatchError> {
+    for (s, side) in [(source, "source"), (target, "target")] {
+        if s.mesh.vertex_count() > BCICP_MAX_VERTICES {
+            return Err(MatchError::Invalid(format!(
+                "bcicp takes meshes of at most {BCICP_MAX_VERTICES} vertices; the {side} has {} \
+                 (use both-ways)",
+                s.mesh.vertex_count()
+            )));
+        }
+    }
+    let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
+    let inner = PipelineOptions {
+        refinement: Refinement::BothWays,
+        ..*opts
+    };
+    let (forward, reverse) = rayon::join(
+        || dense_map(source, target, &inner),
+        || dense_map(target, source, &inner),
+    );
+    let (forward, reverse) = (forward?, reverse?);
+    watch.lap("both-ways, each way");
+    let (map, _) = crate::bcicp::bcicp(
+        &BcicpShape {
+            mesh: source.mesh,
+            basis: bs,
+        },
+        &BcicpShape {
+            mesh: target.mesh,
+            basis: bt,
+        },
+        &forward.map,
+        &reverse.map,
+        &opts.bcicp,
+    )?;
+    watch.lap("bcicp");
+    let k = opts.zoomout.k_final.min(bs.len()).min(bt.len());
+    let fmap = FunctionalMap::from_pointwise(&map, &bt, &bs, k, k)?;
+    Ok(DenseMap {
+        map,
+        fmap: Some(fmap),
+        stages: watch.stages,
+        candidates: Vec::new(),
     })
 }
 
@@ -1297,7 +1368,7 @@ impl<'s, 'a> Prepared<'s, 'a> {
         let opts = self.opts;
         let (bs, bt) = (self.bs, self.bt);
         Ok(match refinement {
-            Refinement::None | Refinement::Best | Refinement::BothWays => {
+            Refinement::None | Refinement::Best | Refinement::BothWays | Refinement::Bcicp => {
                 return Err(MatchError::Invalid(format!(
                     "{} is not a single refinement",
                     refinement.name()

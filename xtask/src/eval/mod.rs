@@ -99,7 +99,8 @@ pub struct Args {
     #[arg(long, default_value = "none")]
     awft_scaling: String,
     /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
-    /// separated: fmap, zoomout, fmap-zoomout, discrete, best, oriented, both-ways (default: none).
+    /// separated: fmap, zoomout, fmap-zoomout, discrete, best, oriented, both-ways,
+    /// bcicp (default: none).
     #[arg(long, value_delimiter = ',')]
     refine: Vec<String>,
     /// Descriptors whose maps are refined (default: every evaluated descriptor).

@@ -1,0 +1,168 @@
+//! BCICP (Ren, Poulenard, Wonka, Ovsjanikov, "Continuous and orientation-preserving
+//! correspondences via functional maps", SIGGRAPH Asia 2018): the two maps of a pair, one each
+//! way, refined together. Each iteration fits both functional maps to the pointwise maps, makes
+//! them orthogonal and each other's inverse, reads both maps off one joint embedding, then off
+//! the embedding of the round trips (the bijective ICP step), with the pointwise repairs of
+//! [`refine`] (coverage, smoothness, outliers) after each reading. Read from the authors' code
+//! (llorz/SGA18_orientation_BCICP_code, `bcicp_refine.m`, `refine_pMap.m`), with one change:
+//! distances between vertices of one shape are Euclidean where the authors read a full geodesic
+//! matrix (which has n² entries). A Python transcription of the authors' code, fed the same
+//! maps and bases, gives the same maps as this one (README, "BCICP").
+
+mod coverage;
+mod graph;
+mod kdtree;
+mod outliers;
+mod refine;
+mod smooth;
+
+use asmw_mesh::TriMesh;
+use faer::linalg::solvers::{Llt, Solve};
+use faer::{Mat, MatRef, Side};
+
+use crate::basis::Basis;
+use crate::error::MatchError;
+use crate::fmap::{a_b, a_bt, at_b, check_map, gather_rows};
+use crate::nearest::nearest_neighbours;
+use graph::Graph;
+
+/// BCICP's options (the authors' defaults for TOSCA's non-isometric pairs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BcicpOptions {
+    /// Eigenfunctions per shape (default 50).
+    pub k: usize,
+    /// Plain spectral smoothing steps before the first repair (default 5).
+    pub smoothing: usize,
+    /// Iterations (default 10).
+    pub iterations: usize,
+    /// Rounds of each pointwise refinement (default 4).
+    pub rounds: usize,
+}
+
+impl Default for BcicpOptions {
+    fn default() -> Self {
+        BcicpOptions {
+            k: 50,
+            smoothing: 5,
+            iterations: 10,
+            rounds: 4,
+        }
+    }
+}
+
+/// One side of a BCICP pair: the mesh (positions and edges, for the repairs) and its basis.
+#[derive(Debug, Clone, Copy)]
+pub struct BcicpShape<'a> {
+    pub mesh: &'a TriMesh,
+    pub basis: Basis<'a>,
+}
+
+/// The least-squares fit `B \ X` against one basis, factored once.
+struct Fit<'a> {
+    b: MatRef<'a, f64>,
+    gram: Llt<f64>,
+}
+
+impl<'a> Fit<'a> {
+    fn new(b: MatRef<'a, f64>) -> Result<Self, MatchError> {
+        let gram = at_b(b, b).llt(Side::Lower).map_err(|e| {
+            MatchError::Numerical(format!("BCICP: the basis is rank deficient ({e:?})"))
+        })?;
+        Ok(Fit { b, gram })
+    }
+
+    /// `B \ rows`, k × k.
+    fn solve(&self, rows: MatRef<'_, f64>) -> Mat<f64> {
+        let mut rhs = at_b(self.b, rows);
+        self.gram.solve_in_place(rhs.as_mut());
+        rhs
+    }
+}
+
+/// The nearest orthogonal matrix (`U Vᵀ` of the SVD `U S Vᵀ`).
+fn orthogonal(m: MatRef<'_, f64>) -> Result<Mat<f64>, MatchError> {
+    let svd = m
+        .svd()
+        .map_err(|e| MatchError::Numerical(format!("BCICP: SVD failed ({e:?})")))?;
+    Ok(a_bt(svd.U(), svd.V()))
+}
+
+/// `[a, b]`, side by side.
+fn joined(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let k = a.ncols();
+    Mat::from_fn(a.nrows(), k + b.ncols(), |i, c| {
+        if c < k {
+            a[(i, c)]
+        } else {
+            b[(i, c - k)]
+        }
+    })
+}
+
+/// Refines `t12` (shape 1 → 2) and `t21` (2 → 1) together; returns the new `(t12, t21)`.
+pub fn bcicp(
+    s1: &BcicpShape<'_>,
+    s2: &BcicpShape<'_>,
+    t12: &[usize],
+    t21: &[usize],
+    options: &BcicpOptions,
+) -> Result<(Vec<usize>, Vec<usize>), MatchError> {
+    let (n1, n2) = (s1.mesh.vertex_count(), s2.mesh.vertex_count());
+    if s1.basis.vertex_count() != n1 || s2.basis.vertex_count() != n2 {
+        return Err(MatchError::Dimension(format!(
+            "BCICP: bases of {} and {} vertices for meshes of {n1} and {n2}",
+            s1.basis.vertex_count(),
+            s2.basis.vertex_count()
+        )));
+    }
+    let k = options.k;
+    s1.basis.require(k, "BCICP")?;
+    s2.basis.require(k, "BCICP")?;
+    check_map(t12, n2, n1)?;
+    check_map(t21, n1, n2)?;
+    let (b1, b2) = (s1.basis.leading(k), s2.basis.leading(k));
+    let (f1, f2) = (Fit::new(b1)?, Fit::new(b2)?);
+    let (g1, g2) = (Graph::new(s1.mesh), Graph::new(s2.mesh));
+    let (mut t12, mut t21) = (t12.to_vec(), t21.to_vec());
+    for _ in 0..options.smoothing {
+        let c12 = f2.solve(gather_rows(b1, &t21, k).as_ref());
+        let c21 = f1.solve(gather_rows(b2, &t12, k).as_ref());
+        t12 = nearest_neighbours(b1, a_bt(b2, c21.as_ref()).as_ref())?;
+        t21 = nearest_neighbours(b2, a_bt(b1, c12.as_ref()).as_ref())?;
+    }
+    refine::refine_maps(&mut t12, &mut t21, &g1, &g2, options.rounds)?;
+    for _ in 0..options.iterations {
+        let c12 = f2.solve(gather_rows(b1, &t21, k).as_ref());
+        let c21 = f1.solve(gather_rows(b2, &t12, k).as_ref());
+        let c12 = a_b(
+            c12.as_ref(),
+            orthogonal(a_b(c21.as_ref(), c12.as_ref()).as_ref())?.as_ref(),
+        );
+        let c21 = a_b(
+            c21.as_ref(),
+            orthogonal(a_b(c12.as_ref(), c21.as_ref()).as_ref())?.as_ref(),
+        );
+        let y1 = joined(a_bt(b1, c12.as_ref()).as_ref(), b1);
+        let y2 = joined(b2, a_bt(b2, c21.as_ref()).as_ref());
+        t12 = nearest_neighbours(y1.as_ref(), y2.as_ref())?;
+        t21 = nearest_neighbours(y2.as_ref(), y1.as_ref())?;
+        refine::refine_maps(&mut t12, &mut t21, &g1, &g2, options.rounds)?;
+        // The bijective step: each shape's round trip, made orthogonal.
+        let trip1: Vec<usize> = t12.iter().map(|&j| t21[j]).collect();
+        let trip2: Vec<usize> = t21.iter().map(|&i| t12[i]).collect();
+        let c1 = orthogonal(f1.solve(gather_rows(b1, &trip1, k).as_ref()).as_ref())?;
+        let c2 = orthogonal(f2.solve(gather_rows(b2, &trip2, k).as_ref()).as_ref())?;
+        let y2 = joined(
+            a_bt(gather_rows(b1, &t21, k).as_ref(), c1.as_ref()).as_ref(),
+            b2,
+        );
+        let y1 = joined(
+            b1,
+            a_bt(gather_rows(b2, &t12, k).as_ref(), c2.as_ref()).as_ref(),
+        );
+        t21 = nearest_neighbours(y2.as_ref(), y1.as_ref())?;
+        t12 = nearest_neighbours(y1.as_ref(), y2.as_ref())?;
+        refine::refine_maps(&mut t12, &mut t21, &g1, &g2, options.rounds)?;
+    }
+    Ok((t12, t21))
+}

@@ -1,0 +1,119 @@
+//! BCICP ([`asmw_match::bcicp`]) on the synthetic bodies: the identity stays the identity, a
+//! scrambled map between two poses is repaired, and bad input is refused.
+
+mod common;
+use common::{bodies, error, Side};
+
+use asmw_match::{bcicp, BcicpOptions, BcicpShape, MapShape, PipelineOptions, Refinement};
+use asmw_mesh::TriMesh;
+
+fn shape(side: &Side) -> BcicpShape<'_> {
+    BcicpShape {
+        mesh: &side.mesh,
+        basis: side.basis(),
+    }
+}
+
+/// Fewer iterations than the default keep the tests quick; the repairs run in every one.
+fn quick() -> BcicpOptions {
+    BcicpOptions {
+        iterations: 3,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn the_identity_of_a_body_onto_itself_stays_the_identity() {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let identity: Vec<usize> = (0..side.mesh.vertex_count()).collect();
+    let s = shape(&side);
+    let (t12, t21) = bcicp(&s, &s, &identity, &identity, &quick()).unwrap();
+    assert_eq!(t12, identity);
+    assert_eq!(t21, identity);
+}
+
+/// The identity between poses 1 and 2 (which share their numbering) with every vertex in a
+/// band round the body sent to a vertex up to `rings` edges away, chosen by a fixed hash,
+/// and the band's lower half of the legs sent to the other leg.
+fn scrambled(mesh: &TriMesh, rings: usize, seed: u64) -> Vec<usize> {
+    let (start, adj) = mesh.vertex_adjacency();
+    let mut state = seed;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) as usize
+    };
+    (0..mesh.vertex_count())
+        .map(|v| {
+            let mut w = v;
+            if next() % 3 == 0 {
+                for _ in 0..rings {
+                    let deg = start[w + 1] - start[w];
+                    w = adj[start[w] + next() % deg] as usize;
+                }
+            }
+            w
+        })
+        .collect()
+}
+
+#[test]
+fn a_scrambled_map_between_two_poses_is_repaired_both_ways() {
+    let (meshes, _) = bodies();
+    let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let identity: Vec<usize> = (0..a.mesh.vertex_count()).collect();
+    let t12 = scrambled(&b.mesh, 4, 1);
+    let t21 = scrambled(&a.mesh, 4, 2);
+    let before = (
+        error(&b.mesh, &t12, &identity),
+        error(&a.mesh, &t21, &identity),
+    );
+    let (n12, n21) = bcicp(&shape(&a), &shape(&b), &t12, &t21, &quick()).unwrap();
+    let after = (
+        error(&b.mesh, &n12, &identity),
+        error(&a.mesh, &n21, &identity),
+    );
+    eprintln!("before {before:?}, after {after:?}");
+    assert!(after.0 < 0.5 * before.0 && after.1 < 0.5 * before.1);
+    assert!(after.0 < 0.01 && after.1 < 0.01, "{after:?}");
+}
+
+#[test]
+fn bad_maps_and_small_bases_are_refused() {
+    let (meshes, _) = bodies();
+    let side = Side::new(meshes[1].clone());
+    let s = shape(&side);
+    let n = side.mesh.vertex_count();
+    let identity: Vec<usize> = (0..n).collect();
+    let mut outside = identity.clone();
+    outside[7] = n;
+    let e = bcicp(&s, &s, &outside, &identity, &quick()).unwrap_err();
+    assert!(e.to_string().contains(&n.to_string()), "{e}");
+    let e = bcicp(&s, &s, &identity[1..], &identity, &quick()).unwrap_err();
+    assert!(e.to_string().contains("dimension"), "{e}");
+    let too_many = BcicpOptions { k: 101, ..quick() };
+    let e = bcicp(&s, &s, &identity, &identity, &too_many).unwrap_err();
+    assert!(e.to_string().contains("101"), "{e}");
+}
+
+#[test]
+fn the_bcicp_pipeline_refuses_large_meshes_before_any_work() {
+    let big = asmw_mesh::primitives::uv_sphere(160, 130, 1.0).unwrap();
+    assert!(big.vertex_count() > asmw_match::pipeline::BCICP_MAX_VERTICES);
+    let desc = faer::Mat::<f64>::zeros(big.vertex_count(), 1);
+    let s = MapShape {
+        mesh: &big,
+        basis: None,
+        descriptors: desc.as_ref(),
+        mirror: None,
+        symmetry: None,
+    };
+    let opts = PipelineOptions {
+        refinement: Refinement::Bcicp,
+        ..Default::default()
+    };
+    let e = asmw_match::dense_map(&s, &s, &opts).unwrap_err();
+    assert!(e.to_string().contains("both-ways"), "{e}");
+}
