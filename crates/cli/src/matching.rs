@@ -203,9 +203,12 @@ pub fn run(args: &MatchArgs, ctx: &Ctx) -> Result<(), Failure> {
         .check()
         .map_err(|e| Failure::input(e.to_string()))?;
     if let Some(dir) = &args.candidates {
-        if !matches!(pipeline.refinement, Refinement::BothWays | Refinement::Best) {
+        if !matches!(
+            pipeline.refinement,
+            Refinement::BothWays | Refinement::Best | Refinement::Bcicp
+        ) {
             return Err(Failure::input(format!(
-                "--candidates: only both-ways and best choose among candidate maps, not {}",
+                "--candidates: only both-ways, best and bcicp choose among candidate maps, not {}",
                 pipeline.refinement.name()
             )));
         }

@@ -71,11 +71,19 @@ pub enum Refinement {
     /// map that scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse
     /// direction not run. Needs both shapes' mirror permutations.
     BothWays,
-    /// `both-ways` in each direction, then the two maps refined together by BCICP
-    /// ([`crate::bcicp`]): continuity, coverage and the two maps' agreement. Made for pairs
-    /// that are not isometric (TOSCA_r_noniso), where ZoomOut alone leaves the maps torn and
-    /// patchy. Refuses meshes above [`BCICP_MAX_VERTICES`] (its pointwise steps compare every
-    /// vertex of one shape with every vertex of the other).
+    /// BCICP ([`crate::bcicp`]): a pair's maps in both directions refined together for
+    /// continuity, coverage and their agreement, from two starts — the fitted functional
+    /// map's maps (`fmap`) and the descriptors' nearest neighbours (`none`), each made both
+    /// ways — the result with the lower [`map_score`] kept. Made for pairs that are not
+    /// isometric: on TOSCA_r_noniso's first 10 pairs both ways it gives 0.0865 where
+    /// `both-ways` gives 0.2449, and BCICP started from `both-ways`' maps 0.2466 (ZoomOut's
+    /// sharp maps are often in the wrong basin there: half the body mirrored; the sloppier
+    /// starts are not; README, "BCICP"). Refuses meshes above
+    /// [`BCICP_MAX_VERTICES`] (its pointwise steps compare every vertex of one shape with
+    /// every vertex of the other). A pair whose `both-ways` map scores below
+    /// [`PipelineOptions::doubt`] keeps that map (BCICP's starts have no sense of left and
+    /// right: on a symmetric body its maps can come out mirrored), so `bcicp` costs
+    /// `both-ways`' time there; needs the mirror permutations `both-ways` needs.
     Bcicp,
 }
 
@@ -673,7 +681,8 @@ pub fn dense_map(
     })
 }
 
-/// `bcicp`: both-ways each way (side by side), then [`crate::bcicp::bcicp`].
+/// `bcicp`: [`crate::bcicp::bcicp`] from two starts, the fitted functional map's map and the
+/// descriptors' nearest neighbours (each made both ways), the lower map score kept.
 fn bcicp_map(
     source: &MapShape<'_>,
     target: &MapShape<'_>,
@@ -690,37 +699,81 @@ fn bcicp_map(
         }
     }
     let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
-    let inner = PipelineOptions {
-        refinement: Refinement::BothWays,
-        ..*opts
+    // A near-isometric pair that `both-ways` solves keeps its map: BCICP's starts carry no
+    // sense of left and right, and on a symmetric body its maps may come out mirrored.
+    let kept = dense_map(
+        source,
+        target,
+        &PipelineOptions {
+            refinement: Refinement::BothWays,
+            ..*opts
+        },
+    )?;
+    let kept_score = map_score(source, target, &kept.map, opts.zoomout.k_final)?;
+    watch.lap("both-ways");
+    if kept_score < opts.doubt {
+        return Ok(DenseMap {
+            candidates: vec![Candidate {
+                name: "both-ways",
+                score: kept_score,
+                map: kept.map.clone(),
+            }],
+            stages: watch.stages,
+            ..kept
+        });
+    }
+    let both_ways = |r: Refinement| -> Result<(Vec<usize>, Vec<usize>), MatchError> {
+        let o = PipelineOptions {
+            refinement: r,
+            ..*opts
+        };
+        Ok((
+            dense_map(source, target, &o)?.map,
+            dense_map(target, source, &o)?.map,
+        ))
     };
-    let (forward, reverse) = rayon::join(
-        || dense_map(source, target, &inner),
-        || dense_map(target, source, &inner),
-    );
-    let (forward, reverse) = (forward?, reverse?);
-    watch.lap("both-ways, each way");
-    let (map, _) = crate::bcicp::bcicp(
-        &BcicpShape {
+    let (f12, f21) = both_ways(Refinement::Fmap)?;
+    let (n12, n21) = both_ways(Refinement::None)?;
+    watch.lap("starts");
+    let (s1, s2) = (
+        BcicpShape {
             mesh: source.mesh,
             basis: bs,
         },
-        &BcicpShape {
+        BcicpShape {
             mesh: target.mesh,
             basis: bt,
         },
-        &forward.map,
-        &reverse.map,
-        &opts.bcicp,
-    )?;
+    );
+    let starts = [
+        ("bcicp-from-fmap", f12, f21),
+        ("bcicp-from-nearest", n12, n21),
+    ];
+    let mut candidates = Vec::new();
+    for (name, t12, t21) in starts {
+        let (map, _) = crate::bcicp::bcicp(&s1, &s2, &t12, &t21, &opts.bcicp)?;
+        let score = map_score(source, target, &map, opts.zoomout.k_final)?;
+        candidates.push(Candidate { name, score, map });
+    }
     watch.lap("bcicp");
+    let best = (0..candidates.len())
+        .reduce(|a, b| {
+            if candidates[b].score < candidates[a].score {
+                b
+            } else {
+                a
+            }
+        })
+        .unwrap_or(0);
+    candidates.swap(0, best);
+    let map = candidates[0].map.clone();
     let k = opts.zoomout.k_final.min(bs.len()).min(bt.len());
     let fmap = FunctionalMap::from_pointwise(&map, &bt, &bs, k, k)?;
     Ok(DenseMap {
         map,
         fmap: Some(fmap),
         stages: watch.stages,
-        candidates: Vec::new(),
+        candidates,
     })
 }
 

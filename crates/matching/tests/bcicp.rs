@@ -117,3 +117,39 @@ fn the_bcicp_pipeline_refuses_large_meshes_before_any_work() {
     let e = asmw_match::dense_map(&s, &s, &opts).unwrap_err();
     assert!(e.to_string().contains("both-ways"), "{e}");
 }
+
+#[test]
+fn the_bcicp_pipeline_keeps_a_solved_near_isometric_map_and_otherwise_the_lower_score() {
+    let (meshes, _) = bodies();
+    let (a, b) = (Side::new(meshes[1].clone()), Side::new(meshes[2].clone()));
+    let opts = PipelineOptions {
+        refinement: Refinement::Bcicp,
+        bcicp: quick(),
+        ..Default::default()
+    };
+    let identity: Vec<usize> = (0..a.mesh.vertex_count()).collect();
+    let own = asmw_match::dense_map(&a.shape(), &a.shape(), &opts).unwrap();
+    assert_eq!(own.map, identity);
+    let m = asmw_match::dense_map(&a.shape(), &b.shape(), &opts).unwrap();
+    let names: Vec<&str> = m.candidates.iter().map(|c| c.name).collect();
+    assert_eq!(names, ["both-ways"]);
+    let e = error(&b.mesh, &m.map, &identity);
+    assert!(e < 0.02, "{e}");
+    // Every map in doubt: BCICP from both starts, the lower score kept. On this symmetric
+    // body the starts carry no sense of left and right, so the error is only reported.
+    let doubting = PipelineOptions {
+        doubt: f64::NEG_INFINITY,
+        ..opts
+    };
+    let m = asmw_match::dense_map(&a.shape(), &b.shape(), &doubting).unwrap();
+    let mut names: Vec<&str> = m.candidates.iter().map(|c| c.name).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["bcicp-from-fmap", "bcicp-from-nearest"]);
+    for c in &m.candidates {
+        let e = error(&b.mesh, &c.map, &identity);
+        eprintln!("{} score {:.4} error {e:.4}", c.name, c.score);
+    }
+    let lowest = m.candidates.iter().map(|c| c.score).fold(f64::INFINITY, f64::min);
+    assert_eq!(m.candidates[0].score, lowest);
+    assert_eq!(m.candidates[0].map, m.map);
+}
