@@ -749,12 +749,15 @@ fn bcicp_map(
         ("bcicp-from-fmap", f12, f21),
         ("bcicp-from-nearest", n12, n21),
     ];
-    let mut candidates = Vec::new();
-    for (name, t12, t21) in starts {
+    // The two starts side by side: BCICP's pointwise repairs run on one thread each.
+    let refined = |(name, t12, t21): (&'static str, Vec<usize>, Vec<usize>)| {
         let (map, _) = crate::bcicp::bcicp(&s1, &s2, &t12, &t21, &opts.bcicp)?;
         let score = map_score(source, target, &map, opts.zoomout.k_final)?;
-        candidates.push(Candidate { name, score, map });
-    }
+        Ok::<_, MatchError>(Candidate { name, score, map })
+    };
+    let [a, b] = starts;
+    let (a, b) = rayon::join(|| refined(a), || refined(b));
+    let mut candidates = vec![a?, b?];
     watch.lap("bcicp");
     let best = (0..candidates.len())
         .reduce(|a, b| {

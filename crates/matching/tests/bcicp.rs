@@ -149,7 +149,11 @@ fn the_bcicp_pipeline_keeps_a_solved_near_isometric_map_and_otherwise_the_lower_
         let e = error(&b.mesh, &c.map, &identity);
         eprintln!("{} score {:.4} error {e:.4}", c.name, c.score);
     }
-    let lowest = m.candidates.iter().map(|c| c.score).fold(f64::INFINITY, f64::min);
+    let lowest = m
+        .candidates
+        .iter()
+        .map(|c| c.score)
+        .fold(f64::INFINITY, f64::min);
     assert_eq!(m.candidates[0].score, lowest);
     assert_eq!(m.candidates[0].map, m.map);
 }
