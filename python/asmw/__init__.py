@@ -187,7 +187,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
               coarse=5000, coarse_above=10000, candidates=False):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors. With
-    ``candidates=True``, ``(map, candidates)``: the maps ``both-ways`` and ``best`` chose from,
+    ``candidates=True``, ``(map, candidates)``: the maps ``both-ways``, ``best`` and ``bcicp``
+    chose from,
     as ``(name, map score, map)`` with the kept one first (empty for the other pipelines).
 
     refine: one of ``REFINEMENTS`` — ``none`` (nearest neighbours), ``fmap`` (a functional
@@ -195,8 +196,10 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         map, k_init → k_final by step), ``fmap-zoomout`` (the default), ``discrete``, ``best``,
         ``oriented`` (``fmap-zoomout`` with its flipped regions repaired; needs ``mirror``),
         ``both-ways`` (``oriented`` in each direction, the lower map score kept; needs
-        ``mirror``), ``bcicp`` (``both-ways`` each way, then both maps refined together by
-        BCICP, for shapes that are not isometric; needs ``mirror``; at most 20 000 vertices).
+        ``mirror``), ``bcicp`` (``both-ways``' map where its map score says it is solved,
+        otherwise BCICP: the pair's maps in both directions refined together, from the fitted
+        map's and from the nearest neighbours' maps, the lower score kept; for shapes that are
+        not isometric; needs ``mirror``; at most 20 000 vertices).
     orientation_weight: the fit's orientation term (None: the library default).
     samples: farthest-point samples for the intermediate iterations (0: every vertex).
     mirror: how a reflection permutes the descriptor columns, ``mirror_columns(...)`` with the

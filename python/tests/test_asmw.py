@@ -311,6 +311,16 @@ def test_a_shape_onto_itself(torus):
     assert (m == np.arange(V.shape[0])).mean() > 0.95
 
 
+def test_bcicp_keeps_the_map_both_ways_solves(torus):
+    V, F = torus
+    D = asmw.describe(V, F, k=60)
+    assert "bcicp" in asmw.REFINEMENTS
+    m, cands = asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
+                              mirror=asmw.mirror_columns(), candidates=True)
+    assert [c[0] for c in cands] == ["both-ways"]
+    assert (m == np.arange(V.shape[0])).mean() > 0.95
+
+
 def test_mirror_columns_and_the_oriented_pipeline(bodies):
     m = asmw.mirror_columns()
     assert m.dtype == np.int64 and m.shape == (48,)

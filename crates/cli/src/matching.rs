@@ -45,9 +45,10 @@ pub struct MatchArgs {
     /// kept; the default: more accurate than oriented on every collection measured, in 2–3
     /// times its time) or best (ZoomOut, the discrete optimisation, oriented both ways and two
     /// more maps from the other direction, the lowest score kept and repaired; the most
-    /// accurate, at about twice the time of both-ways) or bcicp (both-ways in each direction,
-    /// then the two maps refined together by BCICP: for shapes that are not isometric; meshes
-    /// of at most 20 000 vertices).
+    /// accurate, at about twice the time of both-ways) or bcicp (both-ways' map where its score says it
+    /// is solved, otherwise BCICP: the pair's maps in both directions refined together, from
+    /// the fitted map's and from the nearest neighbours' maps, the lower score kept; for shapes
+    /// that are not isometric; meshes of at most 20 000 vertices).
     #[arg(long, default_value = "both-ways", value_parser = parse_refinement)]
     refine: Refinement,
     /// ZoomOut / discrete optimisation: size of the first functional map.

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use asmw_mesh::TriMesh;
 use faer::MatRef;
+use rayon::prelude::*;
 
 use crate::basis::Basis;
 use crate::bcicp::{BcicpOptions, BcicpShape};
@@ -75,15 +76,15 @@ pub enum Refinement {
     /// continuity, coverage and their agreement, from two starts — the fitted functional
     /// map's maps (`fmap`) and the descriptors' nearest neighbours (`none`), each made both
     /// ways — the result with the lower [`map_score`] kept. Made for pairs that are not
-    /// isometric: on TOSCA_r_noniso's first 10 pairs both ways it gives 0.0865 where
-    /// `both-ways` gives 0.2449, and BCICP started from `both-ways`' maps 0.2466 (ZoomOut's
-    /// sharp maps are often in the wrong basin there: half the body mirrored; the sloppier
-    /// starts are not; README, "BCICP"). Refuses meshes above
-    /// [`BCICP_MAX_VERTICES`] (its pointwise steps compare every vertex of one shape with
-    /// every vertex of the other). A pair whose `both-ways` map scores below
-    /// [`PipelineOptions::doubt`] keeps that map (BCICP's starts have no sense of left and
-    /// right: on a symmetric body its maps can come out mirrored), so `bcicp` costs
-    /// `both-ways`' time there; needs the mirror permutations `both-ways` needs.
+    /// isometric: on TOSCA_r_noniso (40 pairs both ways) 0.1346 where `both-ways` gives
+    /// 0.2187. Started from `both-ways`' maps BCICP does worse: ZoomOut's sharp maps are often
+    /// in the wrong basin there (half the body mirrored), the sloppier starts less often
+    /// (README, "BCICP for shapes that are not isometric"). A pair whose `both-ways` map
+    /// scores below [`PipelineOptions::doubt`] keeps that map, since BCICP's starts have no
+    /// sense of left and right (on a symmetric body its maps can come out mirrored): `bcicp`
+    /// costs `both-ways`' time there, and needs the mirror permutations `both-ways` needs.
+    /// Refuses meshes above [`BCICP_MAX_VERTICES`] (its pointwise steps compare every vertex
+    /// of one shape with every vertex of the other).
     Bcicp,
 }
 
@@ -745,19 +746,20 @@ fn bcicp_map(
             basis: bt,
         },
     );
-    let starts = [
+    let starts = vec![
         ("bcicp-from-fmap", f12, f21),
         ("bcicp-from-nearest", n12, n21),
     ];
-    // The two starts side by side: BCICP's pointwise repairs run on one thread each.
+    // The starts side by side: BCICP's pointwise repairs run on one thread each.
     let refined = |(name, t12, t21): (&'static str, Vec<usize>, Vec<usize>)| {
         let (map, _) = crate::bcicp::bcicp(&s1, &s2, &t12, &t21, &opts.bcicp)?;
         let score = map_score(source, target, &map, opts.zoomout.k_final)?;
         Ok::<_, MatchError>(Candidate { name, score, map })
     };
-    let [a, b] = starts;
-    let (a, b) = rayon::join(|| refined(a), || refined(b));
-    let mut candidates = vec![a?, b?];
+    let mut candidates = starts
+        .into_par_iter()
+        .map(refined)
+        .collect::<Result<Vec<_>, _>>()?;
     watch.lap("bcicp");
     let best = (0..candidates.len())
         .reduce(|a, b| {

@@ -7,7 +7,8 @@
 //! (llorz/SGA18_orientation_BCICP_code, `bcicp_refine.m`, `refine_pMap.m`), with one change:
 //! distances between vertices of one shape are Euclidean where the authors read a full geodesic
 //! matrix (which has n² entries). A Python transcription of the authors' code, fed the same
-//! maps and bases, gives the same maps as this one (README, "BCICP").
+//! maps and bases, gives the same errors as this one step by step (README, "BCICP for shapes
+//! that are not isometric").
 
 mod coverage;
 mod graph;
