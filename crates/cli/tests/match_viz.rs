@@ -538,6 +538,7 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         "discrete",
         "oriented",
         "both-ways",
+        "bcicp",
     ] {
         let map = dir.path().join(format!("{refine}.txt"));
         let out = asmw()
@@ -553,8 +554,9 @@ fn refined_maps_beat_nearest_neighbours_and_report_their_stages() {
         assert_eq!(summary["refine"], refine);
         // Only the pipelines that choose among maps name candidates.
         let candidates = summary["candidates"].as_array().unwrap().len();
-        if refine == "both-ways" {
-            // One when the forward map is trusted (--trust), two otherwise.
+        if refine == "both-ways" || refine == "bcicp" {
+            // both-ways: one when the forward map is trusted (--trust), two otherwise; bcicp:
+            // both-ways' map where it scores as solved, BCICP's two otherwise.
             assert!((1..=2).contains(&candidates), "{candidates}");
         } else {
             assert_eq!(candidates, 0);
