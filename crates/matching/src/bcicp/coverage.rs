@@ -62,14 +62,35 @@ pub(crate) fn take_from_inverse(m: &mut [usize], ran_len: usize, inv: &[usize]) 
         .map(|v| (inv[v], v))
         .filter(|&(s, _)| counts[m[s]] > 1)
         .collect();
+    apply(m, changes);
+}
+
+/// Writes `m[s] = v` for every `(s, v)`, in order.
+fn apply(m: &mut [usize], changes: impl IntoIterator<Item = (usize, usize)>) {
     for (s, v) in changes {
         m[s] = v;
     }
 }
 
-/// Domain vertices whose image has several preimages (those it is safe to move), ascending.
-fn movable(m: &[usize], counts: &[usize]) -> Vec<usize> {
-    (0..m.len()).filter(|&s| counts[m[s]] > 1).collect()
+/// The uncovered range vertices, ascending, each with the movable domain vertex (one whose
+/// image has several preimages, so that moving it loses no coverage) nearest its image
+/// through `inv`; `None` when nothing is movable.
+fn nearest_movable(
+    m: &[usize],
+    dom: &Graph,
+    ran_len: usize,
+    inv: &[usize],
+) -> Result<Option<Vec<(usize, usize)>>, MatchError> {
+    let counts = preimage_counts(m, ran_len);
+    let free = uncovered(m, ran_len);
+    let movable: Vec<usize> = (0..m.len()).filter(|&s| counts[m[s]] > 1).collect();
+    let queries: Vec<usize> = free.iter().map(|&v| inv[v]).collect();
+    Ok(dom.nearest_vertices(&queries, &movable)?.map(|near| {
+        free.iter()
+            .zip(near)
+            .map(|(&v, i)| (v, movable[i]))
+            .collect()
+    }))
 }
 
 /// An uncovered range vertex `v` takes the movable domain vertex `w` nearest `inv[v]`, unless
@@ -81,16 +102,11 @@ pub(crate) fn take_nearest_movable(
     ran_len: usize,
     inv: &[usize],
 ) -> Result<(), MatchError> {
-    let counts = preimage_counts(m, ran_len);
-    let free = uncovered(m, ran_len);
-    let candidates = movable(m, &counts);
-    let queries: Vec<usize> = free.iter().map(|&v| inv[v]).collect();
-    let Some(near) = dom.nearest_vertices(&queries, &candidates)? else {
+    let Some(proposals) = nearest_movable(m, dom, ran_len, inv)? else {
         return Ok(());
     };
     let mut changes = Vec::new();
-    for (i, &v) in free.iter().enumerate() {
-        let w = candidates[near[i]];
+    for (v, w) in proposals {
         let old = dom.dist(inv[m[w]], w);
         let new = dom.dist(inv[v], w);
         // (old − new) / old > −0.02; false where old is 0 (MATLAB's −Inf and NaN).
@@ -98,9 +114,7 @@ pub(crate) fn take_nearest_movable(
             changes.push((w, v));
         }
     }
-    for (w, v) in changes {
-        m[w] = v;
-    }
+    apply(m, changes);
     Ok(())
 }
 
@@ -122,9 +136,7 @@ pub(crate) fn take_inverse_from_neighbour(
             (counts[t] > 1 && ran.neighbours(v).any(|u| u == t)).then_some((s, v))
         })
         .collect();
-    for (s, v) in changes {
-        m[s] = v;
-    }
+    apply(m, changes);
     Ok(())
 }
 
@@ -137,18 +149,10 @@ pub(crate) fn accept_proposals(
     ran_len: usize,
     inv: &[usize],
 ) -> Result<(), MatchError> {
-    let counts = preimage_counts(m, ran_len);
-    let free = uncovered(m, ran_len);
-    let candidates = movable(m, &counts);
-    let queries: Vec<usize> = free.iter().map(|&u| inv[u]).collect();
-    let Some(near) = dom.nearest_vertices(&queries, &candidates)? else {
+    let Some(proposals) = nearest_movable(m, dom, ran_len, inv)? else {
         return Ok(());
     };
-    let mut pairs: Vec<(usize, usize)> = free
-        .iter()
-        .enumerate()
-        .map(|(i, &u)| (candidates[near[i]], u))
-        .collect();
+    let mut pairs: Vec<(usize, usize)> = proposals.into_iter().map(|(u, w)| (w, u)).collect();
     pairs.sort_unstable();
     pairs.dedup();
     // For each w, the first (lowest u) of the proposals at the lowest new distance.

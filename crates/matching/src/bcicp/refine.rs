@@ -34,22 +34,11 @@ pub(crate) fn refine_maps(
     smooth(t12, g1, g2);
     smooth(t21, g2, g1);
     for _ in 0..rounds {
-        until_covered(t12, t21, n2, |t12, t21| {
-            take_nearest_movable(t21, g2, n1, t12)?;
-            take_nearest_movable(t12, g1, n2, t21)?;
-            take_from_inverse(t21, n1, t12);
-            take_from_inverse(t12, n2, t21);
-            Ok(())
-        })?;
+        // The authors' order: the first repair on t21 first, the second on t12 first.
+        until_covered(t12, t21, g1, g2, take_nearest_movable, true)?;
         smooth(t12, g1, g2);
         smooth(t21, g2, g1);
-        until_covered(t12, t21, n2, |t12, t21| {
-            accept_proposals(t12, g1, n2, t21)?;
-            accept_proposals(t21, g2, n1, t12)?;
-            take_from_inverse(t21, n1, t12);
-            take_from_inverse(t12, n2, t21);
-            Ok(())
-        })?;
+        until_covered(t12, t21, g1, g2, accept_proposals, false)?;
         smooth(t12, g1, g2);
         smooth(t21, g2, g1);
         if coverage(t21, n1) > 0.5 && coverage(t12, n2) > 0.5 {
@@ -60,16 +49,23 @@ pub(crate) fn refine_maps(
     Ok(())
 }
 
-/// Runs `pass` while it raises `t12`'s coverage by more than [`COVERAGE_TOLERANCE`]
-/// (relative; at least once, at most [`MAX_PASSES`] times, a cap the authors' loop does not
-/// have: each pass must raise the coverage, so theirs ends too, but after up to one pass per
-/// vertex).
+/// A coverage repair of a map (domain graph, range size, the map the other way).
+type Repair = fn(&mut [usize], &Graph, usize, &[usize]) -> Result<(), MatchError>;
+
+/// Passes of `repair` on both maps (on `t21` first if `t21_first`), each followed by
+/// [`take_from_inverse`] on both, while a pass raises `t12`'s coverage by more than
+/// [`COVERAGE_TOLERANCE`] (relative; at least once, at most [`MAX_PASSES`] times, a cap the
+/// authors' loop does not have: each pass must raise the coverage, so theirs ends too, but
+/// after up to one pass per vertex).
 fn until_covered(
     t12: &mut [usize],
     t21: &mut [usize],
-    n2: usize,
-    pass: impl Fn(&mut [usize], &mut [usize]) -> Result<(), MatchError>,
+    g1: &Graph,
+    g2: &Graph,
+    repair: Repair,
+    t21_first: bool,
 ) -> Result<(), MatchError> {
+    let (n1, n2) = (g1.len(), g2.len());
     let mut last = COVERAGE_TOLERANCE;
     for _ in 0..MAX_PASSES {
         let now = coverage(t12, n2);
@@ -77,7 +73,15 @@ fn until_covered(
             return Ok(());
         }
         last = now;
-        pass(t12, t21)?;
+        if t21_first {
+            repair(t21, g2, n1, t12)?;
+            repair(t12, g1, n2, t21)?;
+        } else {
+            repair(t12, g1, n2, t21)?;
+            repair(t21, g2, n1, t12)?;
+        }
+        take_from_inverse(t21, n1, t12);
+        take_from_inverse(t12, n2, t21);
     }
     Ok(())
 }
