@@ -1,6 +1,7 @@
-//! Making maps between shapes: nearest neighbours in descriptor space, functional maps, ZoomOut
-//! and the discrete optimisation. Knows descriptor matrices, eigenbases and (for the orientation
-//! term) meshes; knows nothing of how descriptors or bases are computed, nor of evaluation.
+//! Making maps between shapes: nearest neighbours in descriptor space, functional maps, ZoomOut,
+//! the discrete optimisation and BCICP. Knows descriptor matrices, eigenbases and (for the
+//! orientation term and BCICP's repairs) meshes; knows nothing of how descriptors or bases are
+//! computed, nor of evaluation.
 
 pub mod basis;
 pub mod bcicp;

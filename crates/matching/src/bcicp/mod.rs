@@ -54,7 +54,9 @@ impl Default for BcicpOptions {
 /// One side of a BCICP pair: the mesh (positions and edges, for the repairs) and its basis.
 #[derive(Debug, Clone, Copy)]
 pub struct BcicpShape<'a> {
+    /// The mesh: positions and edges for the pointwise repairs.
     pub mesh: &'a TriMesh,
+    /// Its isotropic eigenbasis, at least [`BcicpOptions::k`] eigenpairs.
     pub basis: Basis<'a>,
 }
 
