@@ -723,7 +723,7 @@ fn bcicp_map(
             ..kept
         });
     }
-    let both_ways = |r: Refinement| -> Result<(Vec<usize>, Vec<usize>), MatchError> {
+    let each_way = |r: Refinement| -> Result<(Vec<usize>, Vec<usize>), MatchError> {
         let o = PipelineOptions {
             refinement: r,
             ..*opts
@@ -733,8 +733,8 @@ fn bcicp_map(
             dense_map(target, source, &o)?.map,
         ))
     };
-    let (f12, f21) = both_ways(Refinement::Fmap)?;
-    let (n12, n21) = both_ways(Refinement::None)?;
+    let (f12, f21) = each_way(Refinement::Fmap)?;
+    let (n12, n21) = each_way(Refinement::None)?;
     watch.lap("starts");
     let (s1, s2) = (
         BcicpShape {

@@ -18,12 +18,11 @@ mod refine;
 mod smooth;
 
 use asmw_mesh::TriMesh;
-use faer::linalg::solvers::{Llt, Solve};
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
 
 use crate::basis::Basis;
 use crate::error::MatchError;
-use crate::fmap::{a_b, a_bt, at_b, check_map, gather_rows};
+use crate::fmap::{a_b, a_bt, check_map, gather_rows, RowFit};
 use crate::nearest::nearest_neighbours;
 use graph::Graph;
 
@@ -58,28 +57,6 @@ pub struct BcicpShape<'a> {
     pub mesh: &'a TriMesh,
     /// Its isotropic eigenbasis, at least [`BcicpOptions::k`] eigenpairs.
     pub basis: Basis<'a>,
-}
-
-/// The least-squares fit `B \ X` against one basis, factored once.
-struct Fit<'a> {
-    b: MatRef<'a, f64>,
-    gram: Llt<f64>,
-}
-
-impl<'a> Fit<'a> {
-    fn new(b: MatRef<'a, f64>) -> Result<Self, MatchError> {
-        let gram = at_b(b, b).llt(Side::Lower).map_err(|e| {
-            MatchError::Numerical(format!("BCICP: the basis is rank deficient ({e:?})"))
-        })?;
-        Ok(Fit { b, gram })
-    }
-
-    /// `B \ rows`, k × k.
-    fn solve(&self, rows: MatRef<'_, f64>) -> Mat<f64> {
-        let mut rhs = at_b(self.b, rows);
-        self.gram.solve_in_place(rhs.as_mut());
-        rhs
-    }
 }
 
 /// The nearest orthogonal matrix (`U Vᵀ` of the SVD `U S Vᵀ`).
@@ -124,19 +101,20 @@ pub fn bcicp(
     check_map(t12, n2, n1)?;
     check_map(t21, n1, n2)?;
     let (b1, b2) = (s1.basis.leading(k), s2.basis.leading(k));
-    let (f1, f2) = (Fit::new(b1)?, Fit::new(b2)?);
+    // `B \ X`, unweighted as the authors solve it, each Gram matrix factored once.
+    let (f1, f2) = (RowFit::new(b1, None)?, RowFit::new(b2, None)?);
     let (g1, g2) = (Graph::new(s1.mesh), Graph::new(s2.mesh));
     let (mut t12, mut t21) = (t12.to_vec(), t21.to_vec());
     for _ in 0..options.smoothing {
-        let c12 = f2.solve(gather_rows(b1, &t21, k).as_ref());
-        let c21 = f1.solve(gather_rows(b2, &t12, k).as_ref());
+        let c12 = f2.fit(k, gather_rows(b1, &t21, k).as_ref())?;
+        let c21 = f1.fit(k, gather_rows(b2, &t12, k).as_ref())?;
         t12 = nearest_neighbours(b1, a_bt(b2, c21.as_ref()).as_ref())?;
         t21 = nearest_neighbours(b2, a_bt(b1, c12.as_ref()).as_ref())?;
     }
     refine::refine_maps(&mut t12, &mut t21, &g1, &g2, options.rounds)?;
     for _ in 0..options.iterations {
-        let c12 = f2.solve(gather_rows(b1, &t21, k).as_ref());
-        let c21 = f1.solve(gather_rows(b2, &t12, k).as_ref());
+        let c12 = f2.fit(k, gather_rows(b1, &t21, k).as_ref())?;
+        let c21 = f1.fit(k, gather_rows(b2, &t12, k).as_ref())?;
         let c12 = a_b(
             c12.as_ref(),
             orthogonal(a_b(c21.as_ref(), c12.as_ref()).as_ref())?.as_ref(),
@@ -153,8 +131,8 @@ pub fn bcicp(
         // The bijective step: each shape's round trip, made orthogonal.
         let trip1: Vec<usize> = t12.iter().map(|&j| t21[j]).collect();
         let trip2: Vec<usize> = t21.iter().map(|&i| t12[i]).collect();
-        let c1 = orthogonal(f1.solve(gather_rows(b1, &trip1, k).as_ref()).as_ref())?;
-        let c2 = orthogonal(f2.solve(gather_rows(b2, &trip2, k).as_ref()).as_ref())?;
+        let c1 = orthogonal(f1.fit(k, gather_rows(b1, &trip1, k).as_ref())?.as_ref())?;
+        let c2 = orthogonal(f2.fit(k, gather_rows(b2, &trip2, k).as_ref())?.as_ref())?;
         let y2 = joined(
             a_bt(gather_rows(b1, &t21, k).as_ref(), c1.as_ref()).as_ref(),
             b2,
