@@ -319,6 +319,13 @@ def test_bcicp_keeps_the_map_both_ways_solves(torus):
                               mirror=asmw.mirror_columns(), candidates=True)
     assert [c[0] for c in cands] == ["both-ways"]
     assert (m == np.arange(V.shape[0])).mean() > 0.95
+    # BCICP's iterations are an option; a negative count raises instead of wrapping round.
+    m2 = asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
+                        mirror=asmw.mirror_columns(), bcicp_iterations=2)
+    np.testing.assert_array_equal(m2, m)
+    with pytest.raises((OverflowError, ValueError)):
+        asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
+                       mirror=asmw.mirror_columns(), bcicp_iterations=-1)
 
 
 def test_mirror_columns_and_the_oriented_pipeline(bodies):

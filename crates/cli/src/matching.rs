@@ -85,6 +85,9 @@ pub struct MatchArgs {
     /// Farthest-point samples per shape for the intermediate iterations (0: every vertex).
     #[arg(long, default_value_t = 2000)]
     samples: usize,
+    /// `bcicp`: BCICP's iterations (each refits both functional maps and repairs both maps).
+    #[arg(long, default_value_t = asmw_match::BcicpOptions::default().iterations)]
+    bcicp_iterations: usize,
     /// Coarse-to-fine matching: a shape with more than --coarse-above vertices is decimated to
     /// this many, the pipeline runs on the coarse shapes and its functional map is read off
     /// once at full resolution (0: every shape at full resolution).
@@ -190,6 +193,10 @@ impl MatchArgs {
             discrete_opinion: !self.no_discrete_opinion,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
+            bcicp: asmw_match::BcicpOptions {
+                iterations: self.bcicp_iterations,
+                ..Default::default()
+            },
             ..PipelineOptions::default()
         }
     }

@@ -388,7 +388,8 @@ fn match_nearest<'py>(
     nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion,
     discrete_opinion=asmw_match::PipelineOptions::default().discrete_opinion,
     coarse=asmw_match::Coarse::default().vertices,
-    coarse_above=asmw_match::Coarse::default().above))]
+    coarse_above=asmw_match::Coarse::default().above,
+    bcicp_iterations=asmw_match::BcicpOptions::default().iterations))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -412,6 +413,7 @@ fn dense_map<'py>(
     discrete_opinion: bool,
     coarse: usize,
     coarse_above: usize,
+    bcicp_iterations: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mirror: Option<Vec<usize>> = mirror
         .map(|m| {
@@ -455,6 +457,10 @@ fn dense_map<'py>(
         discrete_opinion,
         samples: (samples > 0).then_some(samples),
         coarse: asmw_match::Coarse::sized(coarse, coarse_above),
+        bcicp: asmw_match::BcicpOptions {
+            iterations: bcicp_iterations,
+            ..Default::default()
+        },
         ..PipelineOptions::default()
     };
     opts.check()

@@ -2,12 +2,12 @@
 //! geodesic errors and curves, on the embedded synthetic collection or a BCICP-layout folder
 //! (FAUST_r, TOSCA_r), written to `DIR/results.json`, `DIR/report.md` and CMC/ROC/CQC plots.
 
+mod args;
 mod cache;
 mod progress;
 pub(crate) mod report;
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -15,7 +15,7 @@ use asmw_descriptor::{
     describe_all, lbo_basis, ColumnNormalisation, DescriptorConfig, DescriptorKind,
     EigenvalueScaling,
 };
-use asmw_eval::synthetic::{SyntheticCollection, SyntheticOptions};
+use asmw_eval::synthetic::SyntheticCollection;
 use asmw_eval::{evaluate, Collection, HeatGeodesics, Pair, PairErrors};
 use asmw_match::{
     dense_map, nearest_and_true_ranks, Basis, DiscreteOptions, FitOptions, MapShape,
@@ -23,183 +23,12 @@ use asmw_match::{
 };
 use asmw_mesh::{io, RepairOptions, TriMesh};
 use asmw_wavelet::Spectrum;
-use clap::Parser;
 use faer::Mat;
 use rayon::prelude::*;
 
+pub use args::{Args, SyntheticArgs, SyntheticCommand};
 use cache::Cache;
 use progress::Progress;
-
-/// Evaluates descriptors by nearest-neighbour matching against ground truth (spec §7).
-#[derive(Parser, Debug)]
-#[command(
-    name = "cargo xtask eval",
-    after_help = "Examples:\n  cargo xtask eval                                  # synthetic collection, 40 pairs\n  cargo xtask eval --dataset ../shared/datasets/FAUST_r --pairs 300\n  cargo xtask eval --descriptors asmwd,hks --subjects 3 --poses 3 --pairs 10"
-)]
-pub struct Args {
-    /// `synthetic` (the embedded CAESAR-style collection) or a BCICP-layout folder.
-    #[arg(long, default_value = "synthetic")]
-    dataset: String,
-    /// Pairs of test_pairs.txt to evaluate (from the top).
-    #[arg(long, default_value_t = 40)]
-    pairs: usize,
-    /// Take every N-th pair of test_pairs.txt (a spread over the list instead of its head).
-    #[arg(long, default_value_t = 1)]
-    every: usize,
-    /// Descriptors, comma separated: asmwd,hks,wks,sgws,ahks,wft,awft,dep.
-    #[arg(
-        long,
-        default_value = "asmwd,hks,wks,sgws,ahks,wft,awft,dep",
-        value_delimiter = ','
-    )]
-    descriptors: Vec<String>,
-    /// Output folder.
-    #[arg(long, default_value = "results")]
-    out: PathBuf,
-    /// Descriptor cache folder (default OUT/cache).
-    #[arg(long)]
-    cache: Option<PathBuf>,
-    /// Compute every descriptor afresh and store nothing.
-    #[arg(long)]
-    no_cache: bool,
-    /// Refuse non-manifold and non-orientable meshes instead of splitting and cutting them
-    /// (`RepairOptions::strict()`).
-    #[arg(long)]
-    strict: bool,
-    /// Match source → target only (default: both directions of every pair).
-    #[arg(long)]
-    one_direction: bool,
-    /// Eigenpairs per operator.
-    #[arg(long, default_value_t = 200)]
-    k: usize,
-    /// ASMWD only: e_low (default: the descriptor default).
-    #[arg(long)]
-    e_low: Option<f64>,
-    /// ASMWD only: anisotropies α, comma separated (one block set each).
-    #[arg(long, value_delimiter = ',')]
-    alpha: Vec<f64>,
-    /// ASMWD only: angles L.
-    #[arg(long)]
-    angles: Option<usize>,
-    /// ASMWD only: wavelet scales J.
-    #[arg(long)]
-    scales: Option<usize>,
-    /// Curvature smoothing rings, the frames' neighbourhood (every descriptor: one set of
-    /// frames serves all).
-    #[arg(long)]
-    smoothing_rings: Option<usize>,
-    /// ASMWD only: column normalisation, area-rms, l2 or none.
-    #[arg(long)]
-    columns: Option<String>,
-    /// ASMWD only: the paper's area-weighted delta normalisation.
-    #[arg(long)]
-    area_weighted_delta: bool,
-    /// AWFT's window eigenvalue scale: none (the default) or ratio (λ / (1 + α), the authors'
-    /// code; see `EigenvalueScaling`).
-    #[arg(long, default_value = "none")]
-    awft_scaling: String,
-    /// Dense-map refinements to evaluate besides the raw nearest-neighbour maps, comma
-    /// separated: fmap, zoomout, fmap-zoomout, discrete, best, oriented, both-ways,
-    /// bcicp (default: none).
-    #[arg(long, value_delimiter = ',')]
-    refine: Vec<String>,
-    /// Descriptors whose maps are refined (default: every evaluated descriptor).
-    #[arg(long, value_delimiter = ',')]
-    refine_descriptors: Vec<String>,
-    /// ZoomOut / discrete optimisation: first basis size.
-    #[arg(long, default_value_t = 20)]
-    k_init: usize,
-    /// ZoomOut / discrete optimisation: last basis size.
-    #[arg(long, default_value_t = 100)]
-    k_final: usize,
-    /// ZoomOut / discrete optimisation: basis functions added per iteration.
-    #[arg(long, default_value_t = 5)]
-    step: usize,
-    /// Functional-map fit: basis size.
-    #[arg(long, default_value_t = asmw_match::fit::FIT_SIZE)]
-    k_fit: usize,
-    /// `both-ways`: the second opinion's fit size (k × k), fitted the other way when the map
-    /// scores as possibly wrong on a near-isometric pair (0: off).
-    #[arg(long, default_value_t = asmw_match::SecondFit::default().k)]
-    second_fit: usize,
-    /// `both-ways`: a forward map scoring below this (and not in doubt) is kept without running
-    /// the reverse direction (0: both directions on every pair).
-    #[arg(long, default_value_t = asmw_match::PipelineOptions::default().trust)]
-    trust: f64,
-    /// `both-ways`: no third opinion (ZoomOut from the nearest-neighbour map, in each
-    /// direction) for a map in doubt.
-    #[arg(long)]
-    no_nearest_opinion: bool,
-    /// `both-ways`: no fourth opinion (the discrete optimisation) for a map still in doubt.
-    #[arg(long)]
-    no_discrete_opinion: bool,
-    /// The size ZoomOut goes up to for the shapes' symmetry maps (the flip repair's; capped by
-    /// --k-final, which it is by default).
-    #[arg(long)]
-    symmetry_k_final: Option<usize>,
-    /// Basis functions added per ZoomOut iteration for the symmetry maps (0: --step's).
-    #[arg(long, default_value_t = asmw_match::flips::SYMMETRY_STEP)]
-    symmetry_step: usize,
-    /// Functional-map fit: orientation-term weight, relative to the other terms (0: off).
-    #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
-    orientation_weight: f64,
-    /// Discrete optimisation: descriptor-term weight.
-    #[arg(long)]
-    discrete_descriptor_weight: Option<f64>,
-    /// Farthest-point samples per shape for the refinements' intermediate iterations (0: every
-    /// vertex).
-    #[arg(long, default_value_t = 2000)]
-    samples: usize,
-    #[command(flatten)]
-    synthetic: SyntheticArgs,
-}
-
-/// The synthetic collection's options (`eval` and `synthetic`).
-#[derive(clap::Args, Debug)]
-pub struct SyntheticArgs {
-    /// Synthetic: subjects.
-    #[arg(long, default_value_t = 5)]
-    subjects: usize,
-    /// Synthetic: poses per subject.
-    #[arg(long, default_value_t = 4)]
-    poses: usize,
-    /// Synthetic: seed.
-    #[arg(long, default_value_t = 2019)]
-    seed: u64,
-    /// Synthetic: vertex noise (fraction of the mean edge length).
-    #[arg(long, default_value_t = 0.0)]
-    noise: f64,
-    /// Synthetic: Catmull–Clark levels (3: 6530 vertices; 2: 1634).
-    #[arg(long, default_value_t = 3)]
-    levels: u32,
-    /// Synthetic: ground-truth landmarks per shape, drawn uniformly (0: every vertex).
-    #[arg(long, default_value_t = 1000)]
-    landmarks: usize,
-}
-
-impl SyntheticArgs {
-    fn options(&self) -> SyntheticOptions {
-        SyntheticOptions {
-            subjects: self.subjects,
-            poses: self.poses,
-            seed: self.seed,
-            noise: self.noise,
-            levels: self.levels,
-            landmarks: (self.landmarks > 0).then_some(self.landmarks),
-        }
-    }
-}
-
-/// Writes the synthetic collection in the BCICP layout.
-#[derive(Parser, Debug)]
-#[command(name = "cargo xtask synthetic")]
-pub struct SyntheticCommand {
-    /// Output folder.
-    #[arg(long, default_value = "synthetic")]
-    out: PathBuf,
-    #[command(flatten)]
-    synthetic: SyntheticArgs,
-}
 
 /// `cargo xtask synthetic`: the collection alone, for the CLI examples and other tools.
 pub fn synthetic(args: &[String]) -> ExitCode {
@@ -833,6 +662,10 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             symmetry_step: (a.symmetry_step > 0).then_some(a.symmetry_step),
             ..Default::default()
         },
+        bcicp: asmw_match::BcicpOptions {
+            iterations: a.bcicp_iterations,
+            ..Default::default()
+        },
         ..PipelineOptions::default()
     };
     Ok(Refinements {
@@ -1041,7 +874,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
-            "discrete_opinion": !a.no_discrete_opinion, "symmetry_k_final": a.symmetry_k_final, "symmetry_step": a.symmetry_step,
+            "discrete_opinion": !a.no_discrete_opinion, "symmetry_k_final": a.symmetry_k_final, "symmetry_step": a.symmetry_step, "bcicp_iterations": a.bcicp_iterations,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({

@@ -3,7 +3,7 @@
 //! way, refined together. Each iteration fits both functional maps to the pointwise maps, makes
 //! them orthogonal and each other's inverse, reads both maps off one joint embedding, then off
 //! the embedding of the round trips (the bijective ICP step), with the pointwise repairs of
-//! [`refine`] (coverage, smoothness, outliers) after each reading. Read from the authors' code
+//! `refine` (coverage, smoothness, outliers) after each reading. Read from the authors' code
 //! (llorz/SGA18_orientation_BCICP_code, `bcicp_refine.m`, `refine_pMap.m`), with one change:
 //! distances between vertices of one shape are Euclidean where the authors read a full geodesic
 //! matrix (which has n² entries). A Python transcription of the authors' code, fed the same
@@ -33,7 +33,9 @@ pub struct BcicpOptions {
     pub k: usize,
     /// Plain spectral smoothing steps before the first repair (default 5).
     pub smoothing: usize,
-    /// Iterations (default 10).
+    /// Iterations (default 20, twice the authors' example's 10: on TOSCA_r_noniso, 40 pairs
+    /// both ways from `Refinement::Bcicp`'s two starts, 0.1346 with 10 and 0.1256 with 20;
+    /// README, "BCICP for shapes that are not isometric").
     pub iterations: usize,
     /// Rounds of each pointwise refinement (default 4).
     pub rounds: usize,
@@ -44,7 +46,7 @@ impl Default for BcicpOptions {
         BcicpOptions {
             k: 50,
             smoothing: 5,
-            iterations: 10,
+            iterations: 20,
             rounds: 4,
         }
     }
