@@ -34,6 +34,7 @@ mod bench_describe;
 mod bench_eigs;
 mod bench_maps;
 mod bench_scale;
+mod bench_warm;
 mod eval;
 mod perturb;
 
@@ -87,13 +88,14 @@ fn main() -> ExitCode {
         Some("bench-describe") => bench_describe::run(&args[1..]),
         Some("bench-maps") => bench_maps::run(&args[1..]),
         Some("bench-scale") => bench_scale::run(&args[1..]),
+        Some("bench-warm") => bench_warm::run(&args[1..]),
         Some("fixtures") => fixtures(),
         Some("eval") => eval::run(&args[1..]),
         Some("synthetic") => eval::synthetic(&args[1..]),
         Some("perturb") => perturb::run(&args[1..]),
         Some("bench-eigs-child") => bench_eigs::child(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--coarse N] [--no-peer]\n       cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]");
+            eprintln!("usage: cargo xtask datasets [DIR]\n       cargo xtask fixtures\n       cargo xtask eval [--dataset synthetic|DIR] [--pairs N] [--descriptors LIST] [--out DIR] (--help for all)\n       cargo xtask perturb [--dataset synthetic|DIR] [--shapes N] [--out DIR] (--help for all)\n       cargo xtask synthetic [--out DIR] [--subjects S] [--poses P] [--seed N] [--noise F] [--levels L]\n       cargo xtask bench-eigs [--k K] [--sizes 5k,20k,80k] [--mesh FILE] [--no-peer] [--fast] [--tol T] [--no-polish] [--refine auto|always|never] [--block P] [--basis M] [--slices S] [--below-spectrum]\n       cargo xtask bench-describe [--sizes 5k,20k,80k] [--runs N] [--no-peer]\n       cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--coarse N] [--no-peer]\n       cargo xtask bench-scale [--levels 0,1,2,3,4] [--threads N] [--memory-limit SIZE] [--out DIR]\n       cargo xtask bench-warm [--mesh FILE] [--k K] [--alpha A] [--angles L] [--tol T] [--rounds R]");
             ExitCode::from(2)
         }
     }

@@ -27,7 +27,10 @@ use crate::random::Normal;
 
 /// Tuning of the iteration.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LanczosOptions {
+pub(crate) struct LanczosOptions<'a> {
+    /// Columns whose span the start block is drawn from (random combinations of them, n × q;
+    /// e.g. a neighbouring operator's eigenvectors); `None`: a random block.
+    pub start: Option<MatRef<'a, f64>>,
     pub block: usize,
     pub basis: usize,
     pub tol: f64,
@@ -384,7 +387,7 @@ pub(crate) fn thick_restart_lanczos(
     k: usize,
     apply: &mut dyn FnMut(MatRef<'_, f64>, MatMut<'_, f64>),
     mass: &Mass<'_>,
-    opts: &LanczosOptions,
+    opts: &LanczosOptions<'_>,
 ) -> Ritz {
     let p = opts.block.max(1);
     let m = opts.basis.max(k + p);
@@ -398,12 +401,20 @@ pub(crate) fn thick_restart_lanczos(
     let mut v = vec![0.0; n * cap];
     let mut h = Mat::<f64>::zeros(cap, cap);
 
-    // Start block: random, mapped through Op START_POWER times (into Op's range, as ARPACK does
-    // once for shift-invert), M-orthonormal. A raw random block carries every high-frequency
-    // mode at full strength; the Ritz vectors inherit what the Krylov polynomials do not
-    // cancel, and convergence waits for it.
+    // Start block: random (or random combinations of `opts.start`), mapped through Op
+    // START_POWER times (into Op's range, as ARPACK does once for shift-invert), M-orthonormal.
+    // A raw random block carries every high-frequency mode at full strength; the Ritz vectors
+    // inherit what the Krylov polynomials do not cancel, and convergence waits for it.
     {
-        let mut w = Mat::<f64>::from_fn(n, p, |_, _| rng.sample());
+        let mut w = match opts.start {
+            Some(s) if s.nrows() == n && s.ncols() > 0 => {
+                let g = Mat::<f64>::from_fn(s.ncols(), p, |_, _| rng.sample());
+                let mut w = Mat::<f64>::zeros(n, p);
+                matmul(w.as_mut(), Accum::Replace, s, g.as_ref(), 1.0, par);
+                w
+            }
+            _ => Mat::<f64>::from_fn(n, p, |_, _| rng.sample()),
+        };
         block_qr(view(&v, n, 0, 0), &mut w, mass, &mut rng, par);
         let mut next = Mat::<f64>::zeros(n, p);
         for _ in 0..START_POWER {
@@ -660,6 +671,7 @@ mod tests {
             }
         };
         let opts = LanczosOptions {
+            start: None,
             block: 2,
             basis: 40,
             tol: 1e-14,

@@ -217,6 +217,7 @@ pub fn solve_operator(op: &dyn LinearOperator, cfg: &EigsConfig) -> Result<Eigen
     }
     let par = cfg.threads.par();
     let opts = LanczosOptions {
+        start: None,
         block: p,
         basis: m,
         tol: cfg.tol,
@@ -275,6 +276,8 @@ pub struct EigenSolver {
     /// The last interior shift that passed its checks: the first guess for the next matrix
     /// (the operators of one mesh have similar spectra).
     sigma_hint: Option<f64>,
+    /// The columns a warm start draws its start blocks from ([`EigenSolver::solve_from`]).
+    start: Option<Mat<f64>>,
 }
 
 impl EigenSolver {
@@ -284,6 +287,7 @@ impl EigenSolver {
             cfg,
             symbolic: None,
             sigma_hint: None,
+            start: None,
         }
     }
 
@@ -293,6 +297,7 @@ impl EigenSolver {
             cfg,
             symbolic: Some(symbolic),
             sigma_hint: None,
+            start: None,
         }
     }
 
@@ -304,6 +309,46 @@ impl EigenSolver {
     /// The symbolic factorisation in use, if any.
     pub fn symbolic(&self) -> Option<&SymbolicShiftInvert> {
         self.symbolic.as_ref()
+    }
+
+    /// Solves `B φ = λ M φ` warm-started: every Lanczos start block is a random combination of
+    /// the columns of `start` (n × q, e.g. the eigenvectors of a neighbouring operator of the
+    /// same mesh) instead of a random block. Everything else is as in [`EigenSolver::solve`]:
+    /// the start block's passes through the operator, the convergence test, the checks of the
+    /// interior shift and the fallbacks, the polish (a problem small enough to be solved densely
+    /// has no start). Refuses a start of the wrong height, with no columns, or with a
+    /// non-finite entry.
+    ///
+    /// Measured at K = 200 on FAUST_r, the seven other angles of α = 10 each from the previous
+    /// one's 200 eigenvectors (README, "Warm starts, measured"): 1.7 % fewer solves than cold,
+    /// the same pairs to 3.7e-11, so the descriptors solve cold.
+    pub fn solve_from(
+        &mut self,
+        b: SparseColMatRef<'_, usize, f64>,
+        mass: Mass<'_>,
+        start: MatRef<'_, f64>,
+    ) -> Result<EigenPairs, EigsError> {
+        let n = b.nrows();
+        if start.nrows() != n || start.ncols() == 0 {
+            return Err(EigsError::InvalidOption(format!(
+                "a warm start of {} x {} for a problem of dimension {n} (needs {n} rows and at least one column)",
+                start.nrows(),
+                start.ncols()
+            )));
+        }
+        if let Some((i, j)) = (0..start.ncols())
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .find(|&(i, j)| !start[(i, j)].is_finite())
+        {
+            return Err(EigsError::InvalidOption(format!(
+                "the warm start's entry ({i}, {j}) is {}",
+                start[(i, j)]
+            )));
+        }
+        self.start = Some(start.to_owned());
+        let result = self.solve(b, mass);
+        self.start = None;
+        result
     }
 
     /// Solves `B φ = λ M φ`.
@@ -491,6 +536,7 @@ impl EigenSolver {
             ));
         }
         let opts = LanczosOptions {
+            start: self.start.as_ref().map(|s| s.as_ref()),
             block: p,
             basis: m,
             tol: self.cfg.tol,
