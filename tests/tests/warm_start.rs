@@ -90,11 +90,10 @@ fn assert_warm_matches_cold(b: &Stiffness, mass: &[f64], from: &EigenPairs, k: u
     );
 }
 
-#[test]
-fn a_warm_start_from_the_neighbouring_angle_gives_the_cold_spectrum_on_the_icosphere() {
-    let mesh = primitives::icosphere(3, 1.0).unwrap();
-    let (b, mass) = operators(&mesh, 2.0, &[0.0, std::f64::consts::PI / 8.0]);
-    let k = gapped_k(&b[1], &mass, 30..50);
+/// θ = π/8 solved cold and warm from θ = 0's eigenvectors, at the widest gap of `range`.
+fn check_neighbouring_angles(mesh: &TriMesh, alpha: f64, range: std::ops::Range<usize>) {
+    let (b, mass) = operators(mesh, alpha, &[0.0, std::f64::consts::PI / 8.0]);
+    let k = gapped_k(&b[1], &mass, range);
     let from = EigenSolver::new(EigsConfig {
         k,
         ..EigsConfig::default()
@@ -102,6 +101,11 @@ fn a_warm_start_from_the_neighbouring_angle_gives_the_cold_spectrum_on_the_icosp
     .solve(b[0].as_faer(), Mass::Diagonal(&mass))
     .unwrap();
     assert_warm_matches_cold(&b[1], &mass, &from, k);
+}
+
+#[test]
+fn a_warm_start_from_the_neighbouring_angle_gives_the_cold_spectrum_on_the_icosphere() {
+    check_neighbouring_angles(&primitives::icosphere(3, 1.0).unwrap(), 2.0, 30..50);
 }
 
 #[test]
@@ -113,15 +117,7 @@ fn a_warm_start_from_the_neighbouring_angle_gives_the_cold_spectrum_on_a_scan() 
     let path = dir.join("FAUST_r/tr_reg_000.off");
     let loaded = io::read_mesh(&path, &RepairOptions::default())
         .unwrap_or_else(|e| panic!("the datasets folder exists but {e}"));
-    let (b, mass) = operators(&loaded.mesh, 10.0, &[0.0, std::f64::consts::PI / 8.0]);
-    let k = gapped_k(&b[1], &mass, 50..70);
-    let from = EigenSolver::new(EigsConfig {
-        k,
-        ..EigsConfig::default()
-    })
-    .solve(b[0].as_faer(), Mass::Diagonal(&mass))
-    .unwrap();
-    assert_warm_matches_cold(&b[1], &mass, &from, k);
+    check_neighbouring_angles(&loaded.mesh, 10.0, 50..70);
 }
 
 #[test]

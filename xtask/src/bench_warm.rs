@@ -188,31 +188,26 @@ pub fn run(args: &[String]) -> ExitCode {
         let mut warm_solver = EigenSolver::new(cfg.clone());
         let mut previous: Option<EigenPairs> = None;
         for (l, b) in operators.iter().enumerate() {
+            let mass = Mass::Diagonal(diag);
             let t = Instant::now();
-            let cold = match cold_solver.solve(b.as_faer(), Mass::Diagonal(diag)) {
-                Ok(c) => c,
-                Err(e) => {
-                    eprintln!("bench-warm: cold solve at theta {}: {e}", thetas[l]);
-                    return ExitCode::from(3);
-                }
-            };
-            cold_s[l] = cold_s[l].min(t.elapsed().as_secs_f64());
-            cold_solves[l] = cold.operator_applications;
+            let cold = cold_solver.solve(b.as_faer(), mass);
+            let cs = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let warm = match &previous {
-                Some(p) => {
-                    warm_solver.solve_from(b.as_faer(), Mass::Diagonal(diag), p.vectors.as_ref())
-                }
-                None => warm_solver.solve(b.as_faer(), Mass::Diagonal(diag)),
+                Some(p) => warm_solver.solve_from(b.as_faer(), mass, p.vectors.as_ref()),
+                None => warm_solver.solve(b.as_faer(), mass),
             };
-            let warm = match warm {
-                Ok(w) => w,
-                Err(e) => {
-                    eprintln!("bench-warm: warm solve at theta {}: {e}", thetas[l]);
+            let ws = t.elapsed().as_secs_f64();
+            let (cold, warm) = match (cold, warm) {
+                (Ok(c), Ok(w)) => (c, w),
+                (Err(e), _) | (_, Err(e)) => {
+                    eprintln!("bench-warm: a solve at theta {}: {e}", thetas[l]);
                     return ExitCode::from(3);
                 }
             };
-            warm_s[l] = warm_s[l].min(t.elapsed().as_secs_f64());
+            cold_s[l] = cold_s[l].min(cs);
+            cold_solves[l] = cold.operator_applications;
+            warm_s[l] = warm_s[l].min(ws);
             warm_solves[l] = warm.operator_applications;
             let (dv, ds) = agreement(&cold, &warm, diag);
             worst = (worst.0.max(dv), worst.1.max(ds));

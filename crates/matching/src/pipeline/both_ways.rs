@@ -4,6 +4,7 @@ use crate::error::MatchError;
 use crate::fit::FitOptions;
 use crate::fmap::FunctionalMap;
 use crate::score::map_score;
+use crate::zoomout::Refined;
 
 use super::prepared::{Direction, Prepared};
 use super::repairs::{
@@ -102,6 +103,26 @@ impl Prepared<'_, '_> {
         Ok((map, fmap, score))
     }
 
+    /// The third opinion's ZoomOut in direction `d` from the descriptors' nearest neighbours
+    /// (timed as its direction's "nearest-neighbour zoomout"), if the best map so far, scored
+    /// `best`, asks for it.
+    fn asked_nearest_zoomout(
+        &mut self,
+        d: Direction,
+        best: f64,
+        watch: &mut Stopwatch,
+    ) -> Result<Option<Refined>, MatchError> {
+        if !self.asks(self.opts.nearest_opinion, best) {
+            return Ok(None);
+        }
+        let r = self.nearest_zoomout(d, watch)?;
+        watch.lap(match d {
+            Direction::Forward => "nearest-neighbour zoomout",
+            Direction::Reverse => "reverse nearest-neighbour zoomout",
+        });
+        Ok(Some(r))
+    }
+
     /// [`PipelineOptions::nearest_opinion`]'s map source → target, its functional map and its
     /// score, if the best map so far, scored `best`, asks for it (in doubt, below the second
     /// fit's upper bound): ZoomOut from the descriptors' nearest-neighbour map, with no fit, and
@@ -111,11 +132,9 @@ impl Prepared<'_, '_> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<Scored>, MatchError> {
-        if !self.asks(self.opts.nearest_opinion, best) {
+        let Some(r) = self.asked_nearest_zoomout(Direction::Forward, best, watch)? else {
             return Ok(None);
-        }
-        let r = self.nearest_zoomout(Direction::Forward, watch)?;
-        watch.lap("nearest-neighbour zoomout");
+        };
         let r = repaired(
             self,
             (r.map, r.fmap),
@@ -137,11 +156,9 @@ impl Prepared<'_, '_> {
         best: f64,
         watch: &mut Stopwatch,
     ) -> Result<Option<Scored>, MatchError> {
-        if !self.asks(self.opts.nearest_opinion, best) {
+        let Some(r) = self.asked_nearest_zoomout(Direction::Reverse, best, watch)? else {
             return Ok(None);
-        }
-        let r = self.nearest_zoomout(Direction::Reverse, watch)?;
-        watch.lap("reverse nearest-neighbour zoomout");
+        };
         let map = self.reversed(&r.fmap)?;
         self.scored(map, "reverse nearest-neighbour reversal", watch)
             .map(Some)
