@@ -71,8 +71,8 @@ fn usage(msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// A flag's value as a count that `ok` accepts, or the flag's message.
-fn number<T: std::str::FromStr + Copy>(
+/// A flag's value parsed as `T` (a count or a number) that `ok` accepts, or the flag's message.
+pub(crate) fn number<T: std::str::FromStr + Copy>(
     value: Option<&String>,
     ok: impl Fn(T) -> bool,
     message: &str,

@@ -10,6 +10,8 @@ use asmw_eigs::{EigenPairs, EigenSolver, EigsConfig, Mass};
 use asmw_mesh::{io, CurvatureFrames, CurvatureOptions, RepairOptions, TriMesh, VertexAreas};
 use asmw_operator::{Albo, AlboAssembler, MassMatrix, Stiffness};
 
+use crate::bench_maps::number;
+
 struct Args {
     mesh: Option<String>,
     k: usize,
@@ -30,47 +32,28 @@ fn parse(args: &[String]) -> Result<Args, String> {
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
-        let mut value = |what: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{flag} needs {what}"))
-        };
         match flag.as_str() {
-            "--mesh" => a.mesh = Some(value("a mesh file")?),
-            "--k" => {
-                a.k = value("a count")?
-                    .parse()
-                    .ok()
-                    .filter(|&k| k > 0)
-                    .ok_or("--k needs a positive integer")?
-            }
+            "--mesh" => a.mesh = Some(it.next().ok_or("--mesh needs a mesh file")?.clone()),
+            "--k" => a.k = number(it.next(), |k| k > 0, "--k needs a positive integer")?,
             "--alpha" => {
-                a.alpha = value("a number")?
-                    .parse()
-                    .ok()
-                    .filter(|x: &f64| x.is_finite() && *x >= 0.0)
-                    .ok_or("--alpha needs a number >= 0")?
+                a.alpha = number(
+                    it.next(),
+                    |x: f64| x.is_finite() && x >= 0.0,
+                    "--alpha needs a number >= 0",
+                )?
             }
             "--angles" => {
-                a.angles = value("a count")?
-                    .parse()
-                    .ok()
-                    .filter(|&l| l >= 2)
-                    .ok_or("--angles needs an integer >= 2")?
+                a.angles = number(it.next(), |l| l >= 2, "--angles needs an integer >= 2")?
             }
             "--tol" => {
-                a.tol = value("a tolerance")?
-                    .parse()
-                    .ok()
-                    .filter(|x: &f64| x.is_finite() && *x > 0.0)
-                    .ok_or("--tol needs a positive number")?
+                a.tol = number(
+                    it.next(),
+                    |x: f64| x.is_finite() && x > 0.0,
+                    "--tol needs a positive number",
+                )?
             }
             "--rounds" => {
-                a.rounds = value("a count")?
-                    .parse()
-                    .ok()
-                    .filter(|&r| r > 0)
-                    .ok_or("--rounds needs a positive integer")?
+                a.rounds = number(it.next(), |r| r > 0, "--rounds needs a positive integer")?
             }
             other => return Err(format!("bench-warm: unknown argument {other}")),
         }
