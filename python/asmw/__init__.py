@@ -184,7 +184,7 @@ def match(desc_src, desc_tgt):
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
               mirror=None, second_fit=20, trust=None, nearest_opinion=True, discrete_opinion=True,
-              coarse=5000, coarse_above=10000, bcicp_iterations=None, candidates=False):
+              joint_choice=True, coarse=5000, coarse_above=10000, bcicp_iterations=None, candidates=False):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors. With
     ``candidates=True``, ``(map, candidates)``: the maps ``both-ways``, ``best`` and ``bcicp``
@@ -215,13 +215,17 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         (False: off).
     discrete_opinion: ``both-ways`` only: for a map still in doubt after those, one more
         candidate, the discrete optimisation (False: off).
+    joint_choice: ``both-ways`` only: for a map in doubt, the pair's two maps chosen together,
+        each candidate by its own map score times that of the map it implies the other way
+        (False: off).
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution).
     bcicp_iterations: ``bcicp`` only: BCICP's iterations (None: the library default, 20)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
               samples=samples, second_fit=second_fit, nearest_opinion=bool(nearest_opinion),
-              discrete_opinion=bool(discrete_opinion), coarse=coarse, coarse_above=coarse_above)
+              discrete_opinion=bool(discrete_opinion), joint_choice=bool(joint_choice),
+              coarse=coarse, coarse_above=coarse_above)
     if mirror is not None:
         kw["mirror"] = [int(c) for c in mirror]
     if orientation_weight is not None:

@@ -375,6 +375,11 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                          discrete_opinion=False)
     err = asmw.geodesic_errors(V0, F0, no4[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # The joint choice off (asked only for maps in doubt, as the opinions are).
+    solo = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                          joint_choice=False)
+    err = asmw.geodesic_errors(V0, F0, solo[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
     # The candidates both-ways chose from: the kept one first, each with its score and map.
     kept, cands = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30,
                                  mirror=m, trust=0.0, candidates=True)

@@ -56,6 +56,7 @@ struct Args {
     trust: Option<f64>,
     no_nearest_opinion: bool,
     no_discrete_opinion: bool,
+    no_joint_choice: bool,
     symmetry_k_final: Option<usize>,
     symmetry_step: Option<usize>,
     /// Coarse matching's vertex count (None: the default; Some(0): off).
@@ -66,7 +67,7 @@ struct Args {
 
 fn usage(msg: &str) -> ExitCode {
     eprintln!(
-        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--symmetry-k-final K] [--symmetry-step N] [--coarse N] [--coarse-above N] [--no-peer]"
+        "bench-maps: {msg}\nusage: cargo xtask bench-maps [--dataset DIR] [--pairs N] [--out DIR] [--both-directions] [--subdivide N] [--decimate N] [--samples N] [--refine METHOD] [--second-fit K] [--trust SCORE] [--no-nearest-opinion] [--no-discrete-opinion] [--no-joint-choice] [--symmetry-k-final K] [--symmetry-step N] [--coarse N] [--coarse-above N] [--no-peer]"
     );
     ExitCode::from(2)
 }
@@ -99,6 +100,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         trust: None,
         no_nearest_opinion: false,
         no_discrete_opinion: false,
+        no_joint_choice: false,
         symmetry_k_final: None,
         symmetry_step: None,
         coarse: None,
@@ -139,6 +141,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
             }
             "--no-nearest-opinion" => a.no_nearest_opinion = true,
             "--no-discrete-opinion" => a.no_discrete_opinion = true,
+            "--no-joint-choice" => a.no_joint_choice = true,
             "--trust" => {
                 a.trust = Some(number(
                     it.next(),
@@ -505,6 +508,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
     }
     opts.nearest_opinion = !a.no_nearest_opinion;
     opts.discrete_opinion = !a.no_discrete_opinion;
+    opts.joint_choice = !a.no_joint_choice;
     if let Some(k) = a.symmetry_k_final {
         opts.flips.symmetry_k_final = Some(k);
     }
@@ -653,6 +657,7 @@ pub(crate) fn run(args: &[String]) -> ExitCode {
         "trust": opts.trust,
         "nearest_opinion": opts.nearest_opinion,
         "discrete_opinion": opts.discrete_opinion,
+        "joint_choice": opts.joint_choice,
         "symmetry_k_final": opts.flips.symmetry_k_final,
         "symmetry_step": opts.flips.symmetry_step,
         "samples": opts.samples,

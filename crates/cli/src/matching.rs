@@ -79,6 +79,10 @@ pub struct MatchArgs {
     /// after the third.
     #[arg(long)]
     no_discrete_opinion: bool,
+    /// `both-ways`: no joint choice (a map in doubt chosen with the map it implies the other
+    /// way, by the product of their scores).
+    #[arg(long)]
+    no_joint_choice: bool,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -191,6 +195,7 @@ impl MatchArgs {
             trust: self.trust,
             nearest_opinion: !self.no_nearest_opinion,
             discrete_opinion: !self.no_discrete_opinion,
+            joint_choice: !self.no_joint_choice,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             bcicp: asmw_match::BcicpOptions {

@@ -387,6 +387,7 @@ fn match_nearest<'py>(
     second_fit=20, trust=asmw_match::PipelineOptions::default().trust,
     nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion,
     discrete_opinion=asmw_match::PipelineOptions::default().discrete_opinion,
+    joint_choice=asmw_match::PipelineOptions::default().joint_choice,
     coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above,
     bcicp_iterations=asmw_match::BcicpOptions::default().iterations))]
@@ -411,6 +412,7 @@ fn dense_map<'py>(
     trust: f64,
     nearest_opinion: bool,
     discrete_opinion: bool,
+    joint_choice: bool,
     coarse: usize,
     coarse_above: usize,
     bcicp_iterations: usize,
@@ -455,6 +457,7 @@ fn dense_map<'py>(
         trust,
         nearest_opinion,
         discrete_opinion,
+        joint_choice,
         samples: (samples > 0).then_some(samples),
         coarse: asmw_match::Coarse::sized(coarse, coarse_above),
         bcicp: asmw_match::BcicpOptions {

@@ -108,6 +108,9 @@ pub struct Args {
     /// `both-ways`: no fourth opinion (the discrete optimisation) for a map still in doubt.
     #[arg(long)]
     pub(super) no_discrete_opinion: bool,
+    /// `both-ways`: no joint choice of a pair's two maps for a map in doubt.
+    #[arg(long)]
+    pub(super) no_joint_choice: bool,
     /// The size ZoomOut goes up to for the shapes' symmetry maps (the flip repair's; capped by
     /// --k-final, which it is by default).
     #[arg(long)]

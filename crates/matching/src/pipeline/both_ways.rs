@@ -18,26 +18,23 @@ use crate::flips::Repaired;
 type Scored = (Vec<usize>, FunctionalMap, f64);
 
 /// One more opinion of `both-ways`: `opinion` (a map, its functional map, its score) joins the
-/// candidates, and becomes the kept map (its candidate first) if it scores under `margin` times
-/// the best so far.
+/// candidates (its functional map joins `fmaps`, in the same order), and becomes the kept map
+/// (first) if it scores under `margin` times the best so far.
 pub(super) fn offer(
     candidates: &mut Vec<Candidate>,
-    kept: &mut (Vec<usize>, FunctionalMap),
+    fmaps: &mut Vec<FunctionalMap>,
     name: &'static str,
     opinion: Scored,
     margin: f64,
 ) {
     let (map, fmap, score) = opinion;
     let best = candidates[0].score;
-    candidates.push(Candidate {
-        name,
-        score,
-        map: map.clone(),
-    });
+    candidates.push(Candidate { name, score, map });
+    fmaps.push(fmap);
     if score < margin * best {
         let last = candidates.len() - 1;
         candidates.swap(0, last);
-        *kept = (map, fmap);
+        fmaps.swap(0, last);
     }
 }
 
@@ -155,13 +152,13 @@ impl Prepared<'_, '_> {
         &mut self,
         best: f64,
         watch: &mut Stopwatch,
-    ) -> Result<Option<Scored>, MatchError> {
+    ) -> Result<Option<(Scored, Vec<usize>)>, MatchError> {
         let Some(r) = self.asked_nearest_zoomout(Direction::Reverse, best, watch)? else {
             return Ok(None);
         };
         let map = self.reversed(&r.fmap)?;
-        self.scored(map, "reverse nearest-neighbour reversal", watch)
-            .map(Some)
+        let scored = self.scored(map, "reverse nearest-neighbour reversal", watch)?;
+        Ok(Some((scored, r.map)))
     }
 
     /// [`PipelineOptions::discrete_opinion`]'s map source → target, its functional map and its
@@ -269,33 +266,46 @@ impl Prepared<'_, '_> {
                 map: reverse.map.clone(),
             },
         ];
-        let (map, fmap) = if candidates[0].score <= candidates[1].score {
-            (forward.map, forward.fmap)
-        } else {
+        let mut fmaps = vec![forward.fmap, reverse.fmap];
+        if candidates[0].score > candidates[1].score {
             candidates.swap(0, 1);
-            (reverse.map, reverse.fmap)
-        };
-        let mut kept = (map, fmap);
+            fmaps.swap(0, 1);
+        }
+        let in_doubt = self.asks(true, candidates[0].score);
         let margin = self.opts.second_fit.margin;
         if let Some(o) = self.second_opinion(candidates[0].score, watch)? {
-            offer(&mut candidates, &mut kept, "reverse-second-fit", o, margin);
+            offer(&mut candidates, &mut fmaps, "reverse-second-fit", o, margin);
         }
         if let Some(o) = self.nearest_opinion(candidates[0].score, watch)? {
-            offer(&mut candidates, &mut kept, "nearest-zoomout", o, margin);
+            offer(&mut candidates, &mut fmaps, "nearest-zoomout", o, margin);
         }
-        if let Some(o) = self.reverse_nearest_opinion(candidates[0].score, watch)? {
+        if let Some((o, reverse)) = self.reverse_nearest_opinion(candidates[0].score, watch)? {
             offer(
                 &mut candidates,
-                &mut kept,
+                &mut fmaps,
                 "reverse-nearest-zoomout",
                 o,
                 margin,
             );
+            if self.opts.joint_choice {
+                let o = self.forward_from_reverse(&reverse)?;
+                watch.lap("reverse nearest-neighbour inversion");
+                offer(
+                    &mut candidates,
+                    &mut fmaps,
+                    "inverted-reverse-nearest",
+                    o,
+                    margin,
+                );
+            }
         }
         if let Some(o) = self.discrete_opinion(candidates[0].score, watch)? {
-            offer(&mut candidates, &mut kept, "discrete", o, margin);
+            offer(&mut candidates, &mut fmaps, "discrete", o, margin);
         }
-        let (map, fmap) = kept;
-        Ok((map, fmap, candidates))
+        if self.opts.joint_choice && in_doubt {
+            self.joint_choice(&mut candidates, &mut fmaps, margin, watch)?;
+        }
+        let fmap = fmaps.swap_remove(0);
+        Ok((candidates[0].map.clone(), fmap, candidates))
     }
 }

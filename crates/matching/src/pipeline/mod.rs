@@ -12,6 +12,7 @@ mod bcicp_map;
 mod best;
 mod both_ways;
 mod coarse_to_fine;
+mod joint;
 mod options;
 mod prepared;
 mod repairs;

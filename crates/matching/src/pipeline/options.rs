@@ -126,6 +126,20 @@ pub struct PipelineOptions {
     /// synthetic bodies unchanged; 0.51–0.85 s on each map that asks (README, "A fourth
     /// opinion").
     pub discrete_opinion: bool,
+    /// `both-ways`: where the forward and reverse maps' better score is in doubt, the pair's
+    /// two maps are chosen together. The reverse direction's nearest-neighbour ZoomOut (the
+    /// third opinion) is also turned round by positions and ZoomOut run from it as one more
+    /// candidate; then, if some candidate lies in another basin than the kept map (its images
+    /// on average more than 0.05 √area away) and scores within twice the lowest, each such
+    /// candidate and the kept map is turned round into a map target → source, ZoomOut run
+    /// there and its map score taken, and the candidate with the lowest product of its own
+    /// score and that reverse score is kept if the product is under the second fit's margin
+    /// times the kept map's. Default on: the synthetic bodies (40 pairs both ways) 0.0268 →
+    /// 0.0203 and 2.4 % → 1.2 % nearer the mirror (s02_p01 → s04_p02, turned wholly round,
+    /// 0.556 → 0.036), TOSCA_r_iso 0.0265 → 0.0264, FAUST_r (300 pairs both ways) 0.01771 →
+    /// 0.01769, TOSCA_r_noniso unchanged; 0.03 s more per pair on FAUST_r's first 8, 0.2–0.3 s
+    /// on TOSCA_r_iso's first 10 (README, "Both maps of a pair at once").
+    pub joint_choice: bool,
     /// Farthest-point samples per shape for the intermediate iterations (None: every vertex;
     /// meshes with fewer vertices are not subsampled). Default 2000: on FAUST_r (5K vertices)
     /// the same error as every vertex (0.0199 over 8 pairs) at a third of the time.
@@ -156,6 +170,7 @@ impl Default for PipelineOptions {
             second_fit: SecondFit::default(),
             nearest_opinion: true,
             discrete_opinion: true,
+            joint_choice: true,
             samples: Some(2000),
             coarse: Some(Coarse::default()),
             bcicp: BcicpOptions::default(),

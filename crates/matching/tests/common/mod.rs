@@ -108,7 +108,7 @@ pub fn kept_and_opinion_errors(
 
 /// `both-ways` with both directions on every pair (no map trusted alone: tests/trust.rs), on
 /// 800 samples, and none of its opinions (second fit, nearest neighbours, discrete
-/// optimisation): each opinion's tests switch on the one they are about.
+/// optimisation) nor the joint choice: each opinion's tests switch on the one they are about.
 pub fn both_ways_alone() -> asmw_match::PipelineOptions {
     asmw_match::PipelineOptions {
         refinement: asmw_match::Refinement::BothWays,
@@ -117,6 +117,7 @@ pub fn both_ways_alone() -> asmw_match::PipelineOptions {
         second_fit: asmw_match::SecondFit::OFF,
         nearest_opinion: false,
         discrete_opinion: false,
+        joint_choice: false,
         ..Default::default()
     }
 }
