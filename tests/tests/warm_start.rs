@@ -135,15 +135,26 @@ fn bad_warm_starts_are_refused() {
     for (start, says) in [
         (Mat::<f64>::zeros(n - 1, 3), "dimension"),
         (Mat::<f64>::zeros(n, 0), "at least one column"),
-        (
-            Mat::<f64>::from_fn(n, 3, |i, j| if (i, j) == (7, 2) { f64::NAN } else { 1.0 }),
-            "entry (7, 2) is NaN",
-        ),
     ] {
         match solve(&mut solver, &start) {
-            Err(EigsError::InvalidOption(m)) => assert!(m.contains(says), "{m}"),
+            Err(e @ EigsError::Dimension(_)) => assert!(e.to_string().contains(says), "{e}"),
             other => panic!("expected a refusal naming {says:?}, got {other:?}"),
         }
+    }
+    let nan = Mat::<f64>::from_fn(n, 3, |i, j| if (i, j) == (7, 2) { f64::NAN } else { 1.0 });
+    match solve(&mut solver, &nan) {
+        Err(
+            e @ EigsError::NonFinite {
+                matrix: "the warm start",
+                row: 7,
+                col: 2,
+                ..
+            },
+        ) => assert!(
+            e.to_string().contains("non-finite entry NaN at (7, 2)"),
+            "{e}"
+        ),
+        other => panic!("expected the NaN at (7, 2) refused, got {other:?}"),
     }
     // The solver is still usable, and its next solve is the cold one of a fresh solver.
     let after = solver.solve(b[0].as_faer(), Mass::Diagonal(&mass)).unwrap();

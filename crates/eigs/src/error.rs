@@ -20,7 +20,7 @@ pub enum EigsError {
     /// A NaN or infinite entry.
     #[error("{matrix} has a non-finite entry {value} at ({row}, {col})")]
     NonFinite {
-        /// `"B"` or `"M"`.
+        /// `"B"`, `"M"` or `"the warm start"` ([`crate::EigenSolver::solve_from`]).
         matrix: &'static str,
         /// Row.
         row: usize,

@@ -330,7 +330,7 @@ impl EigenSolver {
     ) -> Result<EigenPairs, EigsError> {
         let n = b.nrows();
         if start.nrows() != n || start.ncols() == 0 {
-            return Err(EigsError::InvalidOption(format!(
+            return Err(EigsError::Dimension(format!(
                 "a warm start of {} x {} for a problem of dimension {n} (needs {n} rows and at least one column)",
                 start.nrows(),
                 start.ncols()
@@ -340,10 +340,12 @@ impl EigenSolver {
             .flat_map(|j| (0..n).map(move |i| (i, j)))
             .find(|&(i, j)| !start[(i, j)].is_finite())
         {
-            return Err(EigsError::InvalidOption(format!(
-                "the warm start's entry ({i}, {j}) is {}",
-                start[(i, j)]
-            )));
+            return Err(EigsError::NonFinite {
+                matrix: "the warm start",
+                row: i,
+                col: j,
+                value: start[(i, j)],
+            });
         }
         self.start = Some(start.to_owned());
         let result = self.solve(b, mass);
