@@ -83,6 +83,10 @@ pub struct MatchArgs {
     /// way, by the product of their scores).
     #[arg(long)]
     no_joint_choice: bool,
+    /// `both-ways`: a map scoring above this is in doubt, and asks the second, third and fourth
+    /// opinions and the joint choice.
+    #[arg(long, default_value_t = PipelineOptions::default().doubt)]
+    doubt: f64,
     /// The fit's orientation-term weight, relative to the other terms (0: off).
     #[arg(long, default_value_t = asmw_match::pipeline::ORIENTATION_WEIGHT)]
     orientation_weight: f64,
@@ -196,6 +200,7 @@ impl MatchArgs {
             nearest_opinion: !self.no_nearest_opinion,
             discrete_opinion: !self.no_discrete_opinion,
             joint_choice: !self.no_joint_choice,
+            doubt: self.doubt,
             samples: (self.samples > 0).then_some(self.samples),
             coarse: asmw_match::Coarse::sized(self.coarse, self.coarse_above),
             bcicp: asmw_match::BcicpOptions {

@@ -40,7 +40,7 @@ pub use pipeline::{
     SecondFit,
 };
 pub use sample::farthest_points;
-pub use score::{map_score, stretch, ORIENTATION_PENALTY};
+pub use score::{map_score, maps_apart, stretch, ORIENTATION_PENALTY};
 pub use symmetry::symmetry_map;
 pub use tears::{repair_tears, TearOptions};
 pub use zoomout::{zoomout, zoomout_from_pointwise, Refined, Subsample, ZoomOutOptions};

@@ -110,3 +110,39 @@ pub fn stretch(
         1.0
     })
 }
+
+/// How far apart two maps onto the same shape are: the mean distance between their images,
+/// `|x(a(v)) − x(b(v))|` over the source vertices, relative to √area of the shape they land on
+/// (0 for no vertices or no area). Against the true map it is the Euclidean error.
+///
+/// ```
+/// use asmw_mesh::TriMesh;
+/// // The unit square: one of three images moved along an edge (1), one across the diagonal.
+/// let square = TriMesh::new(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+///     vec![[0, 1, 2], [0, 2, 3]],
+/// )
+/// .unwrap();
+/// let d = asmw_match::maps_apart(&square, &[0, 1, 2], &[0, 0, 0]);
+/// assert!((d - (1.0 + 2f64.sqrt()) / 3.0).abs() < 1e-15);
+/// assert_eq!(asmw_match::maps_apart(&square, &[0, 1, 2], &[0, 1, 2]), 0.0);
+/// ```
+pub fn maps_apart(onto: &asmw_mesh::TriMesh, a: &[usize], b: &[usize]) -> f64 {
+    let p = onto.positions();
+    let sum: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(&i, &j)| {
+            (0..3)
+                .map(|c| (p[i][c] - p[j][c]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum();
+    let area = onto.total_area();
+    if a.is_empty() || area <= 0.0 {
+        0.0
+    } else {
+        sum / a.len() as f64 / area.sqrt()
+    }
+}

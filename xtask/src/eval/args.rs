@@ -111,6 +111,9 @@ pub struct Args {
     /// `both-ways`: no joint choice of a pair's two maps for a map in doubt.
     #[arg(long)]
     pub(super) no_joint_choice: bool,
+    /// `both-ways`: a map scoring above this is in doubt (and asks the opinions).
+    #[arg(long, default_value_t = asmw_match::PipelineOptions::default().doubt)]
+    pub(super) doubt: f64,
     /// The size ZoomOut goes up to for the shapes' symmetry maps (the flip repair's; capped by
     /// --k-final, which it is by default).
     #[arg(long)]

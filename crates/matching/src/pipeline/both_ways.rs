@@ -181,8 +181,9 @@ impl Prepared<'_, '_> {
 
     /// `both-ways` (see [`Refinement::BothWays`]): the kept map, its functional map, and its
     /// candidates (one for a trusted forward map; otherwise two, one more for the second
-    /// opinion, two more for the third, one per direction, and one more for the fourth; the
-    /// kept one first).
+    /// opinion, two more for the third, one per direction, and with the joint choice one more,
+    /// the reverse one turned round by positions, and one more for the fourth; the kept one
+    /// first, after the joint choice where it is asked).
     pub(super) fn both_ways(
         &mut self,
         watch: &mut Stopwatch,

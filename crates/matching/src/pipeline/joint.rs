@@ -6,7 +6,7 @@ use faer::Mat;
 use crate::error::MatchError;
 use crate::fmap::FunctionalMap;
 use crate::nearest::nearest_neighbours;
-use crate::score::map_score;
+use crate::score::{map_score, maps_apart};
 use crate::zoomout::zoomout_from_pointwise;
 
 use super::prepared::{Direction, Prepared};
@@ -62,7 +62,7 @@ impl Prepared<'_, '_> {
     /// Keeps, instead of the kept candidate (the first), the candidate whose own score times its
     /// reverse map's score is lowest, if that product is under `margin` times the kept one's;
     /// `fmaps` (one per candidate, in order) follows it to the front. Only candidates in
-    /// another basin than the kept one ([`apart`] above [`SAME_BASIN`]) whose own score is
+    /// another basin than the kept one ([`maps_apart`] above [`SAME_BASIN`]) whose own score is
     /// within [`WITHIN`] times the lowest are turned round; where there is none, nothing is.
     pub(super) fn joint_choice(
         &self,
@@ -83,7 +83,7 @@ impl Prepared<'_, '_> {
                 // NaN scores are never turned round.
                 !c.score.is_nan()
                     && c.score <= WITHIN * lowest
-                    && apart(self.target.mesh, &c.map, kept_map) > SAME_BASIN
+                    && maps_apart(self.target.mesh, &c.map, kept_map) > SAME_BASIN
             })
             .collect();
         if others.is_empty() {
@@ -111,7 +111,7 @@ impl Prepared<'_, '_> {
 /// Candidates whose own score is above this many times the lowest are not turned round.
 const WITHIN: f64 = 2.0;
 
-/// Two maps [`apart`] by at most this are in the same basin, and the joint choice does not
+/// Two maps [`maps_apart`] by at most this are in the same basin, and the joint choice does not
 /// weigh one against the other: the synthetic s02_p01 → s04_p02's turned candidates lie
 /// 0.30–0.32 from its right one, while the candidates of one basin lie 0.008–0.045 from each
 /// other (that pair's, FAUST_r tr_reg_032 → tr_reg_006's, three more synthetic pairs'). Where
@@ -119,31 +119,9 @@ const WITHIN: f64 = 2.0;
 /// 0.040 → 0.060, s04_p02 → s02_p02 0.030 → 0.038, tr_reg_032 → tr_reg_006 0.139 → 0.326).
 const SAME_BASIN: f64 = 0.05;
 
-/// The mean distance between two maps' images, `|x(a(v)) − x(b(v))|` over the source
-/// vertices, relative to √area of the shape they land on.
-fn apart(onto: &asmw_mesh::TriMesh, a: &[usize], b: &[usize]) -> f64 {
-    let p = onto.positions();
-    let sum: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(&i, &j)| {
-            (0..3)
-                .map(|c| (p[i][c] - p[j][c]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    let area = onto.total_area();
-    if a.is_empty() || area <= 0.0 {
-        0.0
-    } else {
-        sum / a.len() as f64 / area.sqrt()
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::{apart, inverted};
+    use super::inverted;
 
     /// Points on a twisted line, all distinct.
     fn points(n: usize) -> Vec<[f64; 3]> {
@@ -182,27 +160,5 @@ mod tests {
             assert_eq!(d(onto[map[v]], onto[t]), best);
         }
         assert_eq!(inv[4], 2);
-    }
-
-    #[test]
-    fn maps_apart_by_their_images_mean_distance_over_the_root_of_the_area() {
-        // Two triangles sharing an edge: the unit square, area 1.
-        let square = asmw_mesh::TriMesh::new(
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-            ],
-            vec![[0, 1, 2], [0, 2, 3]],
-        )
-        .unwrap();
-        let a = [0, 1, 2];
-        assert_eq!(apart(&square, &a, &a), 0.0);
-        // One of three images moved along an edge (1), one across the diagonal (√2).
-        let b = [0, 0, 0];
-        let want = (1.0 + 2f64.sqrt()) / 3.0;
-        assert!((apart(&square, &a, &b) - want).abs() < 1e-15);
-        assert_eq!(apart(&square, &[], &[]), 0.0);
     }
 }

@@ -83,9 +83,11 @@ pub enum Refinement {
     /// smaller fit, kept if it scores clearly lower, and a third
     /// ([`PipelineOptions::nearest_opinion`]): ZoomOut from the nearest-neighbour map, forward and
     /// then from the reverse direction's, reversed; where it is still in doubt, a fourth
-    /// ([`PipelineOptions::discrete_opinion`]): the discrete optimisation. A forward map that
-    /// scores low enough ([`PipelineOptions::trust`]) is kept alone, the reverse direction not run.
-    /// Needs both shapes' mirror permutations.
+    /// ([`PipelineOptions::discrete_opinion`]): the discrete optimisation; and the pair's two maps
+    /// chosen together ([`PipelineOptions::joint_choice`]): a candidate in another basin is
+    /// weighed with the map it implies the other way. A forward map that scores low enough
+    /// ([`PipelineOptions::trust`]) is kept alone, the reverse direction not run. Needs both
+    /// shapes' mirror permutations.
     BothWays,
     /// BCICP ([`crate::bcicp::bcicp`]): a pair's maps in both directions refined together for
     /// continuity, coverage and their agreement, from two starts — the fitted functional map's maps

@@ -92,12 +92,15 @@ pub struct PipelineOptions {
     /// The tear repair after it (`oriented`; `rounds: 0` turns it off).
     pub tears: TearOptions,
     /// `both-ways`: a map whose [`map_score`](crate::map_score) is above this is in doubt (default
-    /// 0.3). Only where the forward map is in doubt is the reverse direction's map repaired once
-    /// more as a map source → target, and only where the better map is in doubt is the second
-    /// opinion asked. On FAUST_r (300 pairs both ways) 18 % of the forward maps are in doubt;
-    /// asking both steps of every map gave the same errors there and on the first 40 pairs of
-    /// TOSCA_r and the synthetic bodies, to 1e-4, for more time on most pairs (README, "A second
-    /// opinion").
+    /// 0.27). Only where the forward map is in doubt is the reverse direction's map repaired once
+    /// more as a map source → target, and only where the better map is in doubt are the second
+    /// to fourth opinions and the joint choice asked. On FAUST_r (300 pairs both ways) 18 % of
+    /// the forward maps were in doubt at 0.3; asking both steps of every map gave the same
+    /// errors there and on the first 40 pairs of TOSCA_r and the synthetic bodies, to 1e-4, for
+    /// more time on most pairs (README, "A second opinion"). 0.27 instead of 0.3: FAUST_r 0.01769
+    /// → 0.0175, tr_reg_032 → tr_reg_096 (a map scoring 0.274, half the body mirrored) 0.137 →
+    /// 0.022, one directed pair above 0.06 instead of two; TOSCA_r_iso 0.02635 → 0.02639, the
+    /// synthetic bodies 0.02027 → 0.0203 (README, "Doubt from 0.27").
     pub doubt: f64,
     /// `both-ways`: a forward map (fitted, ZoomOut, repaired) whose [`map_score`](crate::map_score)
     /// is positive and below this, and not in doubt, is kept without the reverse direction, which
@@ -134,7 +137,7 @@ pub struct PipelineOptions {
     /// candidate and the kept map is turned round into a map target → source, ZoomOut run
     /// there and its map score taken, and the candidate with the lowest product of its own
     /// score and that reverse score is kept if the product is under the second fit's margin
-    /// times the kept map's. Default on: the synthetic bodies (40 pairs both ways) 0.0268 →
+    /// times the kept map's. Default on (measured with `doubt` at 0.3): the synthetic bodies (40 pairs both ways) 0.0268 →
     /// 0.0203 and 2.4 % → 1.2 % nearer the mirror (s02_p01 → s04_p02, turned wholly round,
     /// 0.556 → 0.036), TOSCA_r_iso 0.0265 → 0.0264, FAUST_r (300 pairs both ways) 0.01771 →
     /// 0.01769, TOSCA_r_noniso unchanged; 0.03 s more per pair on FAUST_r's first 8, 0.2–0.3 s
@@ -165,7 +168,7 @@ impl Default for PipelineOptions {
             discrete: DiscreteOptions::default(),
             flips: FlipOptions::default(),
             tears: TearOptions::default(),
-            doubt: 0.3,
+            doubt: 0.27,
             trust: 0.2,
             second_fit: SecondFit::default(),
             nearest_opinion: true,

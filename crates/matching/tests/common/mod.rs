@@ -58,18 +58,7 @@ impl Side {
 
 /// Mean Euclidean distance between `map[v]` and `truth[v]` on `mesh`, over √area.
 pub fn error(mesh: &TriMesh, map: &[usize], truth: &[usize]) -> f64 {
-    let p = mesh.positions();
-    let sum: f64 = map
-        .iter()
-        .zip(truth)
-        .map(|(&a, &b)| {
-            (0..3)
-                .map(|c| (p[a][c] - p[b][c]).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        })
-        .sum();
-    sum / map.len() as f64 / mesh.total_area().sqrt()
+    asmw_match::maps_apart(mesh, map, truth)
 }
 
 /// Body 1 matched onto itself with `opts`: the kept map and each named candidate must be the
