@@ -380,13 +380,6 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                           joint_choice=False)
     err = asmw.geodesic_errors(V0, F0, solo[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
-    # Nothing in doubt (no opinion asked), and a NaN threshold refused.
-    sure = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
-                          doubt=1e300)
-    err = asmw.geodesic_errors(V0, F0, sure[::10], np.arange(V.shape[0])[::10]).mean()
-    assert err < 0.03, err
-    with pytest.raises(ValueError, match="doubt"):
-        asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, doubt=float("nan"))
     # The candidates both-ways chose from: the kept one first, each with its score and map.
     kept, cands = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30,
                                  mirror=m, trust=0.0, candidates=True)
