@@ -12,7 +12,7 @@
 
 mod coverage;
 mod graph;
-mod kdtree;
+pub(crate) mod kdtree;
 mod outliers;
 mod refine;
 mod smooth;

@@ -1,11 +1,9 @@
 //! `both-ways`' joint choice: a map in doubt is chosen with the map it implies the other way,
 //! so that a pair's two maps answer the same question.
 
-use faer::Mat;
-
+use crate::bcicp::kdtree::KdTree;
 use crate::error::MatchError;
 use crate::fmap::FunctionalMap;
-use crate::nearest::nearest_neighbours;
 use crate::score::{map_score, maps_apart};
 use crate::zoomout::zoomout_from_pointwise;
 
@@ -14,12 +12,19 @@ use super::stopwatch::Stopwatch;
 use super::Candidate;
 
 /// A map `a → b` turned round by positions on `b`: for every vertex of `b`, the vertex of `a`
-/// whose image lies nearest to it (Euclidean, exact). Every vertex of `b` gets one, covered or
-/// not, so the result is a whole map `b → a` wherever `a`'s images reach.
+/// whose image lies nearest to it (Euclidean, exact, ties to the lower vertex of `a`; BCICP's
+/// 3-D k-d tree). Every vertex of `b` gets one, covered or not, so the result is a whole map
+/// `b → a` wherever `a`'s images reach (an empty `map` is refused).
 pub(super) fn inverted(map: &[usize], onto: &[[f64; 3]]) -> Result<Vec<usize>, MatchError> {
-    let images = Mat::<f64>::from_fn(map.len(), 3, |v, c| onto[map[v]][c]);
-    let own = Mat::<f64>::from_fn(onto.len(), 3, |t, c| onto[t][c]);
-    nearest_neighbours(own.as_ref(), images.as_ref())
+    let images: Vec<[f64; 3]> = map.iter().map(|&t| onto[t]).collect();
+    let tree = KdTree::new(&images, (0..images.len()).collect());
+    onto.iter()
+        .map(|&p| {
+            tree.nearest(p).map(|(v, _)| v).ok_or_else(|| {
+                MatchError::Dimension("turning round a map of 0 source vertices".into())
+            })
+        })
+        .collect()
 }
 
 impl Prepared<'_, '_> {
@@ -80,9 +85,8 @@ impl Prepared<'_, '_> {
         let others: Vec<usize> = (1..candidates.len())
             .filter(|&i| {
                 let c = &candidates[i];
-                // NaN scores are never turned round.
-                !c.score.is_nan()
-                    && c.score <= WITHIN * lowest
+                // A NaN score fails the comparison: never turned round.
+                c.score <= WITHIN * lowest
                     && maps_apart(self.target.mesh, &c.map, kept_map) > SAME_BASIN
             })
             .collect();
