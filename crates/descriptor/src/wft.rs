@@ -113,7 +113,9 @@ pub(crate) fn log_spaced(lo: f64, hi: f64, count: usize) -> Vec<f64> {
 /// Q_f = Φᵀ diag(m f) Φ,   c_l(x) = ĝ_l φ_l(x) / √(Σ_l' ĝ_l'² φ_l'(x)²),   ĝ_l = exp(−τ s |λ_l − λ_1|)
 /// ```
 ///
-/// with `s = eigen_scale` (A for WFT; A / (1 + α) for AWFT by default).
+/// with `s = eigen_scale` (A for WFT; A / (1 + α) for AWFT by default). The eigenpairs past the
+/// window's support (ĝ below 1e-20 of its peak: most of them for the large τ) are left out of
+/// the sums over `l`, which gives the same power to rounding at a fraction of the work.
 pub fn windowed_fourier_power(
     spectrum: &Spectrum,
     functions: &[Vec<f64>],
@@ -156,12 +158,14 @@ pub fn windowed_fourier_power(
             .iter()
             .map(|&l| (-tau * eigen_scale * (l - l1).abs()).exp())
             .collect();
-        // C = Φ diag(ĝ), rows scaled to unit norm (a vertex where the window vanishes keeps 0).
-        let mut c = Mat::<f64>::from_fn(n, k, |i, l| g[l] * phi[(i, l)]);
+        let kept = window_support(&g);
+        // C = Φ diag(ĝ), rows scaled to unit norm (a vertex where the window vanishes keeps 0),
+        // on the window's support only.
+        let mut c = Mat::<f64>::from_fn(n, kept, |i, l| g[l] * phi[(i, l)]);
         for i in 0..n {
-            let norm = (0..k).map(|l| c[(i, l)].powi(2)).sum::<f64>().sqrt();
+            let norm = (0..kept).map(|l| c[(i, l)].powi(2)).sum::<f64>().sqrt();
             let inv = if norm > 0.0 { area.sqrt() / norm } else { 0.0 };
-            for l in 0..k {
+            for l in 0..kept {
                 c[(i, l)] *= inv;
             }
         }
@@ -172,7 +176,7 @@ pub fn windowed_fourier_power(
                 s.as_mut(),
                 faer::Accum::Replace,
                 c.as_ref(),
-                q.transpose(),
+                q.as_ref().subcols(0, kept).transpose(),
                 1.0,
                 par,
             );
@@ -191,9 +195,34 @@ pub fn windowed_fourier_power(
     out
 }
 
+/// A window coefficient below this (relative to the largest, `ĝ_1 = 1`) is dropped: its terms
+/// change `c_l(x)`, whose row norm is at least `ĝ_1 |φ_1(x)|`, by far less than a rounding
+/// error, so the power is the same to rounding.
+const WINDOW_CUTOFF: f64 = 1e-20;
+
+/// How many leading eigenpairs the window `ĝ` reaches: the eigenvalues ascend, so `ĝ` falls
+/// along them, and the pairs past the first coefficient below [`WINDOW_CUTOFF`] · max ĝ (with
+/// a narrow window at large τ, most of them) are left out of the GEMMs (at least one is kept).
+fn window_support(g: &[f64]) -> usize {
+    let top = g.iter().copied().fold(0.0f64, f64::max);
+    match g.iter().position(|&x| !(x >= WINDOW_CUTOFF * top)) {
+        Some(p) => p.max(1),
+        None => g.len(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::EigenvalueScaling;
+    use super::{window_support, EigenvalueScaling};
+
+    #[test]
+    fn the_window_support_is_its_leading_run_above_the_cutoff() {
+        assert_eq!(window_support(&[1.0, 0.5, 1e-10]), 3);
+        assert_eq!(window_support(&[1.0, 1e-19, 1e-21, 1e-30]), 2);
+        assert_eq!(window_support(&[1.0, 1e-25, 1e-30]), 1);
+        assert_eq!(window_support(&[0.0, 0.0]), 2);
+        assert_eq!(window_support(&[]), 0);
+    }
 
     #[test]
     fn scaling_names() {

@@ -121,8 +121,30 @@ fn wft_matches_its_definition_term_by_term() {
     )
     .unwrap();
     let f: Vec<f64> = (0..n).map(|i| mesh.positions()[i][1].sin()).collect();
-    let tau = 0.01;
-    let got = windowed_fourier_power(&part, std::slice::from_ref(&f), &[tau], area);
+    // A wide window, and one so narrow that most of its coefficients are below 1e-20 (which
+    // the library leaves out of its sums; the definition below keeps every term).
+    let narrow = 200.0 / (area * (lam[k - 1] - lam[0]));
+    let reached = lam
+        .iter()
+        .filter(|&&l| (-narrow * area * (l - lam[0])).exp() >= 1e-20)
+        .count();
+    assert!(
+        reached < k / 2,
+        "the narrow window reaches {reached} of {k}"
+    );
+    for tau in [0.01, narrow] {
+        check_wft_term_by_term(&part, &f, tau);
+    }
+}
+
+/// One vertex's power at window `tau`, built term by term from Q_f and the window.
+fn check_wft_term_by_term(part: &Spectrum, f: &[f64], tau: f64) {
+    let (n, k) = (part.vertex_count(), part.len());
+    let phi = part.vectors();
+    let lam = part.values();
+    let m = part.mass();
+    let area: f64 = m.iter().sum();
+    let got = windowed_fourier_power(part, &[f.to_vec()], &[tau], area);
     let total: f64 = lam.iter().map(|l| l * l).sum();
     for x in [0, n / 3, n - 1] {
         let g: Vec<f64> = lam
@@ -146,7 +168,7 @@ fn wft_matches_its_definition_term_by_term() {
         }
         assert!(
             (got[(x, 0)] - d).abs() <= 1e-10 * d.abs(),
-            "vertex {x}: {} vs {d}",
+            "τ = {tau}, vertex {x}: {} vs {d}",
             got[(x, 0)]
         );
     }
