@@ -184,7 +184,8 @@ def match(desc_src, desc_tgt):
 def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomout", *,
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
               mirror=None, second_fit=20, trust=None, nearest_opinion=True, discrete_opinion=True,
-              joint_choice=True, coarse=5000, coarse_above=10000, bcicp_iterations=None, candidates=False):
+              joint_choice=True, doubt=None, coarse=5000, coarse_above=10000,
+              bcicp_iterations=None, candidates=False):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors. With
     ``candidates=True``, ``(map, candidates)``: the maps ``both-ways``, ``best`` and ``bcicp``
@@ -218,6 +219,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     joint_choice: ``both-ways`` only: for a map in doubt, the pair's two maps chosen together,
         each candidate by its own map score times that of the map it implies the other way
         (False: off).
+    doubt: ``both-ways`` only: a map scoring above this is in doubt and asks the opinions and
+        the joint choice (None: the library default, 0.27).
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution).
@@ -232,6 +235,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         kw["orientation_weight"] = orientation_weight
     if trust is not None:
         kw["trust"] = trust
+    if doubt is not None:
+        kw["doubt"] = float(doubt)
     if bcicp_iterations is not None:
         kw["bcicp_iterations"] = int(bcicp_iterations)
     out = _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),

@@ -215,16 +215,25 @@ def test_ctrl_c_interrupts_a_long_call(bodies):
     # a first interrupt was once seen to go unnoticed (cause not found); a second one is then
     # what a user presses. The bound below is what the test claims.
     done = threading.Event()
+    received = threading.Event()
 
     def press():
-        while not done.wait(0.5):
+        while not done.wait(0.5) and not received.is_set():
             _thread.interrupt_main()
 
     # Ctrl-C reaches a Python that handles SIGINT, as an interactive one does. A process started
     # in the background by a shell without job control inherits SIGINT ignored, and Python then
     # leaves it ignored, so interrupt_main does nothing (this test once failed so, under a CI
-    # run started with `&`): the default handler is put in place for the test's duration.
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    # run started with `&`): a handler is put in place for the test's duration. It raises
+    # KeyboardInterrupt for the first press only: a press already on its way when the first
+    # one landed would otherwise arrive inside pytest.raises' own exit (a CI run once failed
+    # so, the KeyboardInterrupt escaping the test at _pytest/raises.py).
+    def first_press_only(signum, frame):
+        if not received.is_set():
+            received.set()
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, first_press_only)
     presser = threading.Thread(target=press, daemon=True)
     t = time.perf_counter()
     presser.start()
@@ -234,6 +243,7 @@ def test_ctrl_c_interrupts_a_long_call(bodies):
     finally:
         done.set()
         presser.join()
+        time.sleep(0.05)  # a press still pending is handled (and ignored) here
         signal.signal(signal.SIGINT, previous)
     elapsed = time.perf_counter() - t
     assert elapsed < 5.0, elapsed
@@ -380,6 +390,13 @@ def test_mirror_columns_and_the_oriented_pipeline(bodies):
                           joint_choice=False)
     err = asmw.geodesic_errors(V0, F0, solo[::10], np.arange(V.shape[0])[::10]).mean()
     assert err < 0.03, err
+    # A higher doubt threshold (below the second fit's bound of 3), and a NaN one refused.
+    sure = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30, mirror=m,
+                          doubt=2.0)
+    err = asmw.geodesic_errors(V0, F0, sure[::10], np.arange(V.shape[0])[::10]).mean()
+    assert err < 0.03, err
+    with pytest.raises(ValueError, match="doubt"):
+        asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", mirror=m, doubt=float("nan"))
     # The candidates both-ways chose from: the kept one first, each with its score and map.
     kept, cands = asmw.dense_map(V, F, D, V0, F0, D0, "both-ways", k_final=60, k_fit=30,
                                  mirror=m, trust=0.0, candidates=True)

@@ -388,6 +388,7 @@ fn match_nearest<'py>(
     nearest_opinion=asmw_match::PipelineOptions::default().nearest_opinion,
     discrete_opinion=asmw_match::PipelineOptions::default().discrete_opinion,
     joint_choice=asmw_match::PipelineOptions::default().joint_choice,
+    doubt=asmw_match::PipelineOptions::default().doubt,
     coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above,
     bcicp_iterations=asmw_match::BcicpOptions::default().iterations))]
@@ -413,6 +414,7 @@ fn dense_map<'py>(
     nearest_opinion: bool,
     discrete_opinion: bool,
     joint_choice: bool,
+    doubt: f64,
     coarse: usize,
     coarse_above: usize,
     bcicp_iterations: usize,
@@ -458,6 +460,7 @@ fn dense_map<'py>(
         nearest_opinion,
         discrete_opinion,
         joint_choice,
+        doubt,
         samples: (samples > 0).then_some(samples),
         coarse: asmw_match::Coarse::sized(coarse, coarse_above),
         bcicp: asmw_match::BcicpOptions {
