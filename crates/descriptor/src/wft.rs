@@ -205,7 +205,10 @@ const WINDOW_CUTOFF: f64 = 1e-20;
 /// a narrow window at large τ, most of them) are left out of the GEMMs (at least one is kept).
 fn window_support(g: &[f64]) -> usize {
     let top = g.iter().copied().fold(0.0f64, f64::max);
-    match g.iter().position(|&x| !(x >= WINDOW_CUTOFF * top)) {
+    match g
+        .iter()
+        .position(|&x| x.is_nan() || x < WINDOW_CUTOFF * top)
+    {
         Some(p) => p.max(1),
         None => g.len(),
     }
