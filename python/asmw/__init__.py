@@ -185,7 +185,7 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
               k_fit=30, k_init=20, k_final=100, step=5, orientation_weight=None, samples=2000,
               mirror=None, second_fit=20, trust=None, nearest_opinion=True, discrete_opinion=True,
               joint_choice=True, doubt=None, coarse=5000, coarse_above=10000,
-              bcicp_iterations=None, candidates=False):
+              bcicp_iterations=None, bcicp_polish_below=None, candidates=False):
     """A vertex-to-vertex map source → target (int64, one entry per source vertex, -1 where
     repair removed the vertex), as ``asmw match`` makes it from the two descriptors. With
     ``candidates=True``, ``(map, candidates)``: the maps ``both-ways``, ``best`` and ``bcicp``
@@ -224,7 +224,10 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
     coarse, coarse_above: a shape with more than ``coarse_above`` vertices is matched on a
         decimated copy of ``coarse`` vertices and the functional map read off once at full
         resolution (``coarse=0``: every shape at full resolution).
-    bcicp_iterations: ``bcicp`` only: BCICP's iterations (None: the library default, 20)."""
+    bcicp_iterations: ``bcicp`` only: BCICP's iterations (None: the library default, 20).
+    bcicp_polish_below: ``bcicp`` only: a map in doubt whose ``both-ways`` map scores below this
+        is also refined from ``both-ways``' own two maps (None: the library default, 1.1;
+        0: never)."""
     kw = dict(refine=refine, k_fit=k_fit, k_init=k_init, k_final=k_final, step=step,
               samples=samples, second_fit=second_fit, nearest_opinion=bool(nearest_opinion),
               discrete_opinion=bool(discrete_opinion), joint_choice=bool(joint_choice),
@@ -239,6 +242,8 @@ def dense_map(V_src, F_src, desc_src, V_tgt, F_tgt, desc_tgt, refine="fmap-zoomo
         kw["doubt"] = float(doubt)
     if bcicp_iterations is not None:
         kw["bcicp_iterations"] = int(bcicp_iterations)
+    if bcicp_polish_below is not None:
+        kw["bcicp_polish_below"] = float(bcicp_polish_below)
     out = _asmw.dense_map(_vertices(V_src, "V_src"), _faces(F_src, "F_src"),
                           _matrix(desc_src, "desc_src"), _vertices(V_tgt, "V_tgt"),
                           _faces(F_tgt, "F_tgt"), _matrix(desc_tgt, "desc_tgt"), **kw)

@@ -59,7 +59,8 @@ def dense_map(
     k_final: int = 100, step: int = 5, orientation_weight: Optional[float] = None,
     samples: int = 2000, mirror: Optional[Sequence[int]] = None, second_fit: int = 20,
     trust: Optional[float] = None, nearest_opinion: bool = True, discrete_opinion: bool = True,
-    joint_choice: bool = True, doubt: Optional[float] = None, coarse: int = 5000, coarse_above: int = 10000, candidates: bool = False,
+    joint_choice: bool = True, doubt: Optional[float] = None, coarse: int = 5000, coarse_above: int = 10000,
+    bcicp_iterations: Optional[int] = None, bcicp_polish_below: Optional[float] = None, candidates: bool = False,
 ) -> Union[I64, Tuple[I64, List[Tuple[str, float, I64]]]]: ...
 def mirror_columns(
     descriptor: str = "asmwd", *, alpha: Union[float, Sequence[float]] = 10.0, angles: int = 8,

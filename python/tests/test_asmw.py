@@ -336,6 +336,15 @@ def test_bcicp_keeps_the_map_both_ways_solves(torus):
     with pytest.raises((OverflowError, ValueError)):
         asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
                        mirror=asmw.mirror_columns(), bcicp_iterations=-1)
+    # The polish threshold is an option too (the torus' map is kept before it is asked); a
+    # negative or NaN one raises.
+    m3 = asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
+                        mirror=asmw.mirror_columns(), bcicp_polish_below=0.0)
+    np.testing.assert_array_equal(m3, m)
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="polish"):
+            asmw.dense_map(V, F, D, V, F, D, "bcicp", k_final=40, k_fit=20,
+                           mirror=asmw.mirror_columns(), bcicp_polish_below=bad)
 
 
 def test_mirror_columns_and_the_oriented_pipeline(bodies):

@@ -96,6 +96,10 @@ pub struct MatchArgs {
     /// `bcicp`: BCICP's iterations (each refits both functional maps and repairs both maps).
     #[arg(long, default_value_t = asmw_match::BcicpOptions::default().iterations)]
     bcicp_iterations: usize,
+    /// `bcicp`: a map in doubt whose `both-ways` map scores below this is also refined from
+    /// `both-ways`' own two maps (0: never).
+    #[arg(long, default_value_t = PipelineOptions::default().bcicp_polish_below)]
+    bcicp_polish_below: f64,
     /// Coarse-to-fine matching: a shape with more than --coarse-above vertices is decimated to
     /// this many, the pipeline runs on the coarse shapes and its functional map is read off
     /// once at full resolution (0: every shape at full resolution).
@@ -207,6 +211,7 @@ impl MatchArgs {
                 iterations: self.bcicp_iterations,
                 ..Default::default()
             },
+            bcicp_polish_below: self.bcicp_polish_below,
             ..PipelineOptions::default()
         }
     }

@@ -135,10 +135,12 @@ fn the_bcicp_pipeline_keeps_a_solved_near_isometric_map_and_otherwise_the_lower_
     assert_eq!(names, ["both-ways"]);
     let e = error(&b.mesh, &m.map, &identity);
     assert!(e < 0.02, "{e}");
-    // Every map in doubt: BCICP from both starts, the lower score kept. On this symmetric
-    // body the starts carry no sense of left and right, so the error is only reported.
+    // Every map in doubt, and `both-ways`' maps not polished: BCICP from the two starts, the
+    // lower score kept. On this symmetric body these starts carry no sense of left and right,
+    // so the error is only reported.
     let doubting = PipelineOptions {
         doubt: f64::NEG_INFINITY,
+        bcicp_polish_below: 0.0,
         ..opts
     };
     let m = asmw_match::dense_map(&a.shape(), &b.shape(), &doubting).unwrap();
@@ -149,6 +151,40 @@ fn the_bcicp_pipeline_keeps_a_solved_near_isometric_map_and_otherwise_the_lower_
         let e = error(&b.mesh, &c.map, &identity);
         eprintln!("{} score {:.4} error {e:.4}", c.name, c.score);
     }
+    check_lowest_kept(&m);
+    // With the polish (the default threshold: `both-ways`' map scores far below it here), a
+    // third start, `both-ways`' two maps, which BCICP refines in their own, right, basin.
+    let polishing = PipelineOptions {
+        bcicp_polish_below: PipelineOptions::default().bcicp_polish_below,
+        ..doubting
+    };
+    let m = asmw_match::dense_map(&a.shape(), &b.shape(), &polishing).unwrap();
+    let mut names: Vec<&str> = m.candidates.iter().map(|c| c.name).collect();
+    names.sort_unstable();
+    assert_eq!(
+        names,
+        [
+            "bcicp-from-both-ways",
+            "bcicp-from-fmap",
+            "bcicp-from-nearest"
+        ]
+    );
+    let polished = m
+        .candidates
+        .iter()
+        .find(|c| c.name == "bcicp-from-both-ways")
+        .unwrap();
+    let e = error(&b.mesh, &polished.map, &identity);
+    eprintln!(
+        "bcicp-from-both-ways score {:.4} error {e:.4}",
+        polished.score
+    );
+    assert!(e < 0.03, "BCICP from both-ways' maps: {e}");
+    check_lowest_kept(&m);
+}
+
+/// The kept map is the candidate of the lowest score, and listed first.
+fn check_lowest_kept(m: &asmw_match::DenseMap) {
     let lowest = m
         .candidates
         .iter()

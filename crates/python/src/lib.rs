@@ -391,7 +391,8 @@ fn match_nearest<'py>(
     doubt=asmw_match::PipelineOptions::default().doubt,
     coarse=asmw_match::Coarse::default().vertices,
     coarse_above=asmw_match::Coarse::default().above,
-    bcicp_iterations=asmw_match::BcicpOptions::default().iterations))]
+    bcicp_iterations=asmw_match::BcicpOptions::default().iterations,
+    bcicp_polish_below=asmw_match::PipelineOptions::default().bcicp_polish_below))]
 #[allow(clippy::too_many_arguments)]
 fn dense_map<'py>(
     py: Python<'py>,
@@ -418,6 +419,7 @@ fn dense_map<'py>(
     coarse: usize,
     coarse_above: usize,
     bcicp_iterations: usize,
+    bcicp_polish_below: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mirror: Option<Vec<usize>> = mirror
         .map(|m| {
@@ -467,6 +469,7 @@ fn dense_map<'py>(
             iterations: bcicp_iterations,
             ..Default::default()
         },
+        bcicp_polish_below,
         ..PipelineOptions::default()
     };
     opts.check()

@@ -134,6 +134,10 @@ pub struct Args {
     /// `bcicp`: BCICP's iterations.
     #[arg(long, default_value_t = asmw_match::BcicpOptions::default().iterations)]
     pub(super) bcicp_iterations: usize,
+    /// `bcicp`: a map in doubt whose `both-ways` map scores below this is also refined from
+    /// `both-ways`' own two maps (0: never).
+    #[arg(long, default_value_t = asmw_match::PipelineOptions::default().bcicp_polish_below)]
+    pub(super) bcicp_polish_below: f64,
     #[command(flatten)]
     pub(super) synthetic: SyntheticArgs,
 }

@@ -668,6 +668,7 @@ fn refinements(a: &Args, cfgs: &[DescriptorConfig]) -> Result<Refinements, Failu
             iterations: a.bcicp_iterations,
             ..Default::default()
         },
+        bcicp_polish_below: a.bcicp_polish_below,
         ..PipelineOptions::default()
     };
     Ok(Refinements {
@@ -876,7 +877,7 @@ fn evaluate_all(a: &Args) -> Result<(), Failure> {
             "refine": refine.methods.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "k_init": a.k_init, "k_final": a.k_final, "step": a.step, "k_fit": a.k_fit,
             "second_fit": a.second_fit, "trust": a.trust, "nearest_opinion": !a.no_nearest_opinion,
-            "discrete_opinion": !a.no_discrete_opinion, "joint_choice": !a.no_joint_choice, "doubt": a.doubt, "symmetry_k_final": a.symmetry_k_final, "symmetry_step": a.symmetry_step, "bcicp_iterations": a.bcicp_iterations,
+            "discrete_opinion": !a.no_discrete_opinion, "joint_choice": !a.no_joint_choice, "doubt": a.doubt, "symmetry_k_final": a.symmetry_k_final, "symmetry_step": a.symmetry_step, "bcicp_iterations": a.bcicp_iterations, "bcicp_polish_below": a.bcicp_polish_below,
             "orientation_weight": a.orientation_weight, "samples": a.samples,
             "discrete_descriptor_weight": refine.options.discrete.descriptor_weight,
             "synthetic": (a.dataset == "synthetic").then(|| serde_json::json!({

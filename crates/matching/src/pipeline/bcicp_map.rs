@@ -1,4 +1,4 @@
-//! `bcicp`: BCICP from two starts, the lower map score kept.
+//! `bcicp`: BCICP from two or three starts, the lowest map score kept.
 
 use rayon::prelude::*;
 
@@ -14,7 +14,9 @@ use super::{
 };
 
 /// `bcicp`: [`crate::bcicp::bcicp`] from two starts, the fitted functional map's map and the
-/// descriptors' nearest neighbours (each made both ways), the lower map score kept.
+/// descriptors' nearest neighbours (each made both ways), and where `both-ways`' map scores
+/// below [`PipelineOptions::bcicp_polish_below`] from `both-ways`' two maps as well; the
+/// lowest map score kept.
 pub(super) fn bcicp_map(
     source: &MapShape<'_>,
     target: &MapShape<'_>,
@@ -66,6 +68,21 @@ pub(super) fn bcicp_map(
     };
     let (f12, f21) = each_way(Refinement::Fmap)?;
     let (n12, n21) = each_way(Refinement::None)?;
+    // Below `bcicp_polish_below`, `both-ways`' maps (this one and the reverse direction's) are
+    // a third start: the basin is most often right there, and BCICP then polishes it.
+    let polish = if kept_score < opts.bcicp_polish_below {
+        let reverse = dense_map(
+            target,
+            source,
+            &PipelineOptions {
+                refinement: Refinement::BothWays,
+                ..*opts
+            },
+        )?;
+        Some(reverse.map)
+    } else {
+        None
+    };
     watch.lap("starts");
     let (s1, s2) = (
         BcicpShape {
@@ -77,10 +94,13 @@ pub(super) fn bcicp_map(
             basis: bt,
         },
     );
-    let starts = vec![
+    let mut starts = vec![
         ("bcicp-from-fmap", f12, f21),
         ("bcicp-from-nearest", n12, n21),
     ];
+    if let Some(reverse) = polish {
+        starts.push(("bcicp-from-both-ways", kept.map.clone(), reverse));
+    }
     // The starts side by side: BCICP's pointwise repairs run on one thread each.
     let refined = |(name, t12, t21): (&'static str, Vec<usize>, Vec<usize>)| {
         let (map, _) = crate::bcicp::bcicp(&s1, &s2, &t12, &t21, &opts.bcicp)?;

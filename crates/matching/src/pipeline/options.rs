@@ -153,6 +153,13 @@ pub struct PipelineOptions {
     pub coarse: Option<Coarse>,
     /// BCICP's options (`bcicp`).
     pub bcicp: BcicpOptions,
+    /// `bcicp`: a map in doubt whose `both-ways` map scores below this is refined from a third
+    /// start too, `both-ways`' own two maps (this direction's and the reverse one's), and the
+    /// lowest score of the three BCICP maps is kept. BCICP keeps the basin it starts in, and
+    /// below this the basin of `both-ways` is most often right; no TOSCA_r_noniso map (gorillas
+    /// and people, where it is often wrong) scores below 1.1. 0: never (the two starts alone).
+    /// Default 1.1 (README, "BCICP from `both-ways`' maps").
+    pub bcicp_polish_below: f64,
 }
 
 impl Default for PipelineOptions {
@@ -177,6 +184,7 @@ impl Default for PipelineOptions {
             samples: Some(2000),
             coarse: Some(Coarse::default()),
             bcicp: BcicpOptions::default(),
+            bcicp_polish_below: 1.1,
         }
     }
 }
@@ -241,6 +249,12 @@ impl PipelineOptions {
             return Err(MatchError::Invalid(
                 "the doubt threshold is NaN: give a score (or -inf: every map is in doubt)".into(),
             ));
+        }
+        if self.bcicp_polish_below.is_nan() || self.bcicp_polish_below < 0.0 {
+            return Err(MatchError::Invalid(format!(
+                "the BCICP polish threshold is {}: give a map score >= 0 (0: never)",
+                self.bcicp_polish_below
+            )));
         }
         if !(self.trust >= 0.0 && self.trust.is_finite()) {
             return Err(MatchError::Invalid(format!(
