@@ -158,7 +158,9 @@ pub struct PipelineOptions {
     /// lowest score of the three BCICP maps is kept. BCICP keeps the basin it starts in, and
     /// below this the basin of `both-ways` is most often right; no TOSCA_r_noniso map (gorillas
     /// and people, where it is often wrong) scores below 1.1. 0: never (the two starts alone).
-    /// Default 1.1 (README, "BCICP from `both-ways`' maps").
+    /// Default 1.1: FAUST_r (300 pairs both ways) 0.0195 → 0.0185 and 3 → 1 directed pairs above
+    /// 0.06, TOSCA_r_iso 0.0261, the synthetic bodies 0.0182 either way, TOSCA_r_noniso
+    /// unchanged (README, "BCICP from `both-ways`' maps").
     pub bcicp_polish_below: f64,
 }
 
