@@ -193,3 +193,19 @@ fn check_lowest_kept(m: &asmw_match::DenseMap) {
     assert_eq!(m.candidates[0].score, lowest);
     assert_eq!(m.candidates[0].map, m.map);
 }
+
+#[test]
+fn a_negative_or_nan_polish_threshold_is_refused() {
+    let with = |t: f64| PipelineOptions {
+        refinement: Refinement::Bcicp,
+        bcicp_polish_below: t,
+        ..Default::default()
+    };
+    for bad in [-1.0, f64::NAN] {
+        let e = with(bad).check().unwrap_err().to_string();
+        assert!(e.contains("polish"), "{e}");
+    }
+    for good in [0.0, 1.1, f64::INFINITY] {
+        with(good).check().unwrap();
+    }
+}
