@@ -35,14 +35,11 @@ pub(super) fn bcicp_map(
     let (bs, bt) = (basis(source, "source")?, basis(target, "target")?);
     // A near-isometric pair that `both-ways` solves keeps its map: BCICP's starts carry no
     // sense of left and right, and on a symmetric body its maps may come out mirrored.
-    let kept = dense_map(
-        source,
-        target,
-        &PipelineOptions {
-            refinement: Refinement::BothWays,
-            ..*opts
-        },
-    )?;
+    let with = |refinement: Refinement| PipelineOptions {
+        refinement,
+        ..*opts
+    };
+    let kept = dense_map(source, target, &with(Refinement::BothWays))?;
     let kept_score = map_score(source, target, &kept.map, opts.zoomout.k_final)?;
     watch.lap("both-ways");
     if kept_score < opts.doubt {
@@ -57,10 +54,7 @@ pub(super) fn bcicp_map(
         });
     }
     let each_way = |r: Refinement| -> Result<(Vec<usize>, Vec<usize>), MatchError> {
-        let o = PipelineOptions {
-            refinement: r,
-            ..*opts
-        };
+        let o = with(r);
         Ok((
             dense_map(source, target, &o)?.map,
             dense_map(target, source, &o)?.map,
@@ -71,15 +65,7 @@ pub(super) fn bcicp_map(
     // Below `bcicp_polish_below`, `both-ways`' maps (this one and the reverse direction's) are
     // a third start: the basin is most often right there, and BCICP then polishes it.
     let polish = if kept_score < opts.bcicp_polish_below {
-        let reverse = dense_map(
-            target,
-            source,
-            &PipelineOptions {
-                refinement: Refinement::BothWays,
-                ..*opts
-            },
-        )?;
-        Some(reverse.map)
+        Some(dense_map(target, source, &with(Refinement::BothWays))?.map)
     } else {
         None
     };
@@ -99,7 +85,7 @@ pub(super) fn bcicp_map(
         ("bcicp-from-nearest", n12, n21),
     ];
     if let Some(reverse) = polish {
-        starts.push(("bcicp-from-both-ways", kept.map.clone(), reverse));
+        starts.push(("bcicp-from-both-ways", kept.map, reverse));
     }
     // The starts side by side: BCICP's pointwise repairs run on one thread each.
     let refined = |(name, t12, t21): (&'static str, Vec<usize>, Vec<usize>)| {
